@@ -1,0 +1,73 @@
+"""Start, spin and stop one node: the body of every `<pkg>_application.py`."""
+
+import signal
+import sys
+import threading
+from typing import Callable, List, Optional
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+
+
+class StartupError(Exception):
+    """A node cannot start: bad configuration, a missing model, an unwritable path.
+
+    The message is shown to the user as it is, so it names the parameter or file at fault and
+    says how to fix it.
+    """
+
+
+# How often the spin loop looks at the stop flag; bounds the delay of a SIGTERM shutdown.
+_STOP_POLL_S = 0.1
+
+
+def run_node(node_factory: Callable[[], Node], args: Optional[List[str]] = None) -> int:
+    """Create the node, spin it until Ctrl-C or SIGTERM, then shut down cleanly.
+
+    Returns the process exit code: 0 after a clean shutdown, 1 when start-up failed (the
+    reason is printed on stderr), 130 when interrupted during start-up.
+    """
+    # Our own handlers, so that Ctrl-C and SIGTERM both end the spin loop and the node is
+    # destroyed while its context is still valid.
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        node = node_factory()
+    except KeyboardInterrupt:
+        _shutdown_rclpy()
+        return 130
+    except StartupError as error:
+        print(f'start-up failed: {error}', file=sys.stderr, flush=True)
+        _shutdown_rclpy()
+        return 1
+    except Exception as error:  # noqa: BLE001 - any start-up crash gets a clear exit code
+        print(f'start-up failed: {type(error).__name__}: {error}', file=sys.stderr, flush=True)
+        _shutdown_rclpy()
+        raise
+
+    stop_requested = threading.Event()
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda _signum, _frame: stop_requested.set())
+
+    # Several threads, so that a node's heavy work in one callback group never delays the
+    # callbacks that receive messages in another.
+    executor = MultiThreadedExecutor()
+    executor.add_node(node)
+    try:
+        while rclpy.ok() and not stop_requested.is_set():
+            executor.spin_once(timeout_sec=_STOP_POLL_S)
+    except ExternalShutdownException:
+        pass
+    finally:
+        node.get_logger().info('shutting down')
+        executor.shutdown()
+        node.destroy_node()
+        _shutdown_rclpy()
+    return 0
+
+
+def _shutdown_rclpy() -> None:
+    # rclpy.try_shutdown() does not exist in Humble.
+    if rclpy.ok():
+        rclpy.shutdown()

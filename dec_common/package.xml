@@ -1,0 +1,16 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>dec_common</name>
+  <version>0.1.0</version>
+  <description>Code shared by the CSSR4Africa perception nodes: node start-up and shutdown, parameter declaration and validation.</description>
+  <maintainer email="cssr4africa@example.org">CSSR4Africa perception team</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

@@ -1,0 +1,1 @@
+"""Face and mutual gaze detection and localization (D4.2.2)."""

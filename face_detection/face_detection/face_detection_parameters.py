@@ -1,0 +1,32 @@
+"""The face_detection node's parameters (spec Table 5), declared once.
+
+config/face_detection_configuration.yaml mirrors this table.
+"""
+
+from dec_common.parameters import ParameterSpec
+
+PARAMETERS = (
+    ParameterSpec('camera', 'realsense',
+                  'Camera source: realsense or pepper subscribe to that camera\'s topics; '
+                  'any other value reads the RealSense topic names from a replayed bag.'),
+    ParameterSpec('useCompressed', False,
+                  'Subscribe to the compressed colour topic (and compressedDepth on RealSense).'),
+    ParameterSpec('verboseMode', False,
+                  'Log per-frame diagnostics and publish an annotated debug image.'),
+    ParameterSpec('imageTimeout', 5.0,
+                  'Seconds without images after which a warning is logged (never a shutdown).',
+                  minimum=0.1, maximum=3600.0),
+    ParameterSpec('sixdrepnetConfidence', 0.7,
+                  'Minimum face detector confidence (0-1) for a face to be kept.',
+                  minimum=0.0, maximum=1.0),
+    ParameterSpec('sixdrepnetHeadposeAngle', 10.0,
+                  'Largest |yaw|, |pitch| and |roll| in degrees for a face to count as '
+                  'mutual gaze.',
+                  minimum=0.0, maximum=90.0),
+    ParameterSpec('requirePersonDetection', True,
+                  'Associate faces with the person tracks on /personDetection/data; when '
+                  'false the node gives faces ids of its own.'),
+    ParameterSpec('objectDetectionTimeout', 1.0,
+                  'Seconds after which person detections are stale and no longer used.',
+                  minimum=0.0, maximum=3600.0),
+)

@@ -1,0 +1,1 @@
+"""Launches the whole CSSR4Africa perception stack."""

@@ -1,0 +1,28 @@
+# person_detection_configuration.yaml: parameters of the person_detection node; load with --ros-args --params-file person_detection_configuration.yaml.
+# Mirrors the parameter table in the package; floats must be written with a decimal point.
+person_detection:
+  ros__parameters:
+    # Camera source: realsense or pepper subscribe to that camera's topics; any other value
+    # reads the RealSense topic names from a replayed bag.
+    camera: realsense
+    # Subscribe to the compressed colour topic (and compressedDepth on RealSense).
+    useCompressed: false
+    # Seconds without images after which a warning is logged (never a shutdown). Range 0.1 to
+    # 3600.0.
+    imageTimeout: 5.0
+    # Log per-frame diagnostics and publish /personDetection/debug and
+    # /personDetection/depth_debug.
+    verboseMode: false
+    # Minimum detector confidence (0-1) for a detection to reach the tracker. Range 0.0 to 1.0.
+    confidenceThreshold: 0.5
+    # COCO class names to detect and track, e.g. [person]; [all] for all 80.
+    targetClasses: [person]
+    # BYTETrack activation threshold: minimum confidence to start or update a track. Range 0.0
+    # to 1.0.
+    trackThreshold: 0.25
+    # Frames a track may stay unmatched before it is removed. Range 1 to 10000.
+    trackBuffer: 30
+    # BYTETrack IoU matching threshold between detections and tracks. Range 0.0 to 1.0.
+    matchThreshold: 0.8
+    # Expected camera frame rate in fps; scales the track buffer. Range 1 to 240.
+    frameRate: 15

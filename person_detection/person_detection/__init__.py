@@ -1,0 +1,1 @@
+"""Person detection and localization (D4.2.1)."""

@@ -1,0 +1,37 @@
+"""The person_detection node's parameters (spec Table 2), declared once.
+
+config/person_detection_configuration.yaml mirrors this table.
+"""
+
+from dec_common.parameters import ParameterSpec
+
+PARAMETERS = (
+    ParameterSpec('camera', 'realsense',
+                  'Camera source: realsense or pepper subscribe to that camera\'s topics; '
+                  'any other value reads the RealSense topic names from a replayed bag.'),
+    ParameterSpec('useCompressed', False,
+                  'Subscribe to the compressed colour topic (and compressedDepth on RealSense).'),
+    ParameterSpec('imageTimeout', 5.0,
+                  'Seconds without images after which a warning is logged (never a shutdown).',
+                  minimum=0.1, maximum=3600.0),
+    ParameterSpec('verboseMode', False,
+                  'Log per-frame diagnostics and publish /personDetection/debug and '
+                  '/personDetection/depth_debug.'),
+    ParameterSpec('confidenceThreshold', 0.5,
+                  'Minimum detector confidence (0-1) for a detection to reach the tracker.',
+                  minimum=0.0, maximum=1.0),
+    ParameterSpec('targetClasses', ['person'],
+                  'COCO class names to detect and track, e.g. [person]; [all] for all 80.'),
+    ParameterSpec('trackThreshold', 0.25,
+                  'BYTETrack activation threshold: minimum confidence to start or update a track.',
+                  minimum=0.0, maximum=1.0),
+    ParameterSpec('trackBuffer', 30,
+                  'Frames a track may stay unmatched before it is removed.',
+                  minimum=1, maximum=10000),
+    ParameterSpec('matchThreshold', 0.8,
+                  'BYTETrack IoU matching threshold between detections and tracks.',
+                  minimum=0.0, maximum=1.0),
+    ParameterSpec('frameRate', 15,
+                  'Expected camera frame rate in fps; scales the track buffer.',
+                  minimum=1, maximum=240),
+)

@@ -1,0 +1,29 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'person_detection'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/launch', glob('launch/*')),
+        ('share/' + package_name + '/config', glob('config/*')),
+        ('share/' + package_name + '/data', glob('data/*')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='CSSR4Africa perception team',
+    maintainer_email='cssr4africa@example.org',
+    description='Person detection and localization (D4.2.1): YOLO on ONNX Runtime, BYTETrack tracking, 3-D positions from aligned depth.',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'person_detection = person_detection.person_detection_application:main'
+        ],
+    },
+)

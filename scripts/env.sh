@@ -1,0 +1,27 @@
+# Source this file for a shell in which the nodes and tools run:  source scripts/env.sh
+# (run scripts/setup.sh first). Works in bash; safe under `set -u` callers.
+_dec_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+if [ ! -f "$_dec_root/install/setup.bash" ]; then
+  echo "env.sh: the workspace is not built; run $_dec_root/scripts/setup.sh first" >&2
+  return 1 2>/dev/null || exit 1
+fi
+_dec_nounset=0; case $- in *u*) _dec_nounset=1; set +u ;; esac   # colcon's scripts need +u
+
+for _dec_ros in /opt/ros/*/setup.bash; do
+  if [ -f "$_dec_ros" ]; then source "$_dec_ros"; break; fi
+done
+source "$_dec_root/.venv/bin/activate"
+if [ -z "${ROS_DISTRO:-}" ]; then
+  # ROS 2 from wheels: the venv is the ROS prefix.
+  export AMENT_PREFIX_PATH="$VIRTUAL_ENV" CMAKE_PREFIX_PATH="$VIRTUAL_ENV"
+fi
+if [ -f "$_dec_root/.underlay/install/setup.bash" ]; then
+  source "$_dec_root/.underlay/install/setup.bash"
+fi
+source "$_dec_root/install/setup.bash"
+# the bag and test tooling under scripts/
+export PYTHONPATH="$_dec_root/scripts${PYTHONPATH:+:$PYTHONPATH}"
+export DEC_WORKSPACE="$_dec_root"
+
+[ "$_dec_nounset" = 1 ] && set -u
+unset _dec_root _dec_ros _dec_nounset

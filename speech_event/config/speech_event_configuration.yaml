@@ -1,0 +1,86 @@
+# speech_event_configuration.yaml: parameters of the speech_event nodes, one group per node name; load with --ros-args --params-file speech_event_configuration.yaml.
+# Mirrors the parameter table in the package; floats must be written with a decimal point.
+speech_recognition:
+  ros__parameters:
+    # Topic of the raw audio stream (naoqi_bridge_msgs/AudioBuffer).
+    microphone_topic: "/naoqi_driver/audio"
+    # Sample rate (Hz) of the incoming audio. Range 8000 to 192000.
+    input_sample_rate: 48000
+    # Sample rate (Hz) after resampling, as Silero VAD and Whisper need. One of: 16000.
+    sample_rate: 16000
+    # Inference device for faster-whisper. One of: cpu, cuda, auto.
+    device: cpu
+    # Numerical precision for faster-whisper. One of: int8, int8_float16, int8_float32, float16,
+    # float32, bfloat16, default.
+    compute_type: int8
+    # Language code passed to Whisper.
+    language: en
+    # faster-whisper model: a local CTranslate2 directory or a model id.
+    whisper_model_id: deepdml/faster-whisper-large-v3-turbo-ct2
+    # VAD probability above which speech onset is declared. Range 0.0 to 1.0.
+    speech_threshold: 0.7
+    # VAD probability below which silence accumulates toward segment end. Range 0.0 to 1.0.
+    neg_threshold: 0.35
+    # Silence (ms) that closes a speech segment. Range 0 to 10000.
+    min_silence_duration_ms: 400
+    # Shortest speech segment (s) kept; shorter ones are discarded. Range 0.0 to 60.0.
+    min_speech_duration: 0.3
+    # Longest speech segment (s); longer ones are cut there. Range 0.5 to 60.0.
+    max_speech_duration_s: 10.0
+    # Audio (ms) before the onset prepended to each segment. Range 0 to 5000.
+    pre_speech_buffer_ms: 200
+    # RMS gate (full scale 1.0): quieter chunks skip the VAD. Range 0.0 to 1.0.
+    intensity_threshold: 0.001
+    # true: serve /speech_recognition_action; false: publish every transcription on
+    # /speech_event/text.
+    action_server: true
+    # Run the VAD while no action goal is active, so an onset just before a goal is not missed.
+    vad_always_active: true
+    # Denoise each speech segment before transcription.
+    noise_cleaning_enabled: false
+    # Noise profile (.npy) for the denoiser; relative paths are taken from the speech_event
+    # package share directory.
+    noise_profile_path: data/noise_profile.npy
+    # Weight (0-1) of the rolling noise estimate against the static profile. Range 0.0 to 1.0.
+    noise_alpha: 0.5
+
+speech_localization:
+  ros__parameters:
+    # Topic of the raw audio stream (naoqi_bridge_msgs/AudioBuffer).
+    microphone_topic: "/naoqi_driver/audio"
+    # Sample rate (Hz) of the incoming audio. Range 8000 to 192000.
+    sample_rate: 48000
+    # Speed of sound (m/s). Range 300.0 to 400.0.
+    speed_of_sound: 343.0
+    # FFT size of the Hann-windowed STFT. Range 64 to 16384.
+    nfft: 1024
+    # Number of candidate azimuths spread evenly over 360 degrees. Range 4 to 3600.
+    angular_resolution: 36
+    # Lower band limit (Hz) of SRP-PHAT. Range 0 to 24000.
+    freq_range_min: 500
+    # Upper band limit (Hz) of SRP-PHAT. Range 0 to 24000.
+    freq_range_max: 2500
+    # Audio messages accumulated per estimate. Range 1 to 100.
+    num_chunks_for_localization: 6
+    # Target rate (Hz) of published estimates. Range 0.1 to 50.0.
+    update_rate_hz: 2.0
+    # Estimates whose confidence (peak - mean) / mean is lower are discarded. Range 0.0 to
+    # 100.0.
+    confidence_threshold: 0.15
+    # RMS gate (full scale 1.0): quieter audio is not localised. Range 0.0 to 1.0.
+    intensity_threshold: 0.001
+    # Smooth the azimuth with a circular mean over recent estimates.
+    enable_smoothing: true
+    # Number of estimates in the circular mean. Range 1 to 100.
+    smoothing_window: 5
+
+audio_recorder:
+  ros__parameters:
+    # Topic of the raw audio stream (naoqi_bridge_msgs/AudioBuffer).
+    microphone_topic: "/naoqi_driver/audio"
+    # Path prefix of the WAV files written.
+    output_prefix: "/tmp/speech_event_recording"
+    # Longest recording (s); the files are finalised when it is reached. Range 0.1 to 86400.0.
+    max_duration_s: 60.0
+    # Write one mono WAV per microphone instead of one multi-channel WAV.
+    split_channels: false

@@ -1,0 +1,103 @@
+"""The parameters of the speech_event nodes (spec Tables 9 and 10), declared once.
+
+config/speech_event_configuration.yaml mirrors these tables, one group per node name.
+"""
+
+from dec_common.parameters import ParameterSpec
+
+_AUDIO_TOPIC = ParameterSpec(
+    'microphone_topic', '/naoqi_driver/audio',
+    'Topic of the raw audio stream (naoqi_bridge_msgs/AudioBuffer).')
+
+SPEECH_RECOGNITION_PARAMETERS = (
+    _AUDIO_TOPIC,
+    ParameterSpec('input_sample_rate', 48000,
+                  'Sample rate (Hz) of the incoming audio.', minimum=8000, maximum=192000),
+    ParameterSpec('sample_rate', 16000,
+                  'Sample rate (Hz) after resampling, as Silero VAD and Whisper need.',
+                  choices=(16000,)),
+    ParameterSpec('device', 'cpu', 'Inference device for faster-whisper.',
+                  choices=('cpu', 'cuda', 'auto')),
+    ParameterSpec('compute_type', 'int8', 'Numerical precision for faster-whisper.',
+                  choices=('int8', 'int8_float16', 'int8_float32', 'float16', 'float32',
+                           'bfloat16', 'default')),
+    ParameterSpec('language', 'en', 'Language code passed to Whisper.'),
+    ParameterSpec('whisper_model_id', 'deepdml/faster-whisper-large-v3-turbo-ct2',
+                  'faster-whisper model: a local CTranslate2 directory or a model id.'),
+    ParameterSpec('speech_threshold', 0.7,
+                  'VAD probability above which speech onset is declared.',
+                  minimum=0.0, maximum=1.0),
+    ParameterSpec('neg_threshold', 0.35,
+                  'VAD probability below which silence accumulates toward segment end.',
+                  minimum=0.0, maximum=1.0),
+    ParameterSpec('min_silence_duration_ms', 400,
+                  'Silence (ms) that closes a speech segment.', minimum=0, maximum=10000),
+    ParameterSpec('min_speech_duration', 0.3,
+                  'Shortest speech segment (s) kept; shorter ones are discarded.',
+                  minimum=0.0, maximum=60.0),
+    ParameterSpec('max_speech_duration_s', 10.0,
+                  'Longest speech segment (s); longer ones are cut there.',
+                  minimum=0.5, maximum=60.0),
+    ParameterSpec('pre_speech_buffer_ms', 200,
+                  'Audio (ms) before the onset prepended to each segment.',
+                  minimum=0, maximum=5000),
+    ParameterSpec('intensity_threshold', 0.001,
+                  'RMS gate (full scale 1.0): quieter chunks skip the VAD.',
+                  minimum=0.0, maximum=1.0),
+    ParameterSpec('action_server', True,
+                  'true: serve /speech_recognition_action; false: publish every '
+                  'transcription on /speech_event/text.'),
+    ParameterSpec('vad_always_active', True,
+                  'Run the VAD while no action goal is active, so an onset just before a '
+                  'goal is not missed.'),
+    ParameterSpec('noise_cleaning_enabled', False,
+                  'Denoise each speech segment before transcription.'),
+    ParameterSpec('noise_profile_path', 'data/noise_profile.npy',
+                  'Noise profile (.npy) for the denoiser; relative paths are taken from '
+                  'the speech_event package share directory.'),
+    ParameterSpec('noise_alpha', 0.5,
+                  'Weight (0-1) of the rolling noise estimate against the static profile.',
+                  minimum=0.0, maximum=1.0),
+)
+
+SPEECH_LOCALIZATION_PARAMETERS = (
+    _AUDIO_TOPIC,
+    ParameterSpec('sample_rate', 48000,
+                  'Sample rate (Hz) of the incoming audio.', minimum=8000, maximum=192000),
+    ParameterSpec('speed_of_sound', 343.0, 'Speed of sound (m/s).',
+                  minimum=300.0, maximum=400.0),
+    ParameterSpec('nfft', 1024, 'FFT size of the Hann-windowed STFT.',
+                  minimum=64, maximum=16384),
+    ParameterSpec('angular_resolution', 36,
+                  'Number of candidate azimuths spread evenly over 360 degrees.',
+                  minimum=4, maximum=3600),
+    ParameterSpec('freq_range_min', 500, 'Lower band limit (Hz) of SRP-PHAT.',
+                  minimum=0, maximum=24000),
+    ParameterSpec('freq_range_max', 2500, 'Upper band limit (Hz) of SRP-PHAT.',
+                  minimum=0, maximum=24000),
+    ParameterSpec('num_chunks_for_localization', 6,
+                  'Audio messages accumulated per estimate.', minimum=1, maximum=100),
+    ParameterSpec('update_rate_hz', 2.0, 'Target rate (Hz) of published estimates.',
+                  minimum=0.1, maximum=50.0),
+    ParameterSpec('confidence_threshold', 0.15,
+                  'Estimates whose confidence (peak - mean) / mean is lower are discarded.',
+                  minimum=0.0, maximum=100.0),
+    ParameterSpec('intensity_threshold', 0.001,
+                  'RMS gate (full scale 1.0): quieter audio is not localised.',
+                  minimum=0.0, maximum=1.0),
+    ParameterSpec('enable_smoothing', True,
+                  'Smooth the azimuth with a circular mean over recent estimates.'),
+    ParameterSpec('smoothing_window', 5,
+                  'Number of estimates in the circular mean.', minimum=1, maximum=100),
+)
+
+AUDIO_RECORDER_PARAMETERS = (
+    _AUDIO_TOPIC,
+    ParameterSpec('output_prefix', '/tmp/speech_event_recording',
+                  'Path prefix of the WAV files written.'),
+    ParameterSpec('max_duration_s', 60.0,
+                  'Longest recording (s); the files are finalised when it is reached.',
+                  minimum=0.1, maximum=86400.0),
+    ParameterSpec('split_channels', False,
+                  'Write one mono WAV per microphone instead of one multi-channel WAV.'),
+)
