@@ -1,0 +1,76 @@
+"""Start workspace nodes as processes and stop them cleanly."""
+
+import os
+import signal
+import subprocess
+from dataclasses import dataclass
+from pathlib import Path
+from typing import List, Optional, Sequence
+
+from ament_index_python.packages import PackageNotFoundError, get_package_prefix
+
+from dec_bags.node_registry import NodeSpec
+
+
+class NodeProcessError(RuntimeError):
+    pass
+
+
+@dataclass
+class NodeProcess:
+    spec: NodeSpec
+    popen: subprocess.Popen
+    log_path: Path
+
+    def log_tail(self, lines: int = 20) -> str:
+        try:
+            return '\n'.join(self.log_path.read_text(errors='replace').splitlines()[-lines:])
+        except OSError:
+            return ''
+
+
+def executable_path(spec: NodeSpec) -> Path:
+    try:
+        prefix = Path(get_package_prefix(spec.package))
+    except PackageNotFoundError:
+        raise NodeProcessError(
+            f"package '{spec.package}' is not built or not sourced: run scripts/setup.sh, "
+            f"then source scripts/env.sh") from None
+    path = prefix / 'lib' / spec.package / spec.executable
+    if not path.exists():
+        raise NodeProcessError(f'{path} does not exist: run scripts/setup.sh')
+    return path
+
+
+def default_params_file(spec: NodeSpec) -> Path:
+    return Path(get_package_prefix(spec.package)) / 'share' / spec.package / 'config' / \
+        spec.config_file
+
+
+def start_node(spec: NodeSpec, params_files: Sequence[Path], log_dir: Path,
+               extra_args: Optional[List[str]] = None) -> NodeProcess:
+    """Start `spec` with every params file (node-name keys pick each node's group)."""
+    command = [str(executable_path(spec)), '--ros-args', '-r', f'__node:={spec.name}']
+    for params_file in params_files:
+        command += ['--params-file', str(params_file)]
+    command += extra_args or []
+    log_dir.mkdir(parents=True, exist_ok=True)
+    log_path = log_dir / f'{spec.name}.log'
+    with open(log_path, 'wb') as log:
+        env = dict(os.environ, PYTHONUNBUFFERED='1')
+        # its own session, so a Ctrl-C in the terminal reaches it only through stop_node
+        popen = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, env=env,
+                                 start_new_session=True)
+    return NodeProcess(spec, popen, log_path)
+
+
+def stop_node(process: NodeProcess, timeout: float = 10.0) -> int:
+    """SIGINT, then SIGKILL after `timeout`; return the exit code (-9 when killed)."""
+    if process.popen.poll() is None:
+        process.popen.send_signal(signal.SIGINT)
+        try:
+            process.popen.wait(timeout)
+        except subprocess.TimeoutExpired:
+            process.popen.kill()
+            process.popen.wait()
+    return process.popen.returncode
