@@ -68,6 +68,6 @@ def run_node(node_factory: Callable[[], Node], args: Optional[List[str]] = None)
 
 
 def _shutdown_rclpy() -> None:
-    # rclpy.try_shutdown() does not exist in Humble.
+    # Humble has no rclpy helper that shuts down only when still running.
     if rclpy.ok():
         rclpy.shutdown()

@@ -1,0 +1,95 @@
+"""Shared fixtures: DDS isolation, in-process nodes, node processes under timeouts.
+
+Every test session gets a private ROS_DOMAIN_ID and localhost-only discovery, so tests never
+see (or disturb) another ROS graph on the machine or the network.
+"""
+
+import os
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+WORKSPACE = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(WORKSPACE / 'scripts'))
+
+
+def _isolate_dds() -> None:
+    # A domain per test session (pid-based, in the range below 233 that every RMW accepts).
+    os.environ['ROS_DOMAIN_ID'] = str(100 + os.getpid() % 100)
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'   # Kilted
+    os.environ['ROS_LOCALHOST_ONLY'] = '1'                      # Humble
+    os.environ['ROS_PYTHON_CHECK_FIELDS'] = '1'                 # Humble always checks
+    os.environ['PYTHONUNBUFFERED'] = '1'
+
+
+_isolate_dds()
+
+
+def wait_for(predicate, timeout: float, interval: float = 0.02, what: str = 'condition'):
+    """Poll `predicate` until it returns a truthy value; fail the test after `timeout`."""
+    deadline = time.monotonic() + timeout
+    while True:
+        value = predicate()
+        if value:
+            return value
+        if time.monotonic() > deadline:
+            pytest.fail(f'timed out after {timeout} s waiting for {what}')
+        time.sleep(interval)
+
+
+class RosHarness:
+    """An rclpy context with one node spun on a background thread."""
+
+    def __init__(self, name: str):
+        import rclpy
+        from rclpy.executors import MultiThreadedExecutor
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = rclpy.create_node(name, context=self.context)
+        self.executor = MultiThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self._thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self._thread.start()
+
+    def close(self):
+        self.executor.shutdown()
+        self._thread.join(timeout=5.0)
+        self.node.destroy_node()
+        self.context.shutdown()
+
+
+@pytest.fixture
+def ros():
+    harness = RosHarness('test_harness')
+    yield harness
+    harness.close()
+
+
+@pytest.fixture
+def process_runner(tmp_path):
+    """Start processes that are always killed at teardown; logs under tmp_path."""
+    started = []
+
+    def start(command, name='process', env=None):
+        log = open(tmp_path / f'{name}.log', 'wb')
+        popen = subprocess.Popen([str(c) for c in command], stdout=log,
+                                 stderr=subprocess.STDOUT,
+                                 env=dict(os.environ, **(env or {})), start_new_session=True)
+        popen.log_path = tmp_path / f'{name}.log'
+        started.append((popen, log))
+        return popen
+
+    yield start
+    for popen, log in started:
+        if popen.poll() is None:
+            popen.kill()
+            popen.wait(timeout=10)
+        log.close()
+
+
+def log_text(popen) -> str:
+    return Path(popen.log_path).read_text(errors='replace')

@@ -1,0 +1,43 @@
+"""Every node executable starts from its YAML configuration, stops cleanly on SIGINT and
+SIGTERM, and refuses bad configuration at start-up naming the parameter."""
+
+import signal
+
+import pytest
+
+from conftest import log_text, wait_for
+from dec_bags.node_registry import NODES
+from dec_bags.processes import default_params_file, executable_path
+
+
+def _command(name, *ros_args):
+    spec = NODES[name]
+    return [executable_path(spec), '--ros-args', '--params-file', default_params_file(spec),
+            *ros_args]
+
+
+@pytest.mark.parametrize('name', sorted(NODES))
+@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+def test_starts_and_stops_cleanly(ros, process_runner, name, signum):
+    process = process_runner(_command(name), name=name)
+    wait_for(lambda: process.poll() is not None
+             or (name, '/') in ros.node.get_node_names_and_namespaces(),
+             30, what=f'{name} to appear in the graph')
+    assert process.poll() is None, f'{name} exited early:\n{log_text(process)}'
+    process.send_signal(signum)
+    assert process.wait(timeout=15) == 0, log_text(process)
+    assert 'shutting down' in log_text(process)
+
+
+@pytest.mark.parametrize('name, override, named', [
+    ('person_detection', 'confidenceThreshold:=1.5', 'confidenceThreshold'),
+    ('person_detection', 'imageTimeout:=5', 'imageTimeout'),      # an integer for a float
+    ('face_detection', 'sixdrepnetHeadposeAngle:=-3.0', 'sixdrepnetHeadposeAngle'),
+    ('speech_recognition', 'device:=tpu', 'device'),
+    ('speech_localization', 'nfft:=8', 'nfft'),
+])
+def test_bad_configuration_fails_naming_the_parameter(process_runner, name, override, named):
+    process = process_runner(_command(name, '-p', override), name=name)
+    assert process.wait(timeout=30) == 1
+    output = log_text(process)
+    assert 'start-up failed' in output and f"'{named}'" in output, output
