@@ -4,6 +4,10 @@ Messages are published as the serialised bytes stored in the bag. With lock-step
 message on a trigger topic is answered by the nodes before the next one on that topic goes
 out, so every frame is processed whatever the machine's speed and a regression run is
 deterministic; the recorded timing of the other topics is kept, shifted by the waits.
+
+A subscriber only takes data from a publisher once its own side of discovery has seen it,
+which is not observable from here; so in lock-step the first message of each trigger topic
+is sent again (same bytes, same stamp) until the nodes answer it.
 """
 
 import threading
@@ -18,6 +22,11 @@ from rosbags.highlevel import AnyReader
 
 from dec_bags.ros_io import PLAYER_QOS, header_stamp_ns, message_class, stamp_text
 from dec_bags.typestore import typestore
+
+# lock-step: how long to wait for the answer to a trigger topic's first message before
+# sending it again, and how often
+_FIRST_ANSWER_WAIT_S = 1.0
+_FIRST_ANSWER_TRIES = 10
 
 
 class EchoTracker:
@@ -85,9 +94,22 @@ class BagPlayer:
             topic: node.create_publisher(message_class(msgtype), topic, PLAYER_QOS)
             for topic, msgtype in self.topics.items()}
 
+    def wait_for_subscribers(self, timeout: float,
+                             topics: Optional[Iterable[str]] = None) -> List[str]:
+        """Wait until the publishers of `topics` (default: all) have matched a subscriber;
+        return the topics that did not within `timeout`."""
+        topics = [t for t in (self.topics if topics is None else topics) if t in self.topics]
+        deadline = time.monotonic() + timeout
+        while True:
+            unmatched = [t for t in topics if self._publishers[t].get_subscription_count() == 0]
+            if not unmatched or time.monotonic() > deadline:
+                return unmatched
+            time.sleep(0.02)
+
     def play(self, stop: Optional[threading.Event] = None) -> PlayStats:
         stats = PlayStats()
-        pending: Dict[str, int] = {}   # trigger topic -> stamp awaiting its echoes
+        pending: Dict[str, Tuple[int, bytes]] = {}   # trigger topic -> (stamp, message) unanswered
+        answered_once: Set[str] = set()
         wall_start = time.monotonic()
         paused = 0.0
         bag_start = None
@@ -97,27 +119,36 @@ class BagPlayer:
             bag_start = log_time if bag_start is None else bag_start
             topic = connection.topic
             if topic in pending:
-                paused += self._await_echo(topic, pending.pop(topic), stats)
+                paused += self._await_echo(topic, *pending.pop(topic), stats, answered_once)
             if self._rate > 0:
                 delay = wall_start + paused + (log_time - bag_start) / 1e9 / self._rate \
                     - time.monotonic()
                 if delay > 0:
                     time.sleep(delay)
-            self._publishers[topic].publish(bytes(cdr))
+            data = bytes(cdr)
+            self._publishers[topic].publish(data)
             stats.published[topic] += 1
             if topic in self._lockstep:
-                stamp = header_stamp_ns(cdr)
+                stamp = header_stamp_ns(data)
                 if stamp is not None:
-                    pending[topic] = stamp
-        for topic, stamp in pending.items():
-            self._await_echo(topic, stamp, stats)
+                    pending[topic] = (stamp, data)
+        for topic, (stamp, cdr) in pending.items():
+            self._await_echo(topic, stamp, cdr, stats, answered_once)
         stats.lockstep_wait_s = paused
         stats.duration_s = time.monotonic() - wall_start
         return stats
 
-    def _await_echo(self, topic: str, stamp: int, stats: PlayStats) -> float:
+    def _await_echo(self, topic: str, stamp: int, cdr: bytes, stats: PlayStats,
+                    answered_once: Set[str]) -> float:
         started = time.monotonic()
-        missing = self._tracker.wait(stamp, self._lockstep[topic], self._lockstep_timeout)
+        outputs = self._lockstep[topic]
+        if topic not in answered_once:
+            for _ in range(_FIRST_ANSWER_TRIES):
+                if not self._tracker.wait(stamp, outputs, _FIRST_ANSWER_WAIT_S):
+                    break
+                self._publishers[topic].publish(cdr)
+            answered_once.add(topic)
+        missing = self._tracker.wait(stamp, outputs, self._lockstep_timeout)
         if missing:
             stats.lockstep_misses.append((topic, stamp_text(stamp), missing))
         return time.monotonic() - started

@@ -142,6 +142,10 @@ def run(args: argparse.Namespace) -> Dict[str, int]:
             params = args.params_file or [default_params_file(spec)]
             processes.append(start_node(spec, params, log_dir))
         wait_until_ready(node, processes, args.startup_timeout)
+        inputs = [topic for spec in args.node_specs for topic in spec.inputs]
+        unmatched = player.wait_for_subscribers(args.startup_timeout, inputs)
+        if unmatched:
+            raise ReplayError(f'no subscriber matched {", ".join(unmatched)}')
         print(f'[replay] nodes ready: {", ".join(p.spec.name for p in processes)}; '
               f'playing {args.bag}', flush=True)
         stats = player.play()
