@@ -62,3 +62,33 @@ def test_replay_rejects_bad_arguments(tmp_path):
     write_image_bag(tmp_path / 'in', frames=1)
     result = replay('--bag', tmp_path / 'in', '--out', tmp_path / 'out', '--nodes', 'nobody')
     assert result.returncode == 2 and "unknown node(s) nobody" in result.stderr
+
+
+def test_generate_play_record_round_trip(tmp_path):
+    """A generated RGB-D (raw and compressed) and audio bag comes back unchanged."""
+    from dec_bags.generate import SCENARIOS, write_bag
+    inputs = {}
+    for name in ('still_people', 'noise_only'):
+        bag = write_bag(SCENARIOS[name](), tmp_path, compressed=True)
+        result = replay('--bag', bag, '--out', tmp_path / f'{name}_out', '--nodes',
+                        'speech_localization', '--record-inputs')
+        assert result.returncode == 0, result.stdout + result.stderr
+        played, recorded = read_bag(bag), read_bag(tmp_path / f'{name}_out')
+        inputs.update(played)
+        for topic, messages in played.items():
+            assert len(recorded[topic]) == len(messages), topic
+            for sent, got in zip(messages, recorded[topic]):
+                assert _equal(sent, got), topic
+    assert {'/camera/color/image_raw', '/camera/aligned_depth_to_color/image_raw',
+            '/camera/color/image_raw/compressed', '/camera/color/camera_info',
+            '/camera/aligned_depth_to_color/image_raw/compressedDepth',
+            '/naoqi_driver/audio'} <= set(inputs)
+
+
+def _equal(a, b):
+    if isinstance(a, np.ndarray):
+        return np.array_equal(a, b)
+    if hasattr(a, '__dataclass_fields__'):
+        return all(_equal(getattr(a, f), getattr(b, f)) for f in a.__dataclass_fields__
+                   if not f.isupper())
+    return a == b

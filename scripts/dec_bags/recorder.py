@@ -23,7 +23,7 @@ class BagRecorder:
     def __init__(self, node: Node, path: Path, topics: Dict[str, str],
                  on_message: Optional[Callable[[str, bytes], None]] = None):
         self.path = Path(path)
-        self.counts: Counter = Counter()
+        self.counts: Counter = Counter({topic: 0 for topic in topics})
         self._on_message = on_message
         self._lock = threading.Lock()
         self._writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)

@@ -185,7 +185,7 @@ def main(argv: Sequence[str] = None) -> int:
         return 130
     print(f'[replay] recorded {sum(counts.values())} messages into {args.out}')
     for topic, count in sorted(counts.items()):
-        print(f'  {topic}: {count}')
+        print(f'  {topic}: {count}{"" if count else "  (nothing published)"}')
     return 0
 
 

@@ -1,0 +1,211 @@
+"""Synthetic audio of Pepper's four head microphones: espeak-ng speech in a pyroomacoustics
+shoebox room, mixed with Pepper's recorded fan noise, with the speech segments as ground truth.
+
+Signals are float arrays [4, n] whose rows follow MICROPHONES; azimuths are REP-103 degrees,
+counter-clockwise from the robot's forward x axis (90 = left, -90 = right).
+"""
+
+import functools
+import subprocess
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import List, Optional, Sequence, Tuple
+
+import numpy as np
+import pyroomacoustics as pra
+from scipy.io import wavfile
+from scipy.signal import resample_poly
+
+FS = 48000
+CHUNK_SAMPLES = 4096  # samples per channel in one /naoqi_driver/audio message
+# Pepper's head microphones (head frame, metres: x forward, y left). This is the row order of
+# every [4, n] array here; it is also naoqi_driver's interleaving order (CHANNEL_MAP).
+MICROPHONES = {
+    'REAR_LEFT': (-0.0267, 0.0343, 0.2066),
+    'REAR_RIGHT': (-0.0267, -0.0343, 0.2066),
+    'FRONT_LEFT': (0.0313, 0.0343, 0.2066),
+    'FRONT_RIGHT': (0.0313, -0.0343, 0.2066),
+}
+# AudioBuffer.CHANNEL_* ids of the microphones, and the order naoqi_driver interleaves them.
+NAOQI_CHANNEL = {'FRONT_LEFT': 0, 'FRONT_RIGHT': 2, 'REAR_LEFT': 3, 'REAR_RIGHT': 5}
+CHANNEL_MAP = [3, 5, 0, 2]
+
+# Speech is scaled to this RMS (over its segments, mean over microphones), noise to snr_db
+# below it: at 10 dB the fan sits at about -40 dBFS, its level in the recording.
+SPEECH_RMS_DBFS = -30.0
+WORKSPACE = Path(__file__).resolve().parents[2]
+FAN_NOISE_PATH = WORKSPACE.parent / 'shared/data/pepper_fan_noise_48k_1s.npy'
+FAN_HZ = 185.0
+SILENCE_THRESHOLD = 0.01  # of the peak: where espeak's waveform starts and ends
+
+
+@dataclass(frozen=True)
+class Utterance:
+    text: str
+    onset_s: float  # when its first non-silent sample leaves the source
+    azimuth_deg: float
+
+
+@dataclass
+class AudioScenario:
+    duration_s: float
+    utterances: List[Utterance]
+    snr_db: Optional[float] = 10.0  # None: no noise
+    rt60_s: Optional[float] = None  # None: anechoic
+    room_dim_m: Tuple[float, float, float] = (7.0, 6.0, 3.0)
+    # The microphones' centroid; the robot's axes are the room's (it faces +x).
+    array_centre_m: Tuple[float, float, float] = (3.5, 3.0, 1.2)
+    source_distance_m: float = 1.5
+    source_height_m: float = 1.5
+
+
+@functools.lru_cache(maxsize=None)
+def speak(text: str) -> np.ndarray:
+    """espeak-ng's rendering of text at FS, trimmed to its non-silent part."""
+    with tempfile.TemporaryDirectory() as tmp:
+        wav = Path(tmp) / 'out.wav'
+        subprocess.run(['espeak-ng', '-v', 'en-us', '-s', '160', '-w', str(wav), text],
+                       check=True, capture_output=True)
+        rate, pcm = wavfile.read(wav)
+    speech = resample_poly(pcm.astype(np.float64) / 32768.0, FS, rate)
+    loud = np.flatnonzero(np.abs(speech) >= SILENCE_THRESHOLD * np.abs(speech).max())
+    return speech[loud[0]:loud[-1] + 1]
+
+
+def microphone_positions() -> np.ndarray:
+    """[4, 3] head-frame positions in MICROPHONES order."""
+    return np.array(list(MICROPHONES.values()))
+
+
+def _room(scenario: AudioScenario) -> Tuple[pra.ShoeBox, int]:
+    if scenario.rt60_s is None:
+        room = pra.ShoeBox(scenario.room_dim_m, fs=FS, max_order=0)
+        max_order = 0
+    else:
+        absorption, max_order = pra.inverse_sabine(scenario.rt60_s, scenario.room_dim_m)
+        room = pra.ShoeBox(scenario.room_dim_m, fs=FS, materials=pra.Material(absorption),
+                           max_order=max_order)
+    mics = microphone_positions()
+    offsets = mics[:, :2] - mics[:, :2].mean(axis=0)
+    centre = np.array(scenario.array_centre_m)
+    room.add_microphone_array(np.column_stack([centre[:2] + offsets,
+                                               np.full(len(mics), centre[2])]).T)
+    return room, max_order
+
+
+def source_position(scenario: AudioScenario, azimuth_deg: float) -> np.ndarray:
+    az = np.radians(azimuth_deg)
+    x, y, _ = scenario.array_centre_m
+    d = scenario.source_distance_m
+    return np.array([x + d * np.cos(az), y + d * np.sin(az), scenario.source_height_m])
+
+
+def _fan_noise(n: int, rng: np.random.Generator, path: Path) -> Tuple[np.ndarray, str]:
+    """[4, n] fan noise of unit RMS: the recording looped from a random offset per
+    microphone, or harmonics of FAN_HZ plus faint pink noise when it is missing."""
+    if path.is_file():
+        fan = np.load(path)
+        fan = fan - fan.mean()
+        noise = np.stack([fan[(np.arange(n) + rng.integers(len(fan))) % len(fan)]
+                          for _ in MICROPHONES])
+        kind = 'pepper_fan'
+    else:
+        t = np.arange(n) / FS
+        noise = np.zeros((len(MICROPHONES), n))
+        for row in noise:
+            for k in range(1, 11):
+                row += np.sin(2 * np.pi * k * FAN_HZ * t + rng.uniform(0, 2 * np.pi)) / k
+        spectrum = np.fft.rfft(rng.standard_normal((len(MICROPHONES), n)))
+        spectrum /= np.sqrt(np.maximum(np.fft.rfftfreq(n, 1 / FS), 1.0))
+        pink = np.fft.irfft(spectrum, n)
+        noise += 0.3 * pink * noise.std() / pink.std()
+        kind = 'synthetic_fan'
+    return noise / np.sqrt(np.mean(noise ** 2)), kind
+
+
+def synthesize(scenario: AudioScenario, seed: int = 0,
+               fan_noise_path: Path = FAN_NOISE_PATH) -> Tuple[np.ndarray, dict]:
+    """The microphone signals (float32 [4, n], full scale 1.0) and their ground truth."""
+    n = round(scenario.duration_s * FS)
+    room, max_order = _room(scenario)
+    c = pra.constants.get('c')
+    segments = []
+    speech_mask = np.zeros(n, bool)
+    for u in scenario.utterances:
+        speech = speak(u.text)
+        onset = round(u.onset_s * FS)
+        position = source_position(scenario, u.azimuth_deg)
+        # Half a sample, so that pyroomacoustics' floor() puts the onset on sample `onset`.
+        room.add_source(position, signal=speech, delay=(onset + 0.5) / FS)
+        delay = np.linalg.norm(position - np.array(scenario.array_centre_m)) / c
+        start, end = onset / FS + delay, (onset + len(speech)) / FS + delay
+        segments.append({'text': u.text, 'start_s': float(round(start, 6)),
+                         'end_s': float(round(end, 6)),
+                         'azimuth_deg': u.azimuth_deg})
+        speech_mask[round(start * FS):round(end * FS)] = True
+    audio = np.zeros((len(MICROPHONES), n))
+    if scenario.utterances:
+        room.simulate()
+        # Drop the fractional-delay filter's latency, so sample 0 is time 0 at the source.
+        simulated = room.mic_array.signals[:, pra.constants.get('frac_delay_length') // 2:]
+        audio[:, :min(n, simulated.shape[1])] = simulated[:, :n]
+        speech_rms = np.sqrt(np.mean(audio[:, speech_mask] ** 2))
+        audio *= 10 ** (SPEECH_RMS_DBFS / 20) / speech_rms
+    noise_kind = None
+    if scenario.snr_db is not None:
+        noise, noise_kind = _fan_noise(n, np.random.default_rng(seed), fan_noise_path)
+        audio += noise * 10 ** ((SPEECH_RMS_DBFS - scenario.snr_db) / 20)
+    truth = {
+        'fs': FS,
+        'duration_s': scenario.duration_s,
+        'n_samples': n,
+        'microphones': MICROPHONES,
+        'speech_rms_dbfs': SPEECH_RMS_DBFS if scenario.utterances else None,
+        'snr_db': scenario.snr_db,
+        'noise': noise_kind,
+        'room': {
+            'dim_m': list(scenario.room_dim_m),
+            'array_centre_m': list(scenario.array_centre_m),
+            'robot_faces': '+x',
+            'rt60_s': scenario.rt60_s,
+            'max_order': max_order,
+            'source_distance_m': scenario.source_distance_m,
+            'source_height_m': scenario.source_height_m,
+            'speed_of_sound_m_s': c,
+        },
+        'segments': segments,
+    }
+    return audio.astype(np.float32), truth
+
+
+def naoqi_chunks(audio: np.ndarray) -> List[np.ndarray]:
+    """int16 AudioBuffer payloads: CHUNK_SAMPLES frames each, interleaved in CHANNEL_MAP
+    order ([RL0, RR0, FL0, FR0, RL1, ...]); the last one is padded with zeros."""
+    names = list(MICROPHONES)
+    by_id = {NAOQI_CHANNEL[name]: names.index(name) for name in names}
+    ordered = audio[[by_id[channel] for channel in CHANNEL_MAP]]
+    pcm = np.clip(np.rint(ordered * 32767.0), -32768, 32767).astype(np.int16)
+    n_chunks = -(-pcm.shape[1] // CHUNK_SAMPLES)
+    padded = np.zeros((pcm.shape[0], n_chunks * CHUNK_SAMPLES), np.int16)
+    padded[:, :pcm.shape[1]] = pcm
+    return [padded[:, k * CHUNK_SAMPLES:(k + 1) * CHUNK_SAMPLES].T.reshape(-1)
+            for k in range(n_chunks)]
+
+
+def _spaced(phrases: Sequence[Tuple[str, float]], first_onset_s: float,
+            period_s: float) -> List[Utterance]:
+    return [Utterance(text, first_onset_s + k * period_s, az)
+            for k, (text, az) in enumerate(phrases)]
+
+
+def speech_azimuths(rt60_s: Optional[float] = None) -> AudioScenario:
+    """Five short sentences from all around, one every 2.5 s (each is under 1.5 s long)."""
+    phrases = [('hello robot', 0.0), ('please follow me', 90.0), ('what time is it', 180.0),
+               ('turn around', -90.0), ('where are you', 45.0)]
+    return AudioScenario(13.0, _spaced(phrases, 1.0, 2.5), rt60_s=rt60_s)
+
+
+def noise_only(duration_s: float = 3.0) -> AudioScenario:
+    """Fan noise alone, at the level it has under speech at 10 dB SNR."""
+    return AudioScenario(duration_s, [])
