@@ -24,6 +24,10 @@ for arg in "$@"; do
   esac
 done
 
+# one set-up at a time (tests and tools run it before they start)
+exec 9>"$ROOT/.setup.lock"
+flock 9
+
 log() { printf '[setup] %s\n' "$*"; }
 die() { printf '[setup] ERROR: %s\n' "$*" >&2; exit 1; }
 started_ns=$(date +%s%N)

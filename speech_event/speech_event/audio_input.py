@@ -1,0 +1,81 @@
+"""Turn naoqi AudioBuffer contents into per-microphone float signals, checking them.
+
+Pure numpy: the nodes pass the message fields in and get arrays or an AudioFormatError
+whose message says what was wrong, for a throttled warning. Nothing here assumes an order
+of the channels: they are looked up by id in the message's channel_map.
+"""
+
+from dataclasses import dataclass
+from typing import Optional, Sequence
+
+import numpy as np
+
+INT16_FULL_SCALE = 32768.0
+
+
+class AudioFormatError(ValueError):
+    """A buffer that cannot be used; the message names the problem."""
+
+
+@dataclass(frozen=True)
+class AudioChunk:
+    """Samples of the wanted channels, rows in the order asked for, full scale = 1.0."""
+
+    samples: np.ndarray   # float32 [channels, n]
+    sample_rate: int
+    stamp_ns: int         # time of the first sample
+
+    @property
+    def duration_s(self) -> float:
+        return self.samples.shape[1] / self.sample_rate
+
+
+def decode_buffer(data, channel_map: Sequence[int], sample_rate: int, stamp_ns: int,
+                  wanted_channels: Sequence[int], expected_rate: int) -> AudioChunk:
+    """De-interleave `data` (int16, frame-major) and keep `wanted_channels` (channel ids)."""
+    if sample_rate != expected_rate:
+        raise AudioFormatError(
+            f'audio at {sample_rate} Hz, expected {expected_rate} Hz (input sample rate '
+            f'parameter); buffer skipped')
+    channel_map = list(channel_map)
+    if not channel_map:
+        raise AudioFormatError('audio buffer with an empty channel_map; skipped')
+    samples = np.asarray(data, dtype=np.int16)
+    if samples.size == 0:
+        raise AudioFormatError('empty audio buffer; skipped')
+    if samples.size % len(channel_map):
+        raise AudioFormatError(
+            f'audio buffer of {samples.size} samples is not a whole number of '
+            f'{len(channel_map)}-channel frames (truncated?); skipped')
+    missing = [c for c in wanted_channels if c not in channel_map]
+    if missing:
+        raise AudioFormatError(
+            f'audio buffer lacks channel(s) {missing} (channel_map {channel_map}); skipped')
+    frames = samples.reshape(-1, len(channel_map))
+    rows = [channel_map.index(c) for c in wanted_channels]
+    return AudioChunk(frames[:, rows].T.astype(np.float32) / INT16_FULL_SCALE,
+                      sample_rate, stamp_ns)
+
+
+class ContinuityMonitor:
+    """Notices gaps and overlaps between consecutive buffers from their stamps.
+
+    A gap is a buffer whose first sample comes later than the previous buffer's end by more
+    than `tolerance_s` (dropped messages, a stalled driver); the caller decides whether to
+    reset its state.
+    """
+
+    def __init__(self, tolerance_s: float = 0.02):
+        self._tolerance_ns = int(tolerance_s * 1e9)
+        self._expected_ns: Optional[int] = None
+
+    def check(self, chunk: AudioChunk) -> float:
+        """Seconds of audio missing before `chunk` (negative: overlap; 0: continuous)."""
+        gap_ns = 0 if self._expected_ns is None else chunk.stamp_ns - self._expected_ns
+        self._expected_ns = chunk.stamp_ns + int(round(chunk.duration_s * 1e9))
+        return gap_ns / 1e9 if abs(gap_ns) > self._tolerance_ns else 0.0
+
+
+def rms(samples: np.ndarray) -> float:
+    """Root-mean-square level, full scale 1.0."""
+    return float(np.sqrt(np.mean(np.square(samples, dtype=np.float64)))) if samples.size else 0.0
