@@ -47,9 +47,10 @@ NODES = {spec.name: spec for spec in (
                       '/speech_localization/confidence': 'std_msgs/msg/Float32',
                       '/speech_localization/source_pose': 'geometry_msgs/msg/PoseStamped',
                       '/speech_localization/visualization': 'visualization_msgs/msg/Marker',
-                      **DIAGNOSTICS}),
+                      **DIAGNOSTICS},
+             inputs=('/naoqi_driver/audio',)),
     NodeSpec('audio_recorder', 'speech_event', 'audio_recorder',
-             'speech_event_configuration.yaml', outputs={}),
+             'speech_event_configuration.yaml', outputs={}, inputs=('/naoqi_driver/audio',)),
 )}
 
 DEFAULT_NODES = ('person_detection', 'face_detection', 'speech_recognition',

@@ -19,7 +19,7 @@ from typing import Dict, List, Sequence
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 
-from dec_bags.node_registry import DEFAULT_NODES, NODES, NodeSpec
+from dec_bags.node_registry import DEFAULT_NODES, DIAGNOSTICS, NODES, NodeSpec
 from dec_bags.player import BagPlayer, EchoTracker
 from dec_bags.processes import (NodeProcess, NodeProcessError, default_params_file,
                                 start_node, stop_node)
@@ -102,10 +102,12 @@ def _is_ready(node, spec: NodeSpec) -> bool:
 
 
 def wait_until_quiet(recorder: BagRecorder, settle: float, timeout: float) -> None:
+    """Until no output but the periodic /diagnostics has come for `settle` seconds."""
     deadline = time.monotonic() + timeout
     last_total, last_change = -1, time.monotonic()
     while time.monotonic() < deadline:
-        total = sum(recorder.counts.values())
+        total = sum(count for topic, count in recorder.counts.items()
+                    if topic not in DIAGNOSTICS)
         if total != last_total:
             last_total, last_change = total, time.monotonic()
         elif time.monotonic() - last_change >= settle:

@@ -5,6 +5,7 @@ whose message says what was wrong, for a throttled warning. Nothing here assumes
 of the channels: they are looked up by id in the message's channel_map.
 """
 
+from collections import deque
 from dataclasses import dataclass
 from typing import Optional, Sequence
 
@@ -29,6 +30,11 @@ class AudioChunk:
     def duration_s(self) -> float:
         return self.samples.shape[1] / self.sample_rate
 
+    @property
+    def end_ns(self) -> int:
+        """Time just after the last sample."""
+        return self.stamp_ns + int(round(self.duration_s * 1e9))
+
 
 def decode_buffer(data, channel_map: Sequence[int], sample_rate: int, stamp_ns: int,
                   wanted_channels: Sequence[int], expected_rate: int) -> AudioChunk:
@@ -37,6 +43,12 @@ def decode_buffer(data, channel_map: Sequence[int], sample_rate: int, stamp_ns: 
         raise AudioFormatError(
             f'audio at {sample_rate} Hz, expected {expected_rate} Hz (input sample rate '
             f'parameter); buffer skipped')
+    pcm = deinterleave(data, channel_map, wanted_channels)
+    return AudioChunk(pcm.astype(np.float32) / INT16_FULL_SCALE, sample_rate, stamp_ns)
+
+
+def deinterleave(data, channel_map: Sequence[int], wanted_channels: Sequence[int]) -> np.ndarray:
+    """The int16 samples of `wanted_channels` (channel ids), [channels, n] in that order."""
     channel_map = list(channel_map)
     if not channel_map:
         raise AudioFormatError('audio buffer with an empty channel_map; skipped')
@@ -53,8 +65,7 @@ def decode_buffer(data, channel_map: Sequence[int], sample_rate: int, stamp_ns: 
             f'audio buffer lacks channel(s) {missing} (channel_map {channel_map}); skipped')
     frames = samples.reshape(-1, len(channel_map))
     rows = [channel_map.index(c) for c in wanted_channels]
-    return AudioChunk(frames[:, rows].T.astype(np.float32) / INT16_FULL_SCALE,
-                      sample_rate, stamp_ns)
+    return frames[:, rows].T
 
 
 class ContinuityMonitor:
@@ -71,11 +82,66 @@ class ContinuityMonitor:
 
     def check(self, chunk: AudioChunk) -> float:
         """Seconds of audio missing before `chunk` (negative: overlap; 0: continuous)."""
-        gap_ns = 0 if self._expected_ns is None else chunk.stamp_ns - self._expected_ns
-        self._expected_ns = chunk.stamp_ns + int(round(chunk.duration_s * 1e9))
+        return self.check_span(chunk.stamp_ns, chunk.end_ns)
+
+    def check_span(self, stamp_ns: int, end_ns: int) -> float:
+        """As `check`, for a buffer from `stamp_ns` (first sample) to `end_ns`."""
+        gap_ns = 0 if self._expected_ns is None else stamp_ns - self._expected_ns
+        self._expected_ns = end_ns
         return gap_ns / 1e9 if abs(gap_ns) > self._tolerance_ns else 0.0
 
 
 def rms(samples: np.ndarray) -> float:
     """Root-mean-square level, full scale 1.0."""
     return float(np.sqrt(np.mean(np.square(samples, dtype=np.float64)))) if samples.size else 0.0
+
+
+@dataclass(frozen=True)
+class AudioWindow:
+    """Consecutive chunks joined: what one localization estimate analyses."""
+
+    samples: np.ndarray       # float32 [channels, n]
+    start_ns: int             # time of the first sample
+    end_ns: int               # time just after the last sample
+    continues_previous: bool  # the audio ran on unbroken since the previous window
+
+    @property
+    def centre_ns(self) -> int:
+        return (self.start_ns + self.end_ns) // 2
+
+
+class WindowScheduler:
+    """Keeps the last `n_chunks` chunks and hands out a window of them every `period_s` of
+    audio time, so the rate of estimates follows the audio, not the wall clock (a replay at
+    any speed gives the same windows). `reset()` after a gap starts the accumulation over."""
+
+    def __init__(self, n_chunks: int, period_s: float):
+        self._chunks = deque(maxlen=n_chunks)
+        self._period_ns = int(round(period_s * 1e9))
+        self._next_due_ns: Optional[int] = None
+        self._continuous = False
+
+    def reset(self) -> None:
+        self._chunks.clear()
+        self._next_due_ns = None
+        self._continuous = False
+
+    def add(self, chunk: AudioChunk) -> Optional[AudioWindow]:
+        """Take `chunk`; return a window when one is due, else None."""
+        self._chunks.append(chunk)
+        end_ns = chunk.end_ns
+        if len(self._chunks) < self._chunks.maxlen:
+            return None
+        if self._next_due_ns is None:
+            self._next_due_ns = end_ns
+        if end_ns < self._next_due_ns:
+            return None
+        # Due times advance by whole periods, so that the average rate is the one asked for
+        # although windows end on chunk boundaries; after falling behind, start afresh.
+        self._next_due_ns += self._period_ns
+        if self._next_due_ns <= end_ns:
+            self._next_due_ns = end_ns + self._period_ns
+        window = AudioWindow(np.concatenate([c.samples for c in self._chunks], axis=1),
+                             self._chunks[0].stamp_ns, end_ns, self._continuous)
+        self._continuous = True
+        return window
