@@ -1,0 +1,178 @@
+"""RGB-D camera input shared by the vision nodes: topics per camera, subscriptions with the
+sensor-data QoS, approximate-time pairing, decoding and checks, and processing of the newest
+pair on a worker thread so the executor thread only receives.
+
+realsense and pepper select that camera's topics (the package's data/pepper_topics.yaml);
+any other value reads the RealSense topic names, as recorded bags do.
+"""
+
+import time
+import traceback
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Dict, Optional, Type
+
+import numpy as np
+import yaml
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import CameraInfo, CompressedImage, Image
+from std_msgs.msg import Header
+
+from dec_common import image_codec
+from dec_common.depth_sampling import Intrinsics
+from dec_common.latest_worker import LatestWorker
+from dec_common.rgbd_pairing import RgbdPairer
+
+# The synchroniser slop of spec D4.2.1: Pepper's two cameras are not synchronised.
+SLOP_S = {'realsense': 0.1, 'pepper': 5.0}
+WARNING_PERIOD_S = 5.0
+
+
+@dataclass(frozen=True)
+class CameraTopics:
+    color: str
+    color_type: Type
+    depth: str
+    depth_type: Type
+    color_info: str
+    slop_s: float
+
+
+def camera_topics(camera: str, use_compressed: bool, topics_file: Path) -> CameraTopics:
+    """The topics a node reads for `camera`, from the package's topics file."""
+    topics: Dict[str, str] = yaml.safe_load(Path(topics_file).read_text())
+    if camera == 'pepper':
+        # Pepper's depth camera has no compressedDepth stream (spec Table 2)
+        return CameraTopics(
+            topics['PepperFrontCameraCompressed' if use_compressed else 'PepperFrontCamera'],
+            CompressedImage if use_compressed else Image,
+            topics['PepperDepthCamera'], Image, topics['PepperFrontCameraInfo'],
+            SLOP_S['pepper'])
+    return CameraTopics(
+        topics['RealSenseCameraRGBCompressed' if use_compressed else 'RealSenseCameraRGB'],
+        CompressedImage if use_compressed else Image,
+        topics['RealSenseCameraDepthCompressed' if use_compressed else 'RealSenseCameraDepth'],
+        CompressedImage if use_compressed else Image,
+        topics['RealSenseCameraInfo'], SLOP_S['realsense'])
+
+
+@dataclass(frozen=True)
+class RgbdFrame:
+    """One decoded colour + depth pair."""
+
+    header: Header              # the colour image's
+    color: np.ndarray           # BGR uint8 [H, W, 3]
+    depth: np.ndarray           # float32 metres, 0 = no reading; may differ in size (Pepper)
+    intrinsics: Optional[Intrinsics]   # None until a valid colour CameraInfo arrived
+    received: float             # time.monotonic() when the colour image arrived
+
+
+def _stamp_ns(header: Header) -> int:
+    return header.stamp.sec * 1_000_000_000 + header.stamp.nanosec
+
+
+def _decode_color(msg) -> np.ndarray:
+    if isinstance(msg, CompressedImage):
+        return image_codec.decode_compressed_color(msg.format, msg.data)
+    return image_codec.decode_color(msg.encoding, msg.height, msg.width, msg.step, msg.data)
+
+
+def _decode_depth(msg) -> np.ndarray:
+    if isinstance(msg, CompressedImage):
+        return image_codec.decode_compressed_depth(msg.format, msg.data)
+    return image_codec.decode_depth(msg.encoding, msg.height, msg.width, msg.step, msg.data,
+                                    bool(msg.is_bigendian))
+
+
+def check_sizes(color: np.ndarray, depth: np.ndarray) -> None:
+    """Depth may have another resolution (Pepper), but must cover the same field of view."""
+    color_h, color_w = color.shape[:2]
+    depth_h, depth_w = depth.shape[:2]
+    if abs(color_w * depth_h - color_h * depth_w) > max(color_w, color_h):
+        raise image_codec.ImageFormatError(
+            f'colour {color_w}x{color_h} and depth {depth_w}x{depth_h} images have different '
+            f'aspect ratios: not the same view; pair skipped')
+
+
+class RgbdInput:
+    """Subscribes to one camera and calls `on_frame(RgbdFrame)` on a worker thread.
+
+    Only the newest pair is processed: pairs that arrive while the worker is busy replace
+    the waiting one and are counted as dropped. Problems with the input are logged as
+    throttled warnings and the pair is skipped; the node keeps running.
+    """
+
+    def __init__(self, node: Node, topics: CameraTopics, on_frame: Callable[[RgbdFrame], None],
+                 image_timeout_s: float):
+        self._node = node
+        self._topics = topics
+        self._on_frame = on_frame
+        self._image_timeout_s = image_timeout_s
+        self._pairer = RgbdPairer(topics.slop_s)
+        self._intrinsics: Optional[Intrinsics] = None
+        self._last_image = time.monotonic()
+        self.counts = {'color': 0, 'depth': 0, 'pairs': 0, 'bad': 0}
+        self._worker = LatestWorker(self._process, name=f'{node.get_name()}-frames')
+        group = MutuallyExclusiveCallbackGroup()   # the pairer is used from one thread
+        node.create_timer(1.0, self._check_timeout, callback_group=group)
+        node.create_subscription(CameraInfo, topics.color_info, self._on_info,
+                                 qos_profile_sensor_data, callback_group=group)
+        node.create_subscription(topics.depth_type, topics.depth, self._on_depth,
+                                 qos_profile_sensor_data, callback_group=group)
+        node.create_subscription(topics.color_type, topics.color, self._on_color,
+                                 qos_profile_sensor_data, callback_group=group)
+
+    @property
+    def dropped(self) -> int:
+        """Pairs never processed: replaced while waiting, or never matched with depth."""
+        return self._worker.dropped + self._pairer.unpaired_colors
+
+    def _on_info(self, msg: CameraInfo) -> None:
+        self._intrinsics = Intrinsics.from_k(msg.k)
+
+    def _on_color(self, msg) -> None:
+        self.counts['color'] += 1
+        self._last_image = time.monotonic()
+        self._submit(self._pairer.add_color(_stamp_ns(msg.header), (msg, time.monotonic())))
+
+    def _on_depth(self, msg) -> None:
+        self.counts['depth'] += 1
+        self._submit(self._pairer.add_depth(_stamp_ns(msg.header), msg))
+
+    def _submit(self, pair) -> None:
+        if pair is not None:
+            self.counts['pairs'] += 1
+            self._worker.submit(pair)
+
+    def _process(self, pair) -> None:
+        (color_msg, received), depth_msg = pair
+        try:
+            color = _decode_color(color_msg)
+            depth = _decode_depth(depth_msg)
+            check_sizes(color, depth)
+        except image_codec.ImageFormatError as error:
+            self.counts['bad'] += 1
+            self._node.get_logger().warning(f'{error}', throttle_duration_sec=WARNING_PERIOD_S)
+            return
+        try:
+            self._on_frame(RgbdFrame(color_msg.header, color, depth, self._intrinsics,
+                                     received))
+        except Exception:  # noqa: BLE001 - one bad frame must not stop the node
+            self.counts['bad'] += 1
+            self._node.get_logger().error(
+                f'processing the frame at {color_msg.header.stamp.sec}.'
+                f'{color_msg.header.stamp.nanosec:09d} failed:\n{traceback.format_exc(limit=6)}',
+                throttle_duration_sec=WARNING_PERIOD_S)
+
+    def _check_timeout(self) -> None:
+        silent_s = time.monotonic() - self._last_image
+        if silent_s > self._image_timeout_s:
+            self._node.get_logger().warning(
+                f'no colour image on {self._topics.color} for {silent_s:.0f} s '
+                f'(imageTimeout {self._image_timeout_s:g} s); still waiting',
+                throttle_duration_sec=max(self._image_timeout_s, WARNING_PERIOD_S))
+
+    def close(self) -> None:
+        self._worker.stop()

@@ -1,0 +1,48 @@
+"""Process only the newest item, on a thread of its own.
+
+Receiving callbacks hand items over with `submit` and return at once, so the executor
+thread never waits for heavy work; an item not yet started when a newer one arrives is
+dropped (counted), so the output never lags behind a backlog.
+"""
+
+import threading
+from typing import Any, Callable, Optional
+
+
+class LatestWorker:
+
+    def __init__(self, process: Callable[[Any], None], name: str = 'latest-worker'):
+        self._process = process
+        self._condition = threading.Condition()
+        self._pending: Optional[Any] = None
+        self._has_pending = False
+        self._stopping = False
+        self.submitted = self.processed = self.dropped = 0
+        self._thread = threading.Thread(target=self._run, name=name, daemon=True)
+        self._thread.start()
+
+    def submit(self, item: Any) -> None:
+        with self._condition:
+            if self._has_pending:
+                self.dropped += 1
+            self._pending, self._has_pending = item, True
+            self.submitted += 1
+            self._condition.notify()
+
+    def _run(self) -> None:
+        while True:
+            with self._condition:
+                while not self._has_pending and not self._stopping:
+                    self._condition.wait()
+                if self._stopping:
+                    return
+                item, self._pending, self._has_pending = self._pending, None, False
+            self._process(item)
+            with self._condition:
+                self.processed += 1
+
+    def stop(self, timeout: float = 5.0) -> None:
+        with self._condition:
+            self._stopping = True
+            self._condition.notify()
+        self._thread.join(timeout)

@@ -1,0 +1,229 @@
+"""Object detectors on ONNX Runtime: pre-processing, decoding, class filter, NMS.
+
+Two model layouts, told apart by the file's outputs:
+- YOLO (Ultralytics YOLO11 / YOLOv8 export, the deliverable's person_detection_yolov11m.onnx):
+  one output [1, 4 + classes, N] of (cx, cy, w, h, class scores), class names in the ONNX
+  metadata `names`.
+- NanoDet-m (the embedded default, COCO-80): per stride 8/16/32 a score output [1, N, 80]
+  (probabilities) and a box-distribution output [1, N, 44] (4 sides x 11 bins, GFL).
+Each gets the input it was trained on: YOLO a letterbox (aspect ratio kept, grey padding)
+in RGB / 255; NanoDet-m a plain resize (its training used keep_ratio: false; measured on the
+bus photo: 4 of 4 people found this way, 2 of 4 letterboxed) in BGR with its mean and std.
+Detections below the confidence threshold or outside the target classes are dropped before
+NMS, and NMS runs per class with its own IoU threshold.
+"""
+
+import ast
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional, Sequence, Tuple
+
+import cv2
+import numpy as np
+import onnxruntime
+import supervision as sv
+
+COCO_CLASSES = (
+    'person', 'bicycle', 'car', 'motorcycle', 'airplane', 'bus', 'train', 'truck', 'boat',
+    'traffic light', 'fire hydrant', 'stop sign', 'parking meter', 'bench', 'bird', 'cat',
+    'dog', 'horse', 'sheep', 'cow', 'elephant', 'bear', 'zebra', 'giraffe', 'backpack',
+    'umbrella', 'handbag', 'tie', 'suitcase', 'frisbee', 'skis', 'snowboard', 'sports ball',
+    'kite', 'baseball bat', 'baseball glove', 'skateboard', 'surfboard', 'tennis racket',
+    'bottle', 'wine glass', 'cup', 'fork', 'knife', 'spoon', 'bowl', 'banana', 'apple',
+    'sandwich', 'orange', 'broccoli', 'carrot', 'hot dog', 'pizza', 'donut', 'cake', 'chair',
+    'couch', 'potted plant', 'bed', 'dining table', 'toilet', 'tv', 'laptop', 'mouse',
+    'remote', 'keyboard', 'cell phone', 'microwave', 'oven', 'toaster', 'sink',
+    'refrigerator', 'book', 'clock', 'vase', 'scissors', 'teddy bear', 'hair drier',
+    'toothbrush')
+LETTERBOX_FILL = 114
+NANODET_STRIDES = (8, 16, 32)
+NANODET_MEAN_BGR = (103.53, 116.28, 123.675)
+NANODET_STD_BGR = (57.375, 57.12, 58.395)
+
+
+class ModelError(RuntimeError):
+    """A model file that is missing, unreadable or of an unknown layout."""
+
+
+@dataclass(frozen=True)
+class InputTransform:
+    """How an image was scaled and padded into the network input, and back."""
+
+    scale_x: float
+    scale_y: float
+    pad_x: float = 0.0
+    pad_y: float = 0.0
+
+    def to_image(self, boxes_xyxy: np.ndarray, width: int, height: int) -> np.ndarray:
+        boxes = (boxes_xyxy - [self.pad_x, self.pad_y, self.pad_x, self.pad_y]) / \
+            [self.scale_x, self.scale_y, self.scale_x, self.scale_y]
+        return np.clip(boxes, 0, [width, height, width, height]).astype(np.float32)
+
+
+def letterbox(bgr: np.ndarray, width: int, height: int) -> Tuple[np.ndarray, InputTransform]:
+    """The network input [1, 3, height, width] (RGB / 255), the image centred, ratio kept."""
+    image_h, image_w = bgr.shape[:2]
+    scale = min(width / image_w, height / image_h)
+    new_w, new_h = int(round(image_w * scale)), int(round(image_h * scale))
+    pad_x, pad_y = (width - new_w) // 2, (height - new_h) // 2
+    canvas = np.full((height, width, 3), LETTERBOX_FILL, np.uint8)
+    canvas[pad_y:pad_y + new_h, pad_x:pad_x + new_w] = cv2.resize(
+        bgr, (new_w, new_h), interpolation=cv2.INTER_LINEAR)
+    tensor = cv2.dnn.blobFromImage(canvas, 1.0 / 255.0, swapRB=True)
+    return tensor, InputTransform(scale, scale, float(pad_x), float(pad_y))
+
+
+def resize_normalised(bgr: np.ndarray, width: int, height: int, mean: Sequence[float],
+                      std: Sequence[float]) -> Tuple[np.ndarray, InputTransform]:
+    """The network input [1, 3, height, width]: the image resized, (BGR - mean) / std."""
+    image_h, image_w = bgr.shape[:2]
+    resized = cv2.resize(bgr, (width, height), interpolation=cv2.INTER_LINEAR)
+    tensor = ((resized.astype(np.float32) - mean) / np.asarray(std, np.float32))
+    return (np.ascontiguousarray(tensor.transpose(2, 0, 1)[None], dtype=np.float32),
+            InputTransform(width / image_w, height / image_h))
+
+
+def class_ids_for(names: Sequence[str], target_classes: Sequence[str]) -> Optional[np.ndarray]:
+    """Indices of `target_classes` in `names`; None for [all]. Unknown names raise ValueError."""
+    if list(target_classes) == ['all']:
+        return None
+    unknown = [c for c in target_classes if c not in names]
+    if unknown:
+        raise ValueError(f'unknown class name(s) {unknown}; the model knows: {", ".join(names)}')
+    return np.array([names.index(c) for c in target_classes], dtype=int)
+
+
+def nms_per_class(boxes: np.ndarray, scores: np.ndarray, class_ids: np.ndarray,
+                  iou_threshold: float) -> np.ndarray:
+    """Indices kept by non-maximum suppression applied within each class."""
+    if len(boxes) == 0:
+        return np.zeros(0, dtype=int)
+    # shifting each class into its own region lets one NMS pass keep classes apart
+    offset = (boxes.max() + 1.0) * class_ids[:, None].astype(np.float32)
+    shifted = boxes + offset
+    xywh = np.column_stack([shifted[:, :2], shifted[:, 2:] - shifted[:, :2]])
+    kept = cv2.dnn.NMSBoxes(xywh.tolist(), scores.tolist(), 0.0, iou_threshold)
+    return np.array(kept, dtype=int).reshape(-1)
+
+
+def load_session(path: Path, threads: int = 0) -> onnxruntime.InferenceSession:
+    """An ONNX Runtime CPU session; a missing or broken file raises ModelError naming it."""
+    path = Path(path)
+    if not path.is_file():
+        raise ModelError(f'model file {path} not found')
+    options = onnxruntime.SessionOptions()
+    options.log_severity_level = 3
+    options.intra_op_num_threads = threads
+    try:
+        return onnxruntime.InferenceSession(str(path), options,
+                                            providers=['CPUExecutionProvider'])
+    except Exception as error:  # noqa: BLE001 - onnxruntime raises several kinds
+        raise ModelError(f'model file {path} does not load (corrupt or truncated?): '
+                         f'{error}') from None
+
+
+class Detector:
+    """Base: one ONNX session, letterboxed input, typed sv.Detections out."""
+
+    def __init__(self, session: onnxruntime.InferenceSession, class_names: Sequence[str]):
+        self.session = session
+        self.class_names = tuple(class_names)
+        model_input = session.get_inputs()[0]
+        self.input_name = model_input.name
+        self.input_height, self.input_width = int(model_input.shape[2]), int(model_input.shape[3])
+
+    def warm_up(self) -> None:
+        """One pass over a zero image, so the first camera frame is not slow."""
+        self.session.run(None, {self.input_name: np.zeros(
+            (1, 3, self.input_height, self.input_width), np.float32)})
+
+    def detect(self, bgr: np.ndarray, confidence_threshold: float,
+               class_filter: Optional[np.ndarray], iou_threshold: float) -> sv.Detections:
+        tensor, transform = self._prepare(bgr)
+        outputs = self.session.run(None, {self.input_name: tensor})
+        boxes, scores, class_ids = self._decode(outputs)
+        keep = scores >= confidence_threshold
+        if class_filter is not None:
+            keep &= np.isin(class_ids, class_filter)
+        boxes, scores, class_ids = boxes[keep], scores[keep], class_ids[keep]
+        kept = nms_per_class(boxes, scores, class_ids, iou_threshold)
+        image_h, image_w = bgr.shape[:2]
+        return sv.Detections(xyxy=transform.to_image(boxes[kept], image_w, image_h).reshape(-1, 4),
+                             confidence=scores[kept].astype(np.float32),
+                             class_id=class_ids[kept].astype(int))
+
+    def _prepare(self, bgr: np.ndarray) -> Tuple[np.ndarray, InputTransform]:
+        """The network input for `bgr`, and how to map boxes back."""
+        raise NotImplementedError
+
+    def _decode(self, outputs) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(boxes xyxy in network-input pixels, best score, its class) per candidate."""
+        raise NotImplementedError
+
+
+class YoloDetector(Detector):
+    """Ultralytics YOLO11 / YOLOv8 ONNX export: [1, 4 + classes, N]."""
+
+    def _prepare(self, bgr):
+        return letterbox(bgr, self.input_width, self.input_height)
+
+    def _decode(self, outputs):
+        predictions = outputs[0][0].T                     # [N, 4 + classes]
+        centre, size = predictions[:, :2], predictions[:, 2:4]
+        class_scores = predictions[:, 4:]
+        class_ids = class_scores.argmax(axis=1)
+        scores = class_scores[np.arange(len(class_ids)), class_ids]
+        return np.hstack([centre - size / 2, centre + size / 2]), scores, class_ids
+
+
+class NanoDetDetector(Detector):
+    """NanoDet-m: per stride, class probabilities [1, N, 80] and GFL distances [1, N, 44]."""
+
+    def __init__(self, session, class_names):
+        super().__init__(session, class_names)
+        self._grids = {}
+        for stride in NANODET_STRIDES:
+            cells_x, cells_y = self.input_width // stride, self.input_height // stride
+            ys, xs = np.mgrid[0:cells_y, 0:cells_x]
+            centres = (np.stack([xs.ravel(), ys.ravel()], axis=1) + 0.5) * stride
+            self._grids[cells_x * cells_y] = (stride, centres.astype(np.float32))
+
+    def _prepare(self, bgr):
+        return resize_normalised(bgr, self.input_width, self.input_height, NANODET_MEAN_BGR,
+                                 NANODET_STD_BGR)
+
+    def _decode(self, outputs):
+        by_shape = {}
+        for output in outputs:
+            by_shape.setdefault(output.shape[1], []).append(output[0])
+        boxes, scores, class_ids = [], [], []
+        for cells, (stride, centres) in self._grids.items():
+            score_map, distribution = sorted(by_shape[cells],
+                                             key=lambda a: a.shape[1] != len(self.class_names))
+            bins = distribution.reshape(cells, 4, -1)
+            weights = np.exp(bins - bins.max(axis=2, keepdims=True))
+            weights /= weights.sum(axis=2, keepdims=True)
+            distances = (weights * np.arange(bins.shape[2])).sum(axis=2) * stride  # l t r b
+            boxes.append(np.hstack([centres - distances[:, :2], centres + distances[:, 2:]]))
+            ids = score_map.argmax(axis=1)
+            class_ids.append(ids)
+            scores.append(score_map[np.arange(cells), ids])
+        return np.vstack(boxes), np.concatenate(scores), np.concatenate(class_ids)
+
+
+def load_detector(path: Path, threads: int = 0) -> Detector:
+    """The detector for the model file at `path`, chosen by its output layout."""
+    session = load_session(path, threads)
+    outputs = session.get_outputs()
+    if len(outputs) == 1 and len(outputs[0].shape) == 3:
+        names = session.get_modelmeta().custom_metadata_map.get('names')
+        if names is None:
+            raise ModelError(f'{path}: a YOLO-layout model without class names in its '
+                             f'metadata (names); export it with Ultralytics')
+        class_map = ast.literal_eval(names)
+        return YoloDetector(session, [class_map[i] for i in sorted(class_map)])
+    if len(outputs) == 2 * len(NANODET_STRIDES):
+        return NanoDetDetector(session, COCO_CLASSES)
+    raise ModelError(f'{path}: unknown detector layout (outputs '
+                     f'{[(o.name, o.shape) for o in outputs]}); expected an Ultralytics YOLO '
+                     f'export or NanoDet-m')
