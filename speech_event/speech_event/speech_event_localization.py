@@ -18,7 +18,6 @@ from naoqi_bridge_msgs.msg import AudioBuffer
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.duration import Duration
 from rclpy.node import Node
-from rclpy.qos import qos_profile_sensor_data
 from rclpy.time import Time
 from std_msgs.msg import Float32, Header
 from visualization_msgs.msg import Marker
@@ -27,6 +26,7 @@ from dec_common.node_runner import StartupError
 from dec_common.parameters import declare_parameters
 from speech_event.audio_input import (AudioFormatError, AudioWindow, ContinuityMonitor,
                                       WindowScheduler, decode_buffer)
+from speech_event.audio_qos import audio_subscription_qos
 from speech_event.microphone_array import GeometryError, load_pepper_microphone_array
 from speech_event.speech_event_parameters import SPEECH_LOCALIZATION_PARAMETERS
 from speech_event.srp_phat import (Localizer, LocalizationResult, SettingsError, SrpPhat,
@@ -36,6 +36,8 @@ from speech_event.srp_phat import (Localizer, LocalizationResult, SettingsError,
 NOMINAL_SOURCE_DISTANCE_M = 1.0
 DIAGNOSTICS_PERIOD_S = 1.0
 WARNING_THROTTLE_S = 5.0
+# Estimate windows of audio the subscription queues while the executor is busy.
+AUDIO_QUEUE_WINDOWS = 2
 
 
 class SpeechLocalizationNode(Node):
@@ -77,8 +79,9 @@ class SpeechLocalizationNode(Node):
         self._localize_request = self.create_guard_condition(
             self._localize_pending, callback_group=MutuallyExclusiveCallbackGroup())
         # Last, so that the node is ready once it subscribes (replay waits for this).
-        self.create_subscription(AudioBuffer, config.microphone_topic, self._on_audio,
-                                 qos_profile_sensor_data)
+        self.create_subscription(
+            AudioBuffer, config.microphone_topic, self._on_audio,
+            audio_subscription_qos(AUDIO_QUEUE_WINDOWS * config.num_chunks_for_localization))
         self.get_logger().info(
             f'speech_localization listening on {config.microphone_topic}: microphones '
             f'{", ".join(self._array.names)} in frame {self._array.frame_id}; SRP-PHAT over '
