@@ -10,31 +10,40 @@ import subprocess
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import List, Optional, Sequence, Tuple
+from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 import pyroomacoustics as pra
+import yaml
 from scipy.io import wavfile
 from scipy.signal import resample_poly
 
 FS = 48000
 CHUNK_SAMPLES = 4096  # samples per channel in one /naoqi_driver/audio message
-# Pepper's head microphones (head frame, metres: x forward, y left). This is the row order of
-# every [4, n] array here; it is also naoqi_driver's interleaving order (CHANNEL_MAP).
-MICROPHONES = {
-    'REAR_LEFT': (-0.0267, 0.0343, 0.2066),
-    'REAR_RIGHT': (-0.0267, -0.0343, 0.2066),
-    'FRONT_LEFT': (0.0313, 0.0343, 0.2066),
-    'FRONT_RIGHT': (0.0313, -0.0343, 0.2066),
-}
-# AudioBuffer.CHANNEL_* ids of the microphones, and the order naoqi_driver interleaves them.
-NAOQI_CHANNEL = {'FRONT_LEFT': 0, 'FRONT_RIGHT': 2, 'REAR_LEFT': 3, 'REAR_RIGHT': 5}
+# AudioBuffer.CHANNEL_* ids in the order naoqi_driver interleaves them.
 CHANNEL_MAP = [3, 5, 0, 2]
+WORKSPACE = Path(__file__).resolve().parents[2]
+# Pepper's microphone geometry, shared with the speech_event nodes.
+GEOMETRY_PATH = WORKSPACE / 'speech_event' / 'data' / 'pepper_microphones.yaml'
+
+
+def _load_microphones() -> Tuple[Dict[str, Tuple[float, ...]], Dict[str, int]]:
+    """Positions (head frame, metres: x forward, y left) and channel ids by name, in
+    CHANNEL_MAP order."""
+    entries = yaml.safe_load(GEOMETRY_PATH.read_text())['microphones']
+    by_channel = {entry['channel']: name for name, entry in entries.items()}
+    names = [by_channel[channel] for channel in CHANNEL_MAP]
+    return ({name: tuple(entries[name]['position']) for name in names},
+            {name: entries[name]['channel'] for name in names})
+
+
+# MICROPHONES' order is the row order of every [4, n] array here, and naoqi_driver's
+# interleaving order.
+MICROPHONES, NAOQI_CHANNEL = _load_microphones()
 
 # Speech is scaled to this RMS (over its segments, mean over microphones), noise to snr_db
 # below it: at 10 dB the fan sits at about -40 dBFS, its level in the recording.
 SPEECH_RMS_DBFS = -30.0
-WORKSPACE = Path(__file__).resolve().parents[2]
 FAN_NOISE_PATH = WORKSPACE.parent / 'shared/data/pepper_fan_noise_48k_1s.npy'
 FAN_HZ = 185.0
 SILENCE_THRESHOLD = 0.01  # of the peak: where espeak's waveform starts and ends
@@ -204,6 +213,23 @@ def speech_azimuths(rt60_s: Optional[float] = None) -> AudioScenario:
     phrases = [('hello robot', 0.0), ('please follow me', 90.0), ('what time is it', 180.0),
                ('turn around', -90.0), ('where are you', 45.0)]
     return AudioScenario(13.0, _spaced(phrases, 1.0, 2.5), rt60_s=rt60_s)
+
+
+AROUND_PHRASES = ('hello robot', 'please follow me', 'what time is it', 'turn around',
+                  'where are you', 'come here', 'look at me', 'good morning', 'stop please',
+                  'how are you', 'i am over here', 'can you hear me')
+
+
+def speech_around(n_directions: int = 12, rt60_s: Optional[float] = None,
+                  first_azimuth_deg: float = 15.0) -> AudioScenario:
+    """One sentence from each of `n_directions` azimuths evenly spaced all around, one
+    every 2 s; the default directions (15, 45, ... degrees) lie between the points of a
+    10-degree grid, the hardest case for a grid search."""
+    step = 360.0 / n_directions
+    phrases = [(AROUND_PHRASES[k % len(AROUND_PHRASES)],
+                float(180.0 - (180.0 - first_azimuth_deg - k * step) % 360.0))
+               for k in range(n_directions)]
+    return AudioScenario(1.0 + 2.0 * n_directions, _spaced(phrases, 0.5, 2.0), rt60_s=rt60_s)
 
 
 def noise_only(duration_s: float = 3.0) -> AudioScenario:

@@ -71,6 +71,9 @@ SCENARIOS: Dict[str, Callable[[], BagScenario]] = {
                                            audio=audio_scene.speech_azimuths()),
     'speech_azimuths_reverb': lambda: BagScenario(
         'speech_azimuths_reverb', audio=audio_scene.speech_azimuths(rt60_s=0.4)),
+    'speech_around': lambda: BagScenario('speech_around', audio=audio_scene.speech_around()),
+    'speech_around_reverb': lambda: BagScenario(
+        'speech_around_reverb', audio=audio_scene.speech_around(rt60_s=0.4)),
     'noise_only': lambda: BagScenario('noise_only', audio=audio_scene.noise_only()),
     'sample': _sample,
 }

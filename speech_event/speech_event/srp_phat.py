@@ -15,6 +15,7 @@ from typing import Optional
 
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
+from scipy.fft import rfft
 from scipy.signal import get_window
 
 from speech_event.audio_input import rms
@@ -83,7 +84,9 @@ class SrpPhat:
         self.azimuths_deg = np.arange(settings.angular_resolution) * (
             360.0 / settings.angular_resolution)
         self._bins = settings.frequency_bins()
-        self._window = get_window('hann', settings.nfft)   # periodic, as for an STFT
+        # Periodic Hann, as for an STFT; float32 like the audio, because scipy's
+        # single-precision FFT costs a quarter of numpy's double-precision one here.
+        self._window = get_window('hann', settings.nfft).astype(np.float32)
         first, second = (np.array(index) for index in
                          zip(*combinations(range(len(mic_positions)), 2)))
         self._pairs = (first, second)
@@ -104,7 +107,7 @@ class SrpPhat:
             raise ValueError(f'{signals.shape[1]} samples per microphone, fewer than nfft '
                              f'{nfft}')
         frames = sliding_window_view(signals, nfft, axis=1)[:, ::nfft // 2]
-        return np.fft.rfft(frames * self._window, axis=-1)
+        return rfft(frames * self._window, axis=-1)
 
     def steered_response(self, spectra: np.ndarray) -> np.ndarray:
         """Steered response per azimuth of an STFT [microphones, frames, frequencies]."""

@@ -1,0 +1,167 @@
+"""Speech localization accuracy and cost: the node's SRP-PHAT against pyroomacoustics' own.
+
+    scripts/bench localization [--directions 12] [--seed 0] [--freq-range MIN MAX]
+
+Sentences from `--directions` azimuths evenly around Pepper's array (15, 45, ... degrees:
+between the points of the default 10-degree grid), in an anechoic and in a reverberant room
+(RT60 0.4 s), both with Pepper's fan noise at 10 dB SNR. Every window the node could analyse
+(num_chunks_for_localization messages, stepping one message) that lies at least half inside
+a sentence is localised by
+
+  - `node`: speech_event.srp_phat with the packaged configuration (as the node runs it);
+  - `pra_default`: `pra.doa.algorithms['SRP']` with its default settings (360-point grid,
+    500-4000 Hz), on pyroomacoustics' own STFT;
+  - `pra_node_settings`: the same at the node's grid size and band.
+
+Prints one JSON line: per room the azimuth mean absolute error (degrees) over all windows,
+the front-back confusion rate (estimate nearer the truth mirrored through the left-right
+axis; sources within 10 degrees of that axis left out), and for the node also the share of
+windows it publishes (confidence at or above the threshold) and their error; the compute
+time per estimate (median, ms); and the share of noise-only windows the node publishes.
+"""
+
+import argparse
+import json
+import os
+import time
+
+import numpy as np
+import pyroomacoustics as pra
+import yaml
+
+from dec_bags import audio_scene
+from speech_event.microphone_array import load_microphone_array
+from speech_event.srp_phat import SrpPhat, SrpPhatSettings, wrap_degrees
+
+CONFIG = audio_scene.WORKSPACE / 'speech_event' / 'config' / 'speech_event_configuration.yaml'
+
+
+def node_config() -> dict:
+    return yaml.safe_load(CONFIG.read_text())['speech_localization']['ros__parameters']
+
+
+def speech_windows(audio: np.ndarray, truth: dict, n_chunks: int):
+    """(window [4, n], true azimuth) for each window at least half inside a sentence."""
+    length = n_chunks * audio_scene.CHUNK_SAMPLES
+    for start in range(0, audio.shape[1] - length + 1, audio_scene.CHUNK_SAMPLES):
+        begin_s, end_s = start / audio_scene.FS, (start + length) / audio_scene.FS
+        for segment in truth['segments']:
+            inside = min(end_s, segment['end_s']) - max(begin_s, segment['start_s'])
+            if inside >= 0.5 * (end_s - begin_s):
+                yield audio[:, start:start + length], segment['azimuth_deg']
+
+
+def all_windows(audio: np.ndarray, n_chunks: int):
+    length = n_chunks * audio_scene.CHUNK_SAMPLES
+    for start in range(0, audio.shape[1] - length + 1, audio_scene.CHUNK_SAMPLES):
+        yield audio[:, start:start + length]
+
+
+def scores(estimates, truths) -> dict:
+    estimates, truths = np.array(estimates), np.array(truths)
+    errors = np.abs(wrap_degrees(estimates - truths))
+    off_axis = np.abs(np.abs(truths) - 90.0) > 10.0
+    mirrored = np.abs(wrap_degrees(estimates - (180.0 - truths)))
+    confused = (mirrored < errors) & off_axis
+    return {'mae_deg': round(float(errors.mean()), 2),
+            'front_back_confusion': round(float(confused.sum() / off_axis.sum()), 4),
+            'windows': int(len(errors))}
+
+
+class NodeEstimator:
+    def __init__(self, positions: np.ndarray, config: dict):
+        self.srp = SrpPhat(positions, SrpPhatSettings(
+            config['sample_rate'], config['nfft'], config['angular_resolution'],
+            config['freq_range_min'], config['freq_range_max'], config['speed_of_sound']))
+
+    def __call__(self, window: np.ndarray):
+        estimate = self.srp.locate(window)
+        return estimate.azimuth_deg, estimate.confidence
+
+
+class PyroomacousticsEstimator:
+    def __init__(self, positions: np.ndarray, config: dict, node_settings: bool):
+        self.nfft = config['nfft']
+        options = {}
+        self.band = {}
+        if node_settings:
+            options['azimuth'] = np.radians(np.arange(config['angular_resolution'])
+                                            * 360.0 / config['angular_resolution'])
+            self.band = {'freq_range': [config['freq_range_min'], config['freq_range_max']]}
+        self.doa = pra.doa.algorithms['SRP'](positions.T, config['sample_rate'], self.nfft,
+                                             **options)
+
+    def __call__(self, window: np.ndarray):
+        spectra = pra.transform.stft.analysis(window.T, self.nfft, self.nfft // 2,
+                                              win=pra.hann(self.nfft)).transpose(2, 1, 0)
+        self.doa.locate_sources(spectra, **self.band)
+        return float(wrap_degrees(np.degrees(self.doa.azimuth_recon[0]))), None
+
+
+def evaluate(estimator, windows, threshold=None) -> dict:
+    estimates, truths, confidences, seconds = [], [], [], []
+    for window, truth in windows:
+        started = time.perf_counter()
+        azimuth, confidence = estimator(window)
+        seconds.append(time.perf_counter() - started)
+        estimates.append(azimuth)
+        truths.append(truth)
+        confidences.append(confidence)
+    result = scores(estimates, truths)
+    if threshold is not None:
+        published = np.array(confidences) >= threshold
+        result['published_share'] = round(float(published.mean()), 3)
+        if published.any():
+            result['published_mae_deg'] = scores(np.array(estimates)[published],
+                                                 np.array(truths)[published])['mae_deg']
+    return result, seconds
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--directions', type=int, default=12)
+    parser.add_argument('--seed', type=int, default=0)
+    parser.add_argument('--freq-range', type=int, nargs=2, metavar=('MIN', 'MAX'),
+                        help="the node's band to try instead of the configured one (Hz)")
+    args = parser.parse_args()
+    config = node_config()
+    if args.freq_range:
+        config['freq_range_min'], config['freq_range_max'] = args.freq_range
+    n_chunks = config['num_chunks_for_localization']
+    array = load_microphone_array(audio_scene.GEOMETRY_PATH)
+    rows = [list(audio_scene.MICROPHONES).index(name) for name in array.names]
+    estimators = {
+        'node': NodeEstimator(array.positions, config),
+        'pra_default': PyroomacousticsEstimator(array.positions, config, node_settings=False),
+        'pra_node_settings': PyroomacousticsEstimator(array.positions, config,
+                                                      node_settings=True),
+    }
+    report = {'benchmark': 'localization', 'directions': args.directions,
+              'window_s': round(n_chunks * audio_scene.CHUNK_SAMPLES / audio_scene.FS, 3),
+              'node_settings': {k: config[k] for k in (
+                  'angular_resolution', 'freq_range_min', 'freq_range_max', 'nfft',
+                  'confidence_threshold')},
+              # the machine's load while it ran: timings on a shared machine vary
+              'machine': {'cpus': os.cpu_count(), 'load_1min': round(os.getloadavg()[0], 2)}}
+    timings = {name: [] for name in estimators}
+    for room, rt60_s in (('anechoic', None), ('reverberant', 0.4)):
+        audio, truth = audio_scene.synthesize(
+            audio_scene.speech_around(args.directions, rt60_s=rt60_s), seed=args.seed)
+        windows = list(speech_windows(audio[rows], truth, n_chunks))
+        for name, estimator in estimators.items():
+            threshold = config['confidence_threshold'] if name == 'node' else None
+            result, seconds = evaluate(estimator, windows, threshold)
+            report.setdefault(name, {})[room] = result
+            timings[name] += seconds
+    for name, seconds in timings.items():
+        report[name]['ms_per_estimate'] = round(1e3 * float(np.median(seconds)), 2)
+    noise, _ = audio_scene.synthesize(audio_scene.noise_only(20.0), seed=args.seed)
+    node = estimators['node']
+    confidences = [node(window)[1] for window in all_windows(noise[rows], n_chunks)]
+    report['node']['noise_only_published_share'] = round(
+        float(np.mean(np.array(confidences) >= config['confidence_threshold'])), 4)
+    print(json.dumps(report))
+
+
+if __name__ == '__main__':
+    main()
