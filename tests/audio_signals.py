@@ -1,0 +1,38 @@
+"""Test signals for Pepper's microphones: far-field plane waves and naoqi AudioBuffer payloads."""
+
+from pathlib import Path
+
+import numpy as np
+
+from speech_event.microphone_array import load_microphone_array
+
+WORKSPACE = Path(__file__).resolve().parents[1]
+PEPPER = load_microphone_array(WORKSPACE / 'speech_event' / 'data' / 'pepper_microphones.yaml')
+FS = 48000
+CHUNK = 4096
+CHANNEL_MAP = [3, 5, 0, 2]   # naoqi_driver's interleaving order
+
+
+def plane_wave(azimuth_deg: float, n: int, seed: int = 0, level: float = 0.1,
+               positions: np.ndarray = PEPPER.positions, c: float = 343.0) -> np.ndarray:
+    """White noise arriving from `azimuth_deg` (far field), [microphones, n] float32, each
+    microphone's copy advanced by exactly its lead (a phase shift: fractional delays)."""
+    source = np.random.default_rng(seed).standard_normal(n)
+    azimuth = np.radians(azimuth_deg)
+    lead_s = positions @ np.array([np.cos(azimuth), np.sin(azimuth), 0.0]) / c
+    omega = 2 * np.pi * np.fft.rfftfreq(n, 1 / FS)
+    spectra = np.fft.rfft(source)[None, :] * np.exp(1j * omega[None, :] * lead_s[:, None])
+    return (level * np.fft.irfft(spectra, n)).astype(np.float32)
+
+
+def incoherent_noise(n: int, seed: int = 0, level: float = 0.1) -> np.ndarray:
+    """Independent noise at every microphone: nothing to localise."""
+    rng = np.random.default_rng(seed)
+    return (level * rng.standard_normal((len(PEPPER.names), n))).astype(np.float32)
+
+
+def interleave(signals: np.ndarray, channel_map=CHANNEL_MAP) -> np.ndarray:
+    """int16 AudioBuffer data of `signals` (rows in PEPPER order), frame-major."""
+    rows = [PEPPER.channels.index(channel) for channel in channel_map]
+    pcm = np.clip(np.rint(signals[rows] * 32768.0), -32768, 32767).astype(np.int16)
+    return pcm.T.reshape(-1)

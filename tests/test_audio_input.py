@@ -1,0 +1,98 @@
+"""audio_input: AudioBuffer payloads to per-microphone signals, the checks that name what is
+wrong with a buffer, continuity, and the windows of audio the localizer analyses."""
+
+import numpy as np
+import pytest
+
+from audio_signals import CHANNEL_MAP, CHUNK, FS, PEPPER, interleave, plane_wave
+from speech_event.audio_input import (AudioChunk, AudioFormatError, ContinuityMonitor,
+                                      WindowScheduler, decode_buffer, deinterleave, rms)
+
+START_NS = 1_700_000_000 * 10**9
+CHUNK_NS = CHUNK * 10**9 // FS
+
+
+def _decode(data, channel_map=CHANNEL_MAP, rate=FS):
+    return decode_buffer(data, channel_map, rate, START_NS, PEPPER.channels, FS)
+
+
+def test_channels_come_out_in_the_order_asked_for_whatever_the_interleaving():
+    signals = plane_wave(40.0, CHUNK)
+    for channel_map in (CHANNEL_MAP, [0, 2, 3, 5], [5, 3, 2, 0]):
+        chunk = _decode(interleave(signals, channel_map), channel_map)
+        assert chunk.samples.dtype == np.float32 and chunk.samples.shape == (4, CHUNK)
+        assert np.allclose(chunk.samples, signals, atol=1 / 32768)
+    assert chunk.stamp_ns == START_NS and chunk.duration_s == pytest.approx(CHUNK / FS)
+    assert chunk.end_ns == START_NS + round(CHUNK / FS * 1e9)
+
+
+def test_deinterleave_keeps_the_int16_samples_exactly():
+    data = np.arange(-8, 8, dtype=np.int16)   # 4 frames of channels [3, 5, 0, 2]
+    pcm = deinterleave(data, CHANNEL_MAP, [0, 2, 3, 5])
+    assert pcm.dtype == np.int16
+    assert pcm.tolist() == [[-6, -2, 2, 6], [-5, -1, 3, 7], [-8, -4, 0, 4], [-7, -3, 1, 5]]
+
+
+@pytest.mark.parametrize('data, channel_map, rate, message', [
+    (np.zeros(16, np.int16), CHANNEL_MAP, 16000, 'audio at 16000 Hz, expected 48000 Hz'),
+    (np.zeros(0, np.int16), CHANNEL_MAP, FS, 'empty audio buffer'),
+    (np.zeros(4 * CHUNK - 3, np.int16), CHANNEL_MAP, FS,
+     'not a whole number of 4-channel frames (truncated?)'),
+    (np.zeros(3 * CHUNK, np.int16), [3, 5, 0], FS, 'lacks channel(s) [2]'),
+    (np.zeros(16, np.int16), [], FS, 'empty channel_map'),
+], ids=['wrong_rate', 'empty', 'truncated', 'three_channels', 'no_channel_map'])
+def test_unusable_buffers_are_refused_naming_the_problem(data, channel_map, rate, message):
+    with pytest.raises(AudioFormatError) as error:
+        _decode(data, channel_map, rate)
+    assert message in str(error.value)
+
+
+def _chunk(index, stamp_ns=None, value=0.0):
+    samples = np.full((4, CHUNK), value, np.float32)
+    return AudioChunk(samples, FS, START_NS + index * CHUNK_NS if stamp_ns is None else stamp_ns)
+
+
+def test_continuity_monitor_reports_gaps_and_overlaps():
+    monitor = ContinuityMonitor(tolerance_s=0.02)
+    assert monitor.check(_chunk(0)) == 0.0
+    assert monitor.check(_chunk(1)) == 0.0
+    assert monitor.check(_chunk(4)) == pytest.approx(2 * CHUNK / FS, abs=1e-3)    # two lost
+    assert monitor.check(_chunk(3)) == pytest.approx(-2 * CHUNK / FS, abs=1e-3)   # went back
+    assert monitor.check_span(_chunk(4).stamp_ns, _chunk(5).stamp_ns) == 0.0
+
+
+def test_rms_is_full_scale_relative():
+    assert rms(np.full((4, 100), 0.5, np.float32)) == pytest.approx(0.5)
+    assert rms(np.zeros((4, 0))) == 0.0
+
+
+def test_windows_come_at_the_update_rate_in_audio_time():
+    scheduler = WindowScheduler(n_chunks=6, period_s=0.5)
+    windows = [(k, w) for k in range(60) if (w := scheduler.add(_chunk(k, value=k))) is not None]
+    first_index, first = windows[0]
+    assert first_index == 5                                     # once 6 messages are in
+    assert first.samples.shape == (4, 6 * CHUNK)
+    assert first.samples[0, ::CHUNK].tolist() == [0, 1, 2, 3, 4, 5]
+    assert (first.start_ns, first.end_ns) == (_chunk(0).stamp_ns, _chunk(5).end_ns)
+    assert first.centre_ns == (first.start_ns + first.end_ns) // 2
+    assert not first.continues_previous and all(w.continues_previous for _, w in windows[1:])
+    # 60 messages are 5.12 s: windows end at 0.512 s and then every 0.5 s on average
+    ends_s = np.array([(w.end_ns - START_NS) / 1e9 for _, w in windows])
+    assert len(windows) == 10
+    assert np.diff(ends_s).mean() == pytest.approx(0.5, abs=0.02)
+    assert set(np.round(np.diff(ends_s) / (CHUNK / FS)).astype(int)) <= {5, 6}
+
+
+def test_a_reset_starts_the_accumulation_over():
+    scheduler = WindowScheduler(n_chunks=3, period_s=0.2)
+    assert [scheduler.add(_chunk(k)) is not None for k in range(3)] == [False, False, True]
+    scheduler.reset()
+    produced = [scheduler.add(_chunk(k)) for k in range(10, 13)]
+    assert [w is not None for w in produced] == [False, False, True]
+    assert not produced[-1].continues_previous
+    assert produced[-1].start_ns == _chunk(10).stamp_ns
+
+
+def test_an_update_period_shorter_than_a_message_gives_a_window_per_message():
+    scheduler = WindowScheduler(n_chunks=2, period_s=0.01)
+    assert [scheduler.add(_chunk(k)) is not None for k in range(6)] == [False] + [True] * 5
