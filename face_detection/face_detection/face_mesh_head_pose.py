@@ -1,0 +1,112 @@
+"""Head pose from the MediaPipe face mesh (468 landmarks in 3-D), the default backend.
+
+The model (mediapipe 0.10.21's face_landmark.tflite as ONNX, Apache-2.0) takes a 192 x 192
+RGB crop in 0..1 and gives x, y in crop pixels and a relative depth z on the same scale, plus
+a face-presence logit. The crop is made as MediaPipe makes it: square, a margin around the
+face box, turned so that the eyes are level when the detector gives eye landmarks.
+
+The head's axes come from the landmarks mapped back into the image: left-right from pairs of
+points mirrored across the face (eye corners, mouth corners, the face outline), up-down from
+the chin to the top of the forehead. Symmetry fixes yaw and roll; for pitch nothing marks a
+face's "level", so a frontal face would read PITCH_OFFSET_DEG and that is subtracted.
+"""
+
+import math
+from pathlib import Path
+from typing import List
+
+import cv2
+import numpy as np
+import onnxruntime
+
+from face_detection.face_boxes import FaceBoxes
+from face_detection.face_crops import FaceCrop, eye_line_angle_deg, square_crop
+from face_detection.head_pose import HeadPose, pose_from_axes
+from face_detection.model_files import Signature, dims_match
+
+CROP_SIZE = 192
+CROP_MARGIN = 1.5
+_LANDMARK_COUNT = 468
+# below this presence probability the crop holds no face the mesh can read
+MIN_FACE_PRESENCE = 0.5
+# the pitch frontal faces read without it: calibrated on the frontal photos (see README)
+PITCH_OFFSET_DEG = -8.5
+
+# (person's right, person's left) landmark pairs mirrored across the face
+_MIRRORED_PAIRS = np.array([
+    (33, 263), (133, 362),                    # outer and inner eye corners
+    (61, 291),                                # mouth corners
+    (109, 338), (67, 297), (103, 332), (54, 284), (21, 251), (162, 389), (127, 356),
+    (234, 454), (93, 323), (132, 361), (58, 288), (172, 397), (136, 365), (150, 379),
+    (149, 378), (176, 400), (148, 377),       # the face outline, forehead to chin
+])
+_FOREHEAD_TOP, _CHIN = 10, 152
+_LEVELLING = cv2.Rodrigues(np.array([math.radians(PITCH_OFFSET_DEG), 0.0, 0.0]))[0]
+
+
+class FaceMeshHeadPose:
+
+    def __init__(self, session: onnxruntime.InferenceSession, model_path: Path):
+        self.session = session
+        self.model_path = model_path
+        self._input_name = session.get_inputs()[0].name
+        outputs = _output_sizes(session)
+        self._landmarks_name = next(name for name, size in outputs.items()
+                                    if size == 3 * _LANDMARK_COUNT)
+        self._presence_name = next(name for name, size in outputs.items() if size == 1)
+
+    @staticmethod
+    def accepts(layout: Signature) -> bool:
+        inputs, outputs = layout
+        sizes = sorted(int(np.prod(shape)) for shape in outputs.values()
+                       if all(isinstance(dim, int) for dim in shape))
+        return (len(inputs) == 1
+                and dims_match(next(iter(inputs.values())), [1, CROP_SIZE, CROP_SIZE, 3])
+                and sizes == [1, 3 * _LANDMARK_COUNT])
+
+    def estimate(self, bgr: np.ndarray, faces: FaceBoxes) -> List[HeadPose]:
+        poses = []
+        for index in range(len(faces)):
+            landmarks = None if faces.landmarks is None else faces.landmarks[index]
+            crop = square_crop(bgr, faces.xyxy[index], CROP_MARGIN, CROP_SIZE,
+                               eye_line_angle_deg(landmarks))
+            mesh = self.mesh_in_image(crop)
+            poses.append(HeadPose.unknown() if mesh is None else pose_from_mesh(mesh))
+        return poses
+
+    def mesh_in_image(self, crop: FaceCrop):
+        """The 468 landmarks in image pixels (z on the same scale), None when no face."""
+        rgb = cv2.cvtColor(crop.pixels, cv2.COLOR_BGR2RGB)
+        landmarks, presence_logit = self.session.run(
+            [self._landmarks_name, self._presence_name],
+            {self._input_name: rgb[np.newaxis].astype(np.float32) / 255.0})
+        if _sigmoid(float(presence_logit.reshape(-1)[0])) < MIN_FACE_PRESENCE:
+            return None
+        points = landmarks.reshape(_LANDMARK_COUNT, 3).astype(np.float64)
+        in_image = np.empty_like(points)
+        in_image[:, :2] = points[:, :2] @ crop.to_image[:, :2].T + crop.to_image[:, 2]
+        in_image[:, 2] = points[:, 2] * crop.image_pixels_per_crop_pixel
+        return in_image
+
+
+def pose_from_mesh(mesh: np.ndarray) -> HeadPose:
+    """Head pose from the 468 landmarks (x right, y down, z away from the camera)."""
+    toward_left_ear = _unit((mesh[_MIRRORED_PAIRS[:, 1]] - mesh[_MIRRORED_PAIRS[:, 0]]).mean(0))
+    toward_chin = mesh[_CHIN] - mesh[_FOREHEAD_TOP]
+    toward_chin = _unit(toward_chin - toward_chin.dot(toward_left_ear) * toward_left_ear)
+    axes = np.column_stack([toward_left_ear, toward_chin,
+                            np.cross(toward_left_ear, toward_chin)])
+    # tip the head's frame about its own left-right axis, so that frontal faces read level
+    return pose_from_axes(axes @ _LEVELLING)
+
+
+def _output_sizes(session: onnxruntime.InferenceSession):
+    return {tensor.name: int(np.prod(tensor.shape)) for tensor in session.get_outputs()}
+
+
+def _unit(vector: np.ndarray) -> np.ndarray:
+    return vector / max(float(np.linalg.norm(vector)), 1e-9)
+
+
+def _sigmoid(logit: float) -> float:
+    return 1.0 / (1.0 + math.exp(-logit))

@@ -1,0 +1,54 @@
+"""Head pose from SixDRepNet360: the deliverable's `face_detection_sixdrepnet360.onnx`.
+
+A PINTO model zoo export (6DRepNet, MIT) with the 6-D representation -> rotation matrix ->
+Euler angles step inside the graph: input `input` [N, 3, 224, 224] RGB in 0..1 normalised
+with the ImageNet mean and deviation, output [N, 3] yaw, pitch, roll in degrees in 6DRepNet's
+sign convention (the one `head_pose` documents). All faces of a frame go through in one batch.
+The crop is the ROS 1 system's: the box grown by 1.2, resized to 224 x 224.
+"""
+
+from pathlib import Path
+from typing import List
+
+import cv2
+import numpy as np
+import onnxruntime
+
+from face_detection.face_boxes import FaceBoxes
+from face_detection.face_crops import expanded_box_crop
+from face_detection.head_pose import HeadPose
+from face_detection.model_files import Signature, dims_match
+
+INPUT_NAME = 'input'
+CROP_SIZE = 224
+CROP_MARGIN = 1.2
+_IMAGENET_MEAN = np.array([0.485, 0.456, 0.406], np.float32)
+_IMAGENET_STD = np.array([0.229, 0.224, 0.225], np.float32)
+
+
+class SixDRepNetHeadPose:
+
+    def __init__(self, session: onnxruntime.InferenceSession, model_path: Path):
+        self.session = session
+        self.model_path = model_path
+
+    @staticmethod
+    def accepts(layout: Signature) -> bool:
+        inputs, outputs = layout
+        return (list(inputs) == [INPUT_NAME]
+                and dims_match(inputs[INPUT_NAME], [None, 3, CROP_SIZE, CROP_SIZE])
+                and len(outputs) == 1
+                and dims_match(next(iter(outputs.values())), [None, 3]))
+
+    def input_tensor(self, bgr: np.ndarray, faces: FaceBoxes) -> np.ndarray:
+        crops = [expanded_box_crop(bgr, box, CROP_MARGIN, CROP_SIZE).pixels
+                 for box in faces.xyxy]
+        rgb = np.stack([cv2.cvtColor(crop, cv2.COLOR_BGR2RGB) for crop in crops])
+        normalised = (rgb.astype(np.float32) / 255.0 - _IMAGENET_MEAN) / _IMAGENET_STD
+        return normalised.transpose(0, 3, 1, 2)
+
+    def estimate(self, bgr: np.ndarray, faces: FaceBoxes) -> List[HeadPose]:
+        if len(faces) == 0:
+            return []
+        angles = self.session.run(None, {INPUT_NAME: self.input_tensor(bgr, faces)})[0]
+        return [HeadPose(float(yaw), float(pitch), float(roll)) for yaw, pitch, roll in angles]
