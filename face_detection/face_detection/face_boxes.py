@@ -57,3 +57,23 @@ def non_maximum_suppression(xyxy: np.ndarray, scores: np.ndarray,
     kept = cv2.dnn.NMSBoxes(xywh.tolist(), scores.tolist(), 0.0, iou_threshold)
     kept = np.asarray(kept, np.int64).reshape(-1)
     return kept[np.argsort(-scores[kept], kind='stable')]
+
+
+def areas(xyxy: np.ndarray) -> np.ndarray:
+    return (np.clip(xyxy[:, 2] - xyxy[:, 0], 0, None)
+            * np.clip(xyxy[:, 3] - xyxy[:, 1], 0, None)).astype(np.float64)
+
+
+def intersections(first: np.ndarray, second: np.ndarray) -> np.ndarray:
+    """[len(first), len(second)] intersection areas of xyxy boxes."""
+    a, b = first[:, None, :].astype(np.float64), second[None, :, :].astype(np.float64)
+    width = np.minimum(a[..., 2], b[..., 2]) - np.maximum(a[..., 0], b[..., 0])
+    height = np.minimum(a[..., 3], b[..., 3]) - np.maximum(a[..., 1], b[..., 1])
+    return np.clip(width, 0, None) * np.clip(height, 0, None)
+
+
+def iou_matrix(first: np.ndarray, second: np.ndarray) -> np.ndarray:
+    """[len(first), len(second)] intersection over union of xyxy boxes."""
+    intersection = intersections(first, second)
+    union = areas(first)[:, None] + areas(second)[None, :] - intersection
+    return intersection / np.maximum(union, 1e-9)
