@@ -1,0 +1,280 @@
+"""The speech_localization node as a process over DDS: replayed bags of speech from all
+around (anechoic and reverberant, with fan noise) and of noise alone, smoothing, and bad
+audio sent straight to it."""
+
+import json
+import math
+import signal
+import subprocess
+import time
+
+import numpy as np
+import pytest
+from rosbags.highlevel import AnyReader
+
+from audio_signals import CHANNEL_MAP, CHUNK, FS, PEPPER, interleave, plane_wave
+from conftest import WORKSPACE, log_text, wait_for
+from dec_bags.generate import SCENARIOS, write_bag
+from dec_bags.node_registry import NODES
+from dec_bags.processes import default_params_file, executable_path
+from dec_bags.typestore import typestore
+
+REPLAY = WORKSPACE / 'scripts' / 'replay'
+SPEC = NODES['speech_localization']
+OUTPUTS = [topic for topic in SPEC.outputs if topic != '/diagnostics']
+HALF_WINDOW_S = 3 * CHUNK / FS          # estimates are stamped at their window's centre
+UPDATE_PERIOD_S = 0.5
+
+
+@pytest.fixture(scope='module')
+def bags(tmp_path_factory):
+    out = tmp_path_factory.mktemp('bags')
+    return {name: write_bag(SCENARIOS[name](), out)
+            for name in ('speech_azimuths', 'speech_azimuths_reverb', 'noise_only')}
+
+
+def replay(bag, out, **overrides):
+    """Replay `bag` through the node (packaged configuration plus `overrides`); return the
+    recorded messages by topic and the ground truth."""
+    params = [default_params_file(SPEC)]
+    if overrides:
+        params.append(out.parent / f'{out.name}.yaml')
+        lines = ''.join(f'    {key}: {str(value).lower()}\n' for key, value in overrides.items())
+        params[-1].write_text(f'speech_localization:\n  ros__parameters:\n{lines}')
+    command = [REPLAY, '--bag', bag, '--out', out, '--nodes', 'speech_localization',
+               '--rate', '2', '--settle', '2']
+    for path in params:
+        command += ['--params-file', path]
+    result = subprocess.run(list(map(str, command)), capture_output=True, text=True,
+                            timeout=120)
+    assert result.returncode == 0, result.stdout + result.stderr
+    messages = {}
+    with AnyReader([out], default_typestore=typestore()) as reader:
+        for connection, _, raw in reader.messages():
+            messages.setdefault(connection.topic, []).append(
+                reader.deserialize(raw, connection.msgtype))
+    truth = json.loads((bag.parent / f'{bag.name}.truth.json').read_text())
+    return messages, truth
+
+
+@pytest.fixture(scope='module')
+def runs(bags, tmp_path_factory):
+    out = tmp_path_factory.mktemp('runs')
+    return {
+        'anechoic': replay(bags['speech_azimuths'], out / 'anechoic'),
+        'reverberant': replay(bags['speech_azimuths_reverb'], out / 'reverberant',
+                              enable_smoothing=False),
+        'reverberant_smoothed': replay(bags['speech_azimuths_reverb'], out / 'smoothed'),
+    }
+
+
+def _seconds(stamp, truth):
+    return (stamp.sec * 10**9 + stamp.nanosec - truth['start_ns']) / 1e9
+
+
+def _estimates(messages, truth):
+    """(time of the window centre in the bag, azimuth, confidence) of each estimate."""
+    return [(_seconds(d.header.stamp, truth), a.data, c.data) for d, a, c in zip(
+        messages.get('/speech_localization/direction', []),
+        messages.get('/speech_localization/azimuth', []),
+        messages.get('/speech_localization/confidence', []))]
+
+
+def _error(a, b):
+    return abs((a - b + 180.0) % 360.0 - 180.0)
+
+
+def _diagnostics(messages):
+    return [{kv.key: kv.value for kv in array.status[0].values} | {'_level': array.status[0].level}
+            for array in messages.get('/diagnostics', [])]
+
+
+@pytest.mark.parametrize('room, tolerance_deg', [('anechoic', 8.0), ('reverberant', 15.0)])
+def test_speech_from_all_around_is_located(runs, room, tolerance_deg):
+    messages, truth = runs[room]
+    estimates = _estimates(messages, truth)
+    tail_s = truth['audio']['room']['rt60_s'] or 0.0
+    for segment in truth['audio']['segments']:
+        heard = [(t, azimuth) for t, azimuth, _ in estimates
+                 if segment['start_s'] - HALF_WINDOW_S <= t <= segment['end_s'] + tail_s
+                 + HALF_WINDOW_S]
+        assert heard, f'no estimate for {segment}'
+        for t, azimuth in heard:
+            assert _error(azimuth, segment['azimuth_deg']) <= tolerance_deg, (t, segment)
+            # front and back: the estimate's x has the sign of the truth's (sides aside)
+            truth_x = math.cos(math.radians(segment['azimuth_deg']))
+            if abs(truth_x) > 0.5:
+                assert math.cos(math.radians(azimuth)) * truth_x > 0, (t, azimuth, segment)
+    silent = [t for t, _, _ in estimates if not any(
+        s['start_s'] - HALF_WINDOW_S <= t <= s['end_s'] + tail_s + HALF_WINDOW_S
+        for s in truth['audio']['segments'])]
+    assert not silent, f'estimates published while nobody spoke, at {silent} s'
+
+
+def test_outputs_agree_and_carry_the_audio_time_and_frame(runs):
+    messages, truth = runs['anechoic']
+    azimuths = [m.data for m in messages['/speech_localization/azimuth']]
+    directions = messages['/speech_localization/direction']
+    poses = messages['/speech_localization/source_pose']
+    markers = messages['/speech_localization/visualization']
+    confidences = [m.data for m in messages['/speech_localization/confidence']]
+    assert len(azimuths) == len(directions) == len(poses) == len(markers) == len(confidences)
+    assert all(-180.0 < a <= 180.0 for a in azimuths) and min(confidences) >= 0.15
+    centre = PEPPER.centre
+    for azimuth, direction, pose, marker in zip(azimuths, directions, poses, markers):
+        unit = np.array([math.cos(math.radians(azimuth)), math.sin(math.radians(azimuth)), 0])
+        for message in (direction, pose, marker):
+            assert message.header.frame_id == 'Head'
+            assert message.header.stamp == direction.header.stamp
+        vector = direction.vector
+        assert np.allclose([vector.x, vector.y, vector.z], unit, atol=1e-6)
+        position = pose.pose.position
+        assert np.allclose([position.x, position.y, position.z], centre + 1.0 * unit, atol=1e-6)
+        q = pose.pose.orientation
+        assert _error(math.degrees(2 * math.atan2(q.z, q.w)), azimuth) < 1e-3
+        assert marker.type == marker.ARROW and marker.scale.x == pytest.approx(1.0)
+        assert marker.pose.orientation == q
+    # stamps: centres of windows of 6 messages, i.e. 3 messages past a message boundary
+    for direction in directions:
+        t = _seconds(direction.header.stamp, truth) - HALF_WINDOW_S
+        assert t / (CHUNK / FS) == pytest.approx(round(t / (CHUNK / FS)), abs=1e-4)
+    diagnostics = _diagnostics(messages)
+    assert diagnostics[-1]['estimates published'] == str(len(azimuths))
+    assert max(float(d['audio messages per second']) for d in diagnostics) > 5.0
+    assert float(diagnostics[-1]['compute time per estimate max (ms)']) >= 0.0
+
+
+def test_smoothing_is_the_circular_mean_of_the_current_sound_event(runs):
+    raw = _estimates(*runs['reverberant'])
+    smoothed = _estimates(*runs['reverberant_smoothed'])
+    assert [t for t, _, _ in smoothed] == [t for t, _, _ in raw]  # same windows accepted
+    smoothed_something = False
+    for k, (t, azimuth, _) in enumerate(smoothed):
+        event = [raw[k][1]]
+        j = k
+        while j > 0 and raw[j][0] - raw[j - 1][0] < UPDATE_PERIOD_S + CHUNK / FS and \
+                len(event) < 5:   # smoothing_window
+            j -= 1
+            event.append(raw[j][1])
+        angles = np.radians(event)
+        mean = math.degrees(math.atan2(np.sin(angles).sum(), np.cos(angles).sum()))
+        assert _error(azimuth, mean) < 1e-3, (t, azimuth, event)
+        smoothed_something |= len(event) > 1 and _error(azimuth, raw[k][1]) > 0.1
+    assert smoothed_something
+
+
+def test_noise_alone_publishes_no_estimate(bags, tmp_path):
+    messages, _ = replay(bags['noise_only'], tmp_path / 'noise')
+    assert not any(messages.get(topic) for topic in OUTPUTS)
+    diagnostics = _diagnostics(messages)
+    assert all(d['estimates published'] == '0' for d in diagnostics)
+    assert max(int(d['estimates discarded (low confidence)']) for d in diagnostics) >= 3
+
+
+# -- bad audio, sent straight to the node ------------------------------------------------
+
+START_NS = 1_700_000_000 * 10**9
+
+
+def _buffer(stamp_ns, data, channel_map=CHANNEL_MAP, frequency=FS):
+    from naoqi_bridge_msgs.msg import AudioBuffer
+    message = AudioBuffer(frequency=frequency, channel_map=list(channel_map), data=data.tolist())
+    message.header.stamp.sec, message.header.stamp.nanosec = divmod(stamp_ns, 10**9)
+    message.header.frame_id = 'Head'
+    return message
+
+
+class _Stream:
+    """Consecutive chunks of a plane wave from 60 degrees, stamped as naoqi_driver does."""
+
+    LOOP_CHUNKS = 12
+
+    def __init__(self):
+        self.signals = plane_wave(60.0, self.LOOP_CHUNKS * CHUNK)
+        self.index = 0
+
+    def next(self, skip=0):
+        self.index += skip
+        k = self.index
+        self.index += 1
+        stamp = START_NS + round(k * CHUNK * 1e9 / FS)
+        start = k % self.LOOP_CHUNKS * CHUNK
+        return stamp, _buffer(stamp, interleave(self.signals[:, start:start + CHUNK]))
+
+
+def _within(seconds, predicate):
+    """Whether `predicate` comes true within `seconds` (polling, as wait_for does)."""
+    deadline = time.monotonic() + seconds
+    while not predicate():
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.02)
+    return True
+
+
+def test_bad_audio_is_reported_and_survived(ros, process_runner):
+    from diagnostic_msgs.msg import DiagnosticArray
+    from geometry_msgs.msg import Vector3Stamped
+    from naoqi_bridge_msgs.msg import AudioBuffer
+    process = process_runner([executable_path(SPEC), '--ros-args', '--params-file',
+                              default_params_file(SPEC)], name='speech_localization')
+    directions, diagnostics = [], []
+    ros.node.create_subscription(Vector3Stamped, '/speech_localization/direction',
+                                 directions.append, 10)
+    ros.node.create_subscription(DiagnosticArray, '/diagnostics', diagnostics.append, 10)
+    audio = ros.node.create_publisher(AudioBuffer, '/naoqi_driver/audio', 50)
+    wait_for(lambda: process.poll() is not None or audio.get_subscription_count() > 0
+             and ros.node.count_publishers('/speech_localization/direction') > 0, 30,
+             what='the node to subscribe')
+    assert process.poll() is None, log_text(process)
+    stream = _Stream()
+
+    def send_window(skip=0):
+        """Six good messages (one estimate's worth); return the first one's stamp."""
+        first, message = stream.next(skip)
+        audio.publish(message)
+        for _ in range(5):
+            audio.publish(stream.next()[1])
+        return first
+
+    # The node may match this publisher a moment after this publisher matched it, and miss
+    # the first messages: send windows until one is answered.
+    for _ in range(10):
+        send_window()
+        if _within(2.0, lambda: directions):
+            break
+    assert directions, f'no estimate from good audio:\n{log_text(process)}'
+    first = directions[0].vector
+    assert _error(math.degrees(math.atan2(first.y, first.x)), 60.0) < 3.0
+    good = stream.signals[:, :CHUNK]
+    bad = [_buffer(START_NS, interleave(good), frequency=16000),                 # wrong rate
+           _buffer(START_NS, interleave(good)[:3 * CHUNK], channel_map=[3, 5, 0]),  # 3 mics
+           _buffer(START_NS, interleave(good)[:-3]),                              # truncated
+           _buffer(START_NS, np.zeros(0, np.int16))]                             # empty
+    for message in bad:
+        audio.publish(message)
+    wait_for(lambda: 'audio at 16000 Hz, expected 48000 Hz' in log_text(process), 10,
+             what='the wrong-rate warning')
+
+    def bad_buffers_reported():
+        for array in diagnostics:
+            values = {kv.key: kv.value for kv in array.status[0].values}
+            if values['bad buffers'] == '4':
+                return array.status[0], values
+    status, values = wait_for(bad_buffers_reported, 10, what='diagnostics of 4 bad buffers')
+    assert status.level == status.WARN and 'empty audio buffer' in values['last bad buffer']
+    # throttled: one warning for the four bad buffers, all at the same place
+    assert sum('[WARN]' in line and 'skipped' in line
+               for line in log_text(process).splitlines()) == 1
+
+    # A gap restarts the accumulation: the next estimate is of six messages after it.
+    estimates_before = len(directions)
+    first_after_gap = send_window(skip=10)
+    wait_for(lambda: len(directions) > estimates_before, 15, what='an estimate after the gap')
+    stamp = directions[-1].header.stamp
+    centre_ns = first_after_gap + 3 * CHUNK * 1e9 / FS
+    assert stamp.sec * 10**9 + stamp.nanosec == pytest.approx(centre_ns, abs=1000)
+    assert 'audio discontinuity of +' in log_text(process)
+    assert process.poll() is None
+    process.send_signal(signal.SIGINT)
+    assert process.wait(timeout=15) == 0, log_text(process)
