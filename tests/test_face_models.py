@@ -16,7 +16,7 @@ from face_detection.centerface_detector import CenterFaceDetector
 from face_detection.face_boxes import FaceBoxes
 from face_detection.face_detector import load_face_detector
 from face_detection.goldyolo_detector import GoldYoloDetector
-from face_detection.head_pose import HeadPose, is_mutual_gaze, pose_from_axes
+from face_detection.head_pose import HeadPose, axes_from_pose, is_mutual_gaze, pose_from_axes
 from face_detection.head_pose_estimator import load_head_pose_estimator
 from face_detection.face_mesh_head_pose import FaceMeshHeadPose
 from face_detection.model_files import ModelFileError
@@ -320,3 +320,11 @@ def test_a_model_of_another_kind_is_refused_by_name(tmp_path):
         load_head_pose_estimator(other)
     with pytest.raises(ModelFileError, match='not a head-pose model'):
         load_head_pose_estimator(media.CENTERFACE)
+
+
+def test_axes_from_pose_inverts_pose_from_axes():
+    pose = HeadPose(25.0, -12.0, 33.0)
+    axes = axes_from_pose(pose)
+    np.testing.assert_allclose(axes.T @ axes, np.eye(3), atol=1e-12)
+    again = pose_from_axes(axes)
+    assert (again.yaw, again.pitch, again.roll) == pytest.approx((25.0, -12.0, 33.0))

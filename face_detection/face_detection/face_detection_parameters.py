@@ -12,11 +12,12 @@ PARAMETERS = (
     ParameterSpec('useCompressed', False,
                   'Subscribe to the compressed colour topic (and compressedDepth on RealSense).'),
     ParameterSpec('verboseMode', False,
-                  'Log per-frame diagnostics and publish an annotated debug image.'),
+                  'Log per-frame diagnostics and publish an annotated debug image on '
+                  '/faceDetection/debug.'),
     ParameterSpec('imageTimeout', 5.0,
                   'Seconds without images after which a warning is logged (never a shutdown).',
                   minimum=0.1, maximum=3600.0),
-    ParameterSpec('sixdrepnetConfidence', 0.7,
+    ParameterSpec('sixdrepnetConfidence', 0.5,
                   'Minimum face detector confidence (0-1) for a face to be kept.',
                   minimum=0.0, maximum=1.0),
     ParameterSpec('sixdrepnetHeadposeAngle', 10.0,
@@ -27,6 +28,19 @@ PARAMETERS = (
                   'Associate faces with the person tracks on /personDetection/data; when '
                   'false the node gives faces ids of its own.'),
     ParameterSpec('objectDetectionTimeout', 1.0,
-                  'Seconds after which person detections are stale and no longer used.',
+                  'Seconds after which person detections are stale and no longer used; also '
+                  'the longest a frame waits for the person answer of its own stamp.',
                   minimum=0.0, maximum=3600.0),
+    # beyond Table 5
+    ParameterSpec('faceDetectorModel', 'face_detection_centerface.onnx',
+                  'Face detector: a file name in the package models/ folder or an absolute '
+                  'path. face_detection_centerface.onnx (provisioned default) or the '
+                  'deliverable face_detection_goldYOLO.onnx; the file\'s layout picks the code.'),
+    ParameterSpec('headPoseModel', 'face_detection_face_mesh.onnx',
+                  'Head-pose model: a file name in the package models/ folder or an absolute '
+                  'path. face_detection_face_mesh.onnx (provisioned default) or the '
+                  'deliverable face_detection_sixdrepnet360.onnx.'),
+    ParameterSpec('inferenceThreads', 0,
+                  'ONNX Runtime intra-op threads per model; 0 lets ONNX Runtime choose.',
+                  minimum=0, maximum=64),
 )

@@ -14,6 +14,7 @@ y down, z forward): R = Ry(yaw) Rx(-pitch) Rz(roll). NaN means the pose is unkno
 import math
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 
 
@@ -40,3 +41,16 @@ def pose_from_axes(rotation: np.ndarray) -> HeadPose:
     pitch = math.asin(float(np.clip(rotation[1, 2], -1.0, 1.0)))
     roll = math.atan2(rotation[1, 0], rotation[1, 1])
     return HeadPose(math.degrees(yaw), math.degrees(pitch), math.degrees(roll))
+
+
+def axes_from_pose(pose: HeadPose) -> np.ndarray:
+    """The inverse of pose_from_axes: the head's axes (columns) in the optical frame."""
+    yaw, pitch, roll = (math.radians(angle) for angle in (pose.yaw, pose.pitch, pose.roll))
+    return _about(1, yaw) @ _about(0, -pitch) @ _about(2, roll)
+
+
+def _about(axis: int, angle: float) -> np.ndarray:
+    """The right-handed rotation by `angle` radians about optical-frame axis 0, 1 or 2."""
+    rotation_vector = np.zeros(3)
+    rotation_vector[axis] = angle
+    return cv2.Rodrigues(rotation_vector)[0]

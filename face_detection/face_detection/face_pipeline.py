@@ -1,0 +1,102 @@
+"""One colour + depth frame in, the faces on it out: detect, head pose, mutual gaze, the
+person each face belongs to, depth and 3-D position. No ROS here; the node wires it up."""
+
+from dataclasses import dataclass
+from typing import List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from dec_common.depth_sampling import NAN3, Intrinsics, roi_depth
+from face_detection.face_association import associate
+from face_detection.face_boxes import FaceBoxes
+from face_detection.face_detector import FaceDetector
+from face_detection.face_ids import OwnFaceIds
+from face_detection.head_pose import HeadPose, is_mutual_gaze
+from face_detection.head_pose_estimator import HeadPoseEstimator
+from face_detection.person_tracks import PersonBoxes
+
+# Below this box side (pixels) a face is too small for its head pose to mean anything
+# (a face of 16 px is 5 m or more from the camera): its pose is unknown, never mutual gaze.
+MIN_POSE_FACE_PX = 16
+# the cameras' frame size, for the warm-up pass
+WARM_UP_SHAPE = (480, 640, 3)
+
+
+@dataclass(frozen=True)
+class Face:
+    face_id: str
+    person_id: str                          # '' when no person track claims the face
+    xyxy: Tuple[float, float, float, float]  # colour-image pixels
+    confidence: float
+    pose: HeadPose
+    mutual_gaze: bool
+    depth_m: float                          # 0.0 when unknown
+    position: Tuple[float, float, float]    # optical frame, metres; NaN when unknown
+
+    @property
+    def centre(self) -> Tuple[float, float]:
+        return box_centre(self.xyxy)
+
+
+def box_centre(xyxy: Sequence[float]) -> Tuple[float, float]:
+    return (xyxy[0] + xyxy[2]) / 2, (xyxy[1] + xyxy[3]) / 2
+
+
+class FacePipeline:
+
+    def __init__(self, detector: FaceDetector, head_pose: HeadPoseEstimator,
+                 gaze_angle_deg: float):
+        self.detector = detector
+        self.head_pose = head_pose
+        self.gaze_angle_deg = gaze_angle_deg
+        self._own_ids = OwnFaceIds()
+
+    def warm_up(self) -> None:
+        """Run both models once, so the first camera frame does not pay for their set-up."""
+        blank = np.zeros(WARM_UP_SHAPE, np.uint8)
+        self.detector.detect(blank)
+        one_face = FaceBoxes(np.array([[280, 180, 360, 280]], np.float32),
+                             np.ones(1, np.float32))
+        self.head_pose.estimate(blank, one_face)
+
+    def head_poses(self, bgr: np.ndarray, faces: FaceBoxes) -> List[HeadPose]:
+        """Head poses of the faces large enough to have one; unknown for the others."""
+        sides = np.minimum(faces.xyxy[:, 2] - faces.xyxy[:, 0],
+                           faces.xyxy[:, 3] - faces.xyxy[:, 1])
+        large = np.flatnonzero(sides >= MIN_POSE_FACE_PX)
+        poses = [HeadPose.unknown()] * len(faces)
+        if len(large):
+            subset = FaceBoxes(faces.xyxy[large], faces.confidence[large],
+                               None if faces.landmarks is None else faces.landmarks[large])
+            for index, pose in zip(large, self.head_pose.estimate(bgr, subset)):
+                poses[index] = pose
+        return poses
+
+    def process(self, bgr: np.ndarray, depth_m: np.ndarray, intrinsics: Optional[Intrinsics],
+                persons: Optional[PersonBoxes]) -> List[Face]:
+        faces = self.detector.detect(bgr)
+        poses = self.head_poses(bgr, faces)
+        person_ids = self._person_ids(faces.xyxy, persons)
+        unclaimed = [index for index, person_id in enumerate(person_ids) if not person_id]
+        face_ids = list(person_ids)
+        for index, own_id in zip(unclaimed, self._own_ids.assign(faces.xyxy[unclaimed])):
+            face_ids[index] = own_id
+        color_size = (bgr.shape[1], bgr.shape[0])
+        result = []
+        for index in range(len(faces)):
+            xyxy = tuple(float(value) for value in faces.xyxy[index])
+            depth = roi_depth(depth_m, xyxy, color_size)
+            position = (intrinsics.back_project(*box_centre(xyxy), depth)
+                        if intrinsics is not None else NAN3)
+            result.append(Face(face_ids[index], person_ids[index], xyxy,
+                               float(faces.confidence[index]), poses[index],
+                               is_mutual_gaze(poses[index], self.gaze_angle_deg), depth,
+                               position))
+        return result
+
+    @staticmethod
+    def _person_ids(faces_xyxy: np.ndarray, persons: Optional[PersonBoxes]) -> List[str]:
+        if persons is None:
+            return [''] * len(faces_xyxy)
+        matches: Sequence[Optional[int]] = associate(faces_xyxy, persons.xyxy)
+        return ['' if match is None else persons.track_ids[match] for match in matches]
