@@ -1,5 +1,7 @@
-"""Test signals for Pepper's microphones: far-field plane waves and naoqi AudioBuffer payloads."""
+"""Test signals for Pepper's microphones (far-field plane waves, naoqi AudioBuffer payloads)
+and sending them to a node."""
 
+import time
 from pathlib import Path
 
 import numpy as np
@@ -36,3 +38,17 @@ def interleave(signals: np.ndarray, channel_map=CHANNEL_MAP) -> np.ndarray:
     rows = [PEPPER.channels.index(channel) for channel in channel_map]
     pcm = np.clip(np.rint(signals[rows] * 32768.0), -32768, 32767).astype(np.int16)
     return pcm.T.reshape(-1)
+
+
+def send_until(send, answered, tries: int = 5, seconds: float = 3.0) -> bool:
+    """Call `send()` until `answered()` comes true within `seconds` of a call, `tries` times
+    at most. A best-effort subscriber may match a publisher a moment after the publisher
+    matched it, and miss what was sent first."""
+    for _ in range(tries):
+        send()
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            if answered():
+                return True
+            time.sleep(0.02)
+    return False

@@ -6,13 +6,12 @@ import json
 import math
 import signal
 import subprocess
-import time
 
 import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
 
-from audio_signals import CHANNEL_MAP, CHUNK, FS, PEPPER, interleave, plane_wave
+from audio_signals import CHANNEL_MAP, CHUNK, FS, PEPPER, interleave, plane_wave, send_until
 from conftest import WORKSPACE, log_text, wait_for
 from dec_bags.generate import SCENARIOS, write_bag
 from dec_bags.node_registry import NODES
@@ -202,16 +201,6 @@ class _Stream:
         return stamp, _buffer(stamp, interleave(self.signals[:, start:start + CHUNK]))
 
 
-def _within(seconds, predicate):
-    """Whether `predicate` comes true within `seconds` (polling, as wait_for does)."""
-    deadline = time.monotonic() + seconds
-    while not predicate():
-        if time.monotonic() > deadline:
-            return False
-        time.sleep(0.02)
-    return True
-
-
 def test_bad_audio_is_reported_and_survived(ros, process_runner):
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import Vector3Stamped
@@ -237,13 +226,8 @@ def test_bad_audio_is_reported_and_survived(ros, process_runner):
             audio.publish(stream.next()[1])
         return first
 
-    # The node may match this publisher a moment after this publisher matched it, and miss
-    # the first messages: send windows until one is answered.
-    for _ in range(10):
-        send_window()
-        if _within(2.0, lambda: directions):
-            break
-    assert directions, f'no estimate from good audio:\n{log_text(process)}'
+    answered = send_until(send_window, lambda: directions)
+    assert answered, f'no estimate from good audio:\n{log_text(process)}'
     first = directions[0].vector
     assert _error(math.degrees(math.atan2(first.y, first.x)), 60.0) < 3.0
     good = stream.signals[:, :CHUNK]

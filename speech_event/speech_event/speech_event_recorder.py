@@ -1,19 +1,100 @@
-"""The audio_recorder node.
+"""The audio_recorder node: Pepper's microphone stream to WAV files, for data collection.
 
-Skeleton: it declares and validates its parameters; recording comes with its issue.
+One 4-channel WAV `<output_prefix>.wav` with the microphones in the order of the geometry
+file (data/pepper_microphones.yaml), or with split_channels one mono
+`<output_prefix>_<microphone>.wav` each. The files are created at start-up (an unwritable
+path stops the node there) and finalised on reaching max_duration_s or on shutdown.
 """
 
+from naoqi_bridge_msgs.msg import AudioBuffer
 from rclpy.node import Node
+from rclpy.time import Time
 
+from dec_common.node_runner import StartupError
 from dec_common.parameters import declare_parameters
+from speech_event.audio_input import AudioFormatError, ContinuityMonitor, deinterleave
+from speech_event.audio_qos import audio_subscription_qos
+from speech_event.microphone_array import GeometryError, load_pepper_microphone_array
 from speech_event.speech_event_parameters import AUDIO_RECORDER_PARAMETERS
+from speech_event.wav_recording import WavRecording, recording_paths
+
+WARNING_THROTTLE_S = 5.0
+# Messages queued while a write is slow (4 s of Pepper audio): a recording must not skip.
+AUDIO_QUEUE_DEPTH = 48
 
 
 class AudioRecorderNode(Node):
 
     def __init__(self):
         super().__init__('audio_recorder')
-        self.config = declare_parameters(self, AUDIO_RECORDER_PARAMETERS)
+        self.config = config = declare_parameters(self, AUDIO_RECORDER_PARAMETERS)
+        try:
+            self._array = load_pepper_microphone_array()
+        except GeometryError as error:
+            raise StartupError(str(error)) from None
+        paths = recording_paths(config.output_prefix, self._array.names, config.split_channels)
+        try:
+            self._recording = WavRecording(paths, len(self._array.names), config.max_duration_s)
+        except OSError as error:
+            raise StartupError(f"parameter 'output_prefix': {error}") from None
+        self._continuity = ContinuityMonitor()
+        # Last, so that the node is ready once it subscribes (replay waits for this).
+        self.create_subscription(AudioBuffer, config.microphone_topic, self._on_audio,
+                                 audio_subscription_qos(AUDIO_QUEUE_DEPTH))
         self.get_logger().info(
-            f'audio_recorder started (audio on {self.config.microphone_topic}); '
-            'recording is not implemented yet')
+            f'audio_recorder recording {config.microphone_topic} to '
+            f'{", ".join(map(str, paths))} (microphones {", ".join(self._array.names)}), '
+            f'at most {config.max_duration_s:g} s')
+
+    def _on_audio(self, message: AudioBuffer) -> None:
+        if self._recording.closed:
+            return
+        try:
+            pcm = deinterleave(message.data, message.channel_map, self._array.channels)
+        except AudioFormatError as error:
+            self.get_logger().warning(str(error), throttle_duration_sec=WARNING_THROTTLE_S)
+            return
+        problem = self._rate_problem(message.frequency)
+        if problem:
+            self.get_logger().warning(problem, throttle_duration_sec=WARNING_THROTTLE_S)
+            return
+        stamp_ns = Time.from_msg(message.header.stamp).nanoseconds
+        end_ns = stamp_ns + round(pcm.shape[1] * 1e9 / message.frequency)
+        gap_s = self._continuity.check_span(stamp_ns, end_ns)
+        if gap_s:
+            self.get_logger().warning(
+                f'audio discontinuity of {gap_s * 1e3:+.0f} ms; the recording joins the '
+                'audio on both sides without filling it',
+                throttle_duration_sec=WARNING_THROTTLE_S)
+        try:
+            self._recording.write(pcm, message.frequency)
+        except OSError as error:
+            self.get_logger().error(f'writing failed ({error}); recording stopped')
+            self._finish()
+            return
+        if self._recording.closed:
+            self.get_logger().info(f'max_duration_s {self.config.max_duration_s:g} s reached')
+            self._finish()
+
+    def _rate_problem(self, frequency: int) -> str:
+        if frequency <= 0:
+            return f'audio buffer with a sample rate of {frequency} Hz; skipped'
+        recording_rate = self._recording.sample_rate
+        if recording_rate is not None and frequency != recording_rate:
+            return (f'audio at {frequency} Hz, the recording is at {recording_rate} Hz; '
+                    'buffer skipped')
+        return ''
+
+    def _finish(self) -> None:
+        if self._recording.close():
+            recording = self._recording
+            self.get_logger().info(
+                f'recording finalised: {recording.frames_written} frames at '
+                f'{recording.sample_rate} Hz in {", ".join(map(str, recording.paths))}')
+        else:
+            self.get_logger().warning('no audio was received; no recording written')
+
+    def destroy_node(self):
+        if not self._recording.closed:
+            self._finish()
+        super().destroy_node()
