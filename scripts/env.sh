@@ -19,6 +19,8 @@ if [ -f "$_dec_root/.underlay/install/setup.bash" ]; then
   source "$_dec_root/.underlay/install/setup.bash"
 fi
 source "$_dec_root/install/setup.bash"
+# camera-rate images between processes need a large shared-memory segment (see the profile)
+export FASTDDS_DEFAULT_PROFILES_FILE="${FASTDDS_DEFAULT_PROFILES_FILE:-$_dec_root/dec_common/config/fastdds_profile.xml}"
 # the bag and test tooling under scripts/
 export PYTHONPATH="$_dec_root/scripts${PYTHONPATH:+:$PYTHONPATH}"
 export DEC_WORKSPACE="$_dec_root"

@@ -26,3 +26,11 @@ person_detection:
     matchThreshold: 0.8
     # Expected camera frame rate in fps; scales the track buffer. Range 1 to 240.
     frameRate: 15
+    # Detector model: a file name in the package models/ folder or an absolute path.
+    # person_detection_nanodet_m.onnx (embedded default, COCO-80) or the deliverable
+    # person_detection_yolov11m.onnx (Ultralytics YOLO layout).
+    modelFile: person_detection_nanodet_m.onnx
+    # IoU above which non-maximum suppression merges two boxes of one class. Range 0.05 to 1.0.
+    nmsThreshold: 0.45
+    # ONNX Runtime intra-op threads; 0 lets ONNX Runtime choose. Range 0 to 64.
+    inferenceThreads: 0

@@ -1,20 +1,127 @@
-"""The person_detection node.
+"""The person_detection node: detect, track and localise objects in RGB-D frames.
 
-Skeleton: it declares and validates its parameters; detection, tracking and publishing come
-with the person detection issue.
+Wiring only; the work is in detectors, tracking, localization and debug_view. Frames are
+processed on the camera input's worker thread (newest pair only), so receiving never waits.
 """
 
-from rclpy.node import Node
+import statistics
+import time
+from collections import deque
+from pathlib import Path
 
+from ament_index_python.packages import get_package_share_directory
+from geometry_msgs.msg import Point
+from rclpy.node import Node
+from sensor_msgs.msg import Image
+
+from dec_common import image_codec
+from dec_common.camera_input import RgbdFrame, RgbdInput, camera_topics
+from dec_common.diagnostics import OK, WARN, DiagnosticsPublisher
+from dec_common.models import resolve_model
+from dec_common.node_runner import StartupError
 from dec_common.parameters import declare_parameters
+from dec_interfaces.msg import PersonDetection
+from person_detection import debug_view
+from person_detection.detectors import ModelError, class_ids_for, load_detector
+from person_detection.localization import locate
 from person_detection.person_detection_parameters import PARAMETERS
+from person_detection.tracking import PersonTracker
+
+PACKAGE = 'person_detection'
+HOW_TO_GET_MODEL = ('the embedded default is provisioned by scripts/setup.sh (or '
+                    '.venv/bin/python scripts/models/provision.py --only '
+                    'person_detection_nanodet_m); the deliverable person_detection_yolov11m.onnx '
+                    'is the robot\'s model, see the README "Models" section')
+# /diagnostics warns when a frame takes longer than a camera period at 15 fps
+SLOW_FRAME_S = 1.0 / 15
 
 
 class PersonDetectionNode(Node):
 
     def __init__(self):
-        super().__init__('person_detection')
+        super().__init__(PACKAGE)
         self.config = declare_parameters(self, PARAMETERS)
+        share = Path(get_package_share_directory(PACKAGE))
+        model_path = resolve_model(PACKAGE, self.config.modelFile, 'modelFile', HOW_TO_GET_MODEL)
+        try:
+            self._detector = load_detector(model_path, self.config.inferenceThreads)
+        except ModelError as error:
+            raise StartupError(f"parameter 'modelFile': {error}; {HOW_TO_GET_MODEL}") from None
+        try:
+            self._class_filter = class_ids_for(self._detector.class_names,
+                                               self.config.targetClasses)
+        except ValueError as error:
+            raise StartupError(f"parameter 'targetClasses': {error}") from None
+        self._detector.warm_up()
+        self._tracker = PersonTracker(self.config.trackThreshold, self.config.trackBuffer,
+                                      self.config.matchThreshold, self.config.frameRate)
+        self._publisher = self.create_publisher(PersonDetection, '/personDetection/data', 10)
+        if self.config.verboseMode:
+            self._debug = self.create_publisher(Image, '/personDetection/debug', 1)
+            self._depth_debug = self.create_publisher(Image, '/personDetection/depth_debug', 1)
+        self._latencies = deque(maxlen=300)   # receipt -> publish, seconds
+        self._published = 0
+        self._diagnostics = DiagnosticsPublisher(self, self._health, hardware_id=model_path.name)
+        topics = camera_topics(self.config.camera, self.config.useCompressed,
+                               share / 'data' / 'pepper_topics.yaml')
+        # subscriptions last: a subscribed node is a ready node
+        self._input = RgbdInput(self, topics, self._process, self.config.imageTimeout)
         self.get_logger().info(
-            f'person_detection started (camera={self.config.camera}); '
-            'detection is not implemented yet')
+            f'ready: {model_path.name}, classes {self.config.targetClasses}, colour '
+            f'{topics.color}, depth {topics.depth}')
+
+    def _process(self, frame: RgbdFrame) -> None:
+        detections = self._detector.detect(frame.color, self.config.confidenceThreshold,
+                                           self._class_filter, self.config.nmsThreshold)
+        tracked = self._tracker.update(detections)
+        height, width = frame.color.shape[:2]
+        objects = locate(tracked, self._detector.class_names, frame.depth, (width, height),
+                         frame.intrinsics)
+        self._publisher.publish(_message(frame, objects))
+        self._latencies.append(time.monotonic() - frame.received)
+        self._published += 1
+        if self.config.verboseMode:
+            self._publish_debug(frame, objects)
+            self.get_logger().info(
+                f'{len(objects)} tracked: ' + ', '.join(
+                    f'#{o.track_id} {o.class_name} z={o.centroid[2]:.2f}' for o in objects))
+
+    def _publish_debug(self, frame: RgbdFrame, objects) -> None:
+        for publisher, image in ((self._debug, debug_view.annotate(frame.color, objects)),
+                                 (self._depth_debug, debug_view.colourise_depth(frame.depth))):
+            msg = Image(header=frame.header)
+            msg.encoding, msg.height, msg.width, msg.step, data = image_codec.bgr8_payload(image)
+            msg.data = data
+            publisher.publish(msg)
+
+    def _health(self):
+        latencies = sorted(self._latencies)
+        p50 = statistics.median(latencies) if latencies else 0.0
+        p95 = latencies[int(0.95 * (len(latencies) - 1))] if latencies else 0.0
+        values = dict(self._input.counts, published=self._published,
+                      dropped=self._input.dropped, latency_p50_s=p50, latency_p95_s=p95)
+        if p50 > SLOW_FRAME_S:
+            return WARN, f'slow: median frame latency {p50 * 1000:.0f} ms', values
+        return OK, 'ok', values
+
+    def destroy_node(self):
+        self._input.close()
+        super().destroy_node()
+
+
+def _point(xyz) -> Point:
+    return Point(x=float(xyz[0]), y=float(xyz[1]), z=float(xyz[2]))
+
+
+def _message(frame: RgbdFrame, objects) -> PersonDetection:
+    msg = PersonDetection(header=frame.header)
+    msg.person_label_id = [o.track_id for o in objects]
+    msg.class_names = [o.class_name for o in objects]
+    msg.class_ids = [o.class_id for o in objects]
+    msg.confidences = [o.confidence for o in objects]
+    msg.centroids = [_point(o.centroid) for o in objects]
+    msg.width = [float(o.width) for o in objects]
+    msg.height = [float(o.height) for o in objects]
+    msg.positions = [_point(o.position) for o in objects]
+    return msg
+

@@ -34,4 +34,15 @@ PARAMETERS = (
     ParameterSpec('frameRate', 15,
                   'Expected camera frame rate in fps; scales the track buffer.',
                   minimum=1, maximum=240),
+    # beyond Table 2
+    ParameterSpec('modelFile', 'person_detection_nanodet_m.onnx',
+                  'Detector model: a file name in the package models/ folder or an absolute '
+                  'path. person_detection_nanodet_m.onnx (embedded default, COCO-80) or the '
+                  'deliverable person_detection_yolov11m.onnx (Ultralytics YOLO layout).'),
+    ParameterSpec('nmsThreshold', 0.45,
+                  'IoU above which non-maximum suppression merges two boxes of one class.',
+                  minimum=0.05, maximum=1.0),
+    ParameterSpec('inferenceThreads', 0,
+                  'ONNX Runtime intra-op threads; 0 lets ONNX Runtime choose.',
+                  minimum=0, maximum=64),
 )

@@ -10,6 +10,9 @@ from dataclasses import dataclass, field
 from typing import Dict, Tuple
 
 DIAGNOSTICS = {'/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray'}
+# what the vision nodes read with their packaged configuration (camera: realsense, raw)
+REALSENSE_COLOR = '/camera/color/image_raw'
+REALSENSE_DEPTH = '/camera/aligned_depth_to_color/image_raw'
 
 
 @dataclass(frozen=True)
@@ -29,7 +32,9 @@ NODES = {spec.name: spec for spec in (
              outputs={'/personDetection/data': 'dec_interfaces/msg/PersonDetection',
                       '/personDetection/debug': 'sensor_msgs/msg/Image',
                       '/personDetection/depth_debug': 'sensor_msgs/msg/Image',
-                      **DIAGNOSTICS}),
+                      **DIAGNOSTICS},
+             inputs=(REALSENSE_COLOR, REALSENSE_DEPTH),
+             echoes={REALSENSE_COLOR: ('/personDetection/data',)}),
     NodeSpec('face_detection', 'face_detection', 'face_detection',
              'face_detection_configuration.yaml',
              outputs={'/faceDetection/data': 'dec_interfaces/msg/FaceDetection',
