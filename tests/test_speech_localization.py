@@ -140,7 +140,9 @@ def test_outputs_agree_and_carry_the_audio_time_and_frame(runs):
     diagnostics = _diagnostics(messages)
     assert diagnostics[-1]['estimates published'] == str(len(azimuths))
     assert max(float(d['audio messages per second']) for d in diagnostics) > 5.0
-    assert float(diagnostics[-1]['compute time per estimate max (ms)']) >= 0.0
+    compute_ms = [float(d['compute time per estimate max (ms)']) for d in diagnostics
+                  if d['compute time per estimate max (ms)'] != 'none this period']
+    assert compute_ms and 0.0 < max(compute_ms) < 1000.0
 
 
 def test_smoothing_is_the_circular_mean_of_the_current_sound_event(runs):

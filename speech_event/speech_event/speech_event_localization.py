@@ -239,8 +239,8 @@ class _Statistics:
             compute_ms = [1e3 * s for s in self._compute_s]
             report = dict(self._totals, last_problem=self._last_problem,
                           mean_compute_ms=sum(compute_ms) / len(compute_ms) if compute_ms
-                          else 0.0,
-                          max_compute_ms=max(compute_ms, default=0.0),
+                          else 'none this period',
+                          max_compute_ms=max(compute_ms, default='none this period'),
                           **{f'period_{k}': v for k, v in self._period.items()})
             self._period = dict.fromkeys(self._TOTALS, 0)
             self._compute_s = []
