@@ -10,6 +10,7 @@ of the analysed window and the microphones' frame.
 import math
 import threading
 import time
+from dataclasses import replace
 from typing import Optional
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -121,6 +122,8 @@ class SpeechLocalizationNode(Node):
         with self._pending_lock:
             if self._pending is not None:
                 self._stats.count('dropped_busy')
+                if not self._pending.continues_previous:   # keep the break for smoothing
+                    window = replace(window, continues_previous=False)
             self._pending = window
         self._localize_request.trigger()
 
@@ -230,8 +233,9 @@ class _Statistics:
 
     def estimated(self, verdict: str, compute_s: float) -> None:
         self.count(verdict)
-        with self._lock:
-            self._compute_s.append(compute_s)
+        if verdict != 'quiet':   # only windows that went through SRP-PHAT
+            with self._lock:
+                self._compute_s.append(compute_s)
 
     def report(self) -> dict:
         """Totals, `period_*` counts since the last report, compute times; starts a period."""
