@@ -1,0 +1,59 @@
+"""What one /speech_recognition_action goal is waiting for, fed from the audio thread.
+
+The goal's execute callback waits on it; the audio callback tells it about the segments:
+the first segment that opens while the goal waits (or the one in progress when the goal
+arrives) becomes the goal's segment; if that one is discarded as too short the goal waits
+again; when it ends, its transcription is on the way.
+"""
+
+import threading
+from concurrent.futures import Future
+from typing import Optional
+
+from speech_event.speech_segmenter import Segment
+
+WAITING, SPEECH, TRANSCRIBING = 'waiting', 'speech', 'transcribing'   # the feedback statuses
+
+
+class ListenGoal:
+
+    def __init__(self):
+        self._changed = threading.Condition()
+        self.status = WAITING
+        self.segment_number: Optional[int] = None
+        self.segment: Optional[Segment] = None
+        self.transcription: Optional[Future] = None
+
+    def speech_started(self, number: int) -> None:
+        with self._changed:
+            if self.status == WAITING:
+                self.status, self.segment_number = SPEECH, number
+                self._changed.notify_all()
+
+    def speech_discarded(self, number: int) -> None:
+        with self._changed:
+            if self.status == SPEECH and number == self.segment_number:
+                self.status, self.segment_number = WAITING, None
+                self._changed.notify_all()
+
+    def segment_ended(self, segment: Segment, transcription: Future) -> None:
+        with self._changed:
+            if self.status == SPEECH and segment.number == self.segment_number:
+                self.status, self.segment, self.transcription = TRANSCRIBING, segment, \
+                    transcription
+                transcription.add_done_callback(lambda _future: self.wake())
+                self._changed.notify_all()
+
+    def wants(self, number: int) -> bool:
+        """Whether segment `number` is (or may become) this goal's."""
+        with self._changed:
+            return self.status == WAITING or number == self.segment_number
+
+    def wake(self) -> None:
+        """Something the waiter checks changed (a cancel request)."""
+        with self._changed:
+            self._changed.notify_all()
+
+    def wait(self, timeout: float) -> None:
+        with self._changed:
+            self._changed.wait(timeout)

@@ -1,0 +1,87 @@
+"""Microphone samples in, VAD probabilities and speech segment events out.
+
+The stream is resampled to 16 kHz, cut into the VAD's 512-sample chunks, and each chunk is
+either let by the RMS gate (too quiet to be speech: probability 0, the model is not run)
+or scored by Silero VAD; the segmenter turns the probabilities into segments. Chunks that
+are clearly not speech are handed to `on_noise` (the denoiser's rolling noise estimate).
+"""
+
+import time
+from dataclasses import dataclass, field
+from typing import Callable, List, Optional
+
+import numpy as np
+
+from speech_event.audio_input import rms
+from speech_event.silero_vad import CHUNK_SAMPLES, SAMPLE_RATE, SileroVad
+from speech_event.speech_segmenter import SegmenterConfig, SpeechSegmenter
+from speech_event.streaming_resampler import StreamingResampler
+
+
+@dataclass
+class FrontEndOutput:
+    probabilities: List[float] = field(default_factory=list)
+    events: list = field(default_factory=list)
+
+
+@dataclass
+class VadCost:
+    chunks: int = 0          # chunks scored by the model
+    gated: int = 0           # chunks the RMS gate let by
+    seconds: float = 0.0     # time spent in the model
+
+
+class SpeechFrontEnd:
+
+    def __init__(self, input_rate: int, vad: SileroVad, segmenter_config: SegmenterConfig,
+                 intensity_threshold: float,
+                 on_noise: Optional[Callable[[np.ndarray], None]] = None):
+        if segmenter_config.sample_rate != SAMPLE_RATE:
+            raise ValueError(f'the VAD runs at {SAMPLE_RATE} Hz, not '
+                             f'{segmenter_config.sample_rate} Hz')
+        self._resampler = StreamingResampler(input_rate, SAMPLE_RATE)
+        self._vad = vad
+        vad.reset()
+        self.segmenter = SpeechSegmenter(segmenter_config)
+        self._intensity_threshold = intensity_threshold
+        self._on_noise = on_noise
+        self.cost = VadCost()
+        self._pending = np.zeros(0, np.float32)
+
+    def reset(self) -> None:
+        """A new stream: after a gap in the audio, or when processing resumes."""
+        self._resampler.reset()
+        self._vad.reset()
+        self.segmenter.reset()
+        self._pending = np.zeros(0, np.float32)
+
+    def push(self, samples: np.ndarray) -> FrontEndOutput:
+        """Take the next mono block at the input rate (float, full scale 1.0)."""
+        self._pending = np.concatenate([self._pending, self._resampler.process(samples)])
+        output = FrontEndOutput()
+        n_chunks = len(self._pending) // CHUNK_SAMPLES
+        for k in range(n_chunks):
+            chunk = self._pending[k * CHUNK_SAMPLES:(k + 1) * CHUNK_SAMPLES]
+            probability = self._score(chunk)
+            output.probabilities.append(probability)
+            output.events += self.segmenter.push(chunk, probability)
+            if (self._on_noise is not None and self.segmenter.open_segment is None
+                    and probability < self.segmenter.config.neg_threshold):
+                self._on_noise(chunk)
+        self._pending = self._pending[n_chunks * CHUNK_SAMPLES:]
+        return output
+
+    def finish(self) -> list:
+        """End the open segment now; its events."""
+        return self.segmenter.finish()
+
+    def _score(self, chunk: np.ndarray) -> float:
+        if rms(chunk) < self._intensity_threshold:
+            self._vad.skip(chunk)
+            self.cost.gated += 1
+            return 0.0
+        started = time.perf_counter()
+        probability = self._vad.probability(chunk)
+        self.cost.seconds += time.perf_counter() - started
+        self.cost.chunks += 1
+        return probability

@@ -1,0 +1,157 @@
+"""speech_recognition's plain modules without ROS: streaming resampling, early transcription,
+the goal's state, the word error rate, and faster-whisper on generated speech."""
+
+import threading
+
+import numpy as np
+import pytest
+from scipy.signal import resample_poly
+
+from conftest import WORKSPACE
+from dec_bags import audio_scene
+from dec_bags.word_error_rate import word_error_rate, word_errors, words
+from speech_event.listen_goal import SPEECH, TRANSCRIBING, WAITING, ListenGoal
+from speech_event.segment_transcriber import SegmentTranscriber, WhisperTranscriber
+from speech_event.speech_segmenter import (Segment, SegmentEnded, SpeechPaused,
+                                           SpeechResumed)
+from speech_event.streaming_resampler import StreamingResampler
+
+WHISPER_TINY = WORKSPACE / 'speech_event' / 'models' / 'faster-whisper-tiny.en'
+
+
+@pytest.mark.parametrize('input_rate', [48000, 44100, 16000, 8000])
+def test_streamed_resampling_equals_resampling_the_whole_signal(input_rate):
+    signal = np.random.default_rng(0).standard_normal(input_rate).astype(np.float32)
+    resampler = StreamingResampler(input_rate, 16000)
+    blocks, start, sizes = [], 0, [4096, 1, 7, 300, 4096, 13]
+    for k in range(10**6):
+        if start >= len(signal):
+            break
+        blocks.append(resampler.process(signal[start:start + sizes[k % len(sizes)]]))
+        start += sizes[k % len(sizes)]
+    streamed = np.concatenate(blocks)
+    whole = resample_poly(signal, 16000, input_rate)
+    assert len(whole) - 40 <= len(streamed) <= len(whole)    # only the look-ahead is pending
+    np.testing.assert_allclose(streamed, whole[:len(streamed)], atol=2e-6)
+
+
+def test_resampling_each_message_alone_leaves_edge_artefacts_that_streaming_avoids():
+    # blocks of 4095 = 3 x 1365 samples, so resampling them alone cannot drift in time and
+    # every difference is at the block edges
+    block = 4095
+    t = np.arange(block * 24) / 48000
+    tone = (0.5 * np.sin(2 * np.pi * 440 * t)).astype(np.float32)
+    whole = resample_poly(tone, 1, 3)
+    per_message = np.concatenate([resample_poly(tone[k:k + block], 1, 3)
+                                  for k in range(0, len(tone), block)])
+    resampler = StreamingResampler(48000, 16000)
+    streamed = np.concatenate([resampler.process(tone[k:k + block])
+                               for k in range(0, len(tone), block)])
+    error = np.abs(per_message - whole)
+    assert np.max(error) > 0.05
+    assert np.median(error) < 1e-4                 # ... the error is at the edges only
+    assert np.max(np.abs(streamed - whole[:len(streamed)])) < 1e-5
+
+
+def test_reset_starts_a_new_stream():
+    resampler = StreamingResampler(48000, 16000)
+    signal = np.random.default_rng(1).standard_normal(9000).astype(np.float32)
+    first = resampler.process(signal)
+    resampler.process(signal[::-1])
+    resampler.reset()
+    np.testing.assert_array_equal(resampler.process(signal), first)
+
+
+def _segment(number, end_sample, seconds=1.0):
+    return Segment(number, np.zeros(int(seconds * 16000), np.float32), seconds, end_sample)
+
+
+class _RecordingWhisper:
+    """Stands in for Whisper: remembers what it was given, can be held at a gate."""
+
+    def __init__(self):
+        self.calls = []
+        self.gate = threading.Event()
+        self.gate.set()
+
+    def __call__(self, audio):
+        self.gate.wait(10)
+        self.calls.append(len(audio))
+        return f'text {len(self.calls)}'
+
+
+def test_an_early_transcription_is_used_when_the_segment_ends_as_announced():
+    whisper = _RecordingWhisper()
+    transcriber = SegmentTranscriber(whisper)
+    segment = _segment(1, 16000)
+    assert transcriber.handle(SpeechPaused(segment)) is None
+    future = transcriber.handle(SegmentEnded(segment, 'silence'))
+    assert future.result(10).text == 'text 1' and len(whisper.calls) == 1
+    assert transcriber.early_results_used == 1
+    transcriber.shutdown()
+
+
+def test_an_early_transcription_is_dropped_when_speech_resumes():
+    whisper = _RecordingWhisper()
+    whisper.gate.clear()                      # the first job blocks until released
+    transcriber = SegmentTranscriber(whisper)
+    transcriber.handle(SpeechPaused(_segment(1, 16000)))
+    transcriber.handle(SpeechResumed(1))
+    longer = _segment(1, 32000, seconds=2.0)
+    transcriber.handle(SpeechPaused(longer))
+    transcriber.handle(SpeechResumed(1))
+    final = _segment(1, 48000, seconds=3.0)
+    whisper.gate.set()
+    result = transcriber.handle(SegmentEnded(final, 'silence')).result(10)
+    assert result.audio_s == 3.0 and transcriber.early_results_used == 0
+    transcriber.shutdown()
+    # the withdrawn job that had not started never ran
+    assert 2 * 16000 not in whisper.calls
+
+
+def test_the_denoiser_runs_before_whisper():
+    whisper = _RecordingWhisper()
+    transcriber = SegmentTranscriber(whisper, prepare=lambda audio: audio[:100])
+    transcriber.handle(SegmentEnded(_segment(1, 16000), 'silence')).result(10)
+    assert whisper.calls == [100]
+    transcriber.shutdown()
+
+
+def test_a_goal_follows_its_own_segment_only():
+    goal = ListenGoal()
+    assert goal.status == WAITING and goal.wants(7)
+    goal.speech_started(3)
+    goal.speech_started(4)                    # a second onset while in speech: not ours
+    assert goal.status == SPEECH and goal.segment_number == 3
+    assert goal.wants(3) and not goal.wants(4)
+    goal.speech_discarded(3)                  # too short: wait for the next one
+    assert goal.status == WAITING
+    goal.speech_started(5)
+    future = SegmentTranscriber(_RecordingWhisper()).handle(
+        SegmentEnded(_segment(5, 16000), 'silence'))
+    goal.segment_ended(_segment(4, 16000), future)
+    assert goal.status == SPEECH
+    goal.segment_ended(_segment(5, 16000), future)
+    assert goal.status == TRANSCRIBING and goal.transcription is future
+
+
+def test_word_error_rate_counts_edits_after_normalising():
+    assert words('Hello, Robot! Turn-around.') == ['hello', 'robot', 'turn', 'around']
+    assert word_errors(['a', 'b', 'c'], ['a', 'x', 'c', 'd']) == 2   # a substitution, an insertion
+    assert word_errors(['a', 'b', 'c'], []) == 3
+    assert word_error_rate(['hello robot', 'please follow me'],
+                           ['Hello robot.', 'please follow']) == pytest.approx(1 / 5)
+    with pytest.raises(ValueError):
+        word_error_rate(['a'], ['a', 'b'])
+
+
+def test_whisper_tiny_transcribes_a_generated_sentence():
+    whisper = WhisperTranscriber(str(WHISPER_TINY), 'cpu', 'int8', 'en', local_files_only=True)
+    sentence = 'please bring me a glass of water'
+    speech = resample_poly(audio_scene.speak(sentence), 1, 3).astype(np.float32) * 0.3
+    assert word_error_rate([sentence], [whisper(speech)]) <= 0.15
+
+
+def test_an_english_only_model_refuses_another_language():
+    with pytest.raises(ValueError, match='English-only'):
+        WhisperTranscriber(str(WHISPER_TINY), 'cpu', 'int8', 'fr', local_files_only=True)
