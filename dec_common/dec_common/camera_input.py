@@ -23,6 +23,7 @@ from std_msgs.msg import Header
 from dec_common import image_codec
 from dec_common.depth_sampling import Intrinsics
 from dec_common.latest_worker import LatestWorker
+from dec_common.problem_log import ProblemLog
 from dec_common.rgbd_pairing import RgbdPairer
 
 # The synchroniser slop of spec D4.2.1: Pepper's two cameras are not synchronised.
@@ -110,6 +111,7 @@ class RgbdInput:
         self._topics = topics
         self._on_frame = on_frame
         self._image_timeout_s = image_timeout_s
+        self._problems = ProblemLog(node.get_logger(), WARNING_PERIOD_S)
         self._pairer = RgbdPairer(topics.slop_s)
         self._intrinsics: Optional[Intrinsics] = None
         self._last_image = time.monotonic()
@@ -154,7 +156,7 @@ class RgbdInput:
             check_sizes(color, depth)
         except image_codec.ImageFormatError as error:
             self.counts['bad'] += 1
-            self._node.get_logger().warning(f'{error}', throttle_duration_sec=WARNING_PERIOD_S)
+            self._problems.warn(str(error))
             return
         try:
             self._on_frame(RgbdFrame(color_msg.header, color, depth, self._intrinsics,

@@ -1,18 +1,23 @@
 """What replay needs to know of each node: how to start it, what it reads and writes.
 
 `inputs` are the topics a node subscribes once it is ready (nodes create their
-subscriptions last, after their models are loaded); `echoes` maps an input topic to the
-outputs that carry its header stamp, for lock-step playback. The module issues fill these
-in as the nodes gain their subscriptions.
+subscriptions last, after their models are loaded); an entry that is a tuple is satisfied by
+any one of its topics (raw or compressed images, as the node's parameters choose).
+`echoes` maps an input topic to the outputs that carry its header stamp, for lock-step
+playback.
 """
 
 from dataclasses import dataclass, field
-from typing import Dict, Tuple
+from typing import Dict, Tuple, Union
 
 DIAGNOSTICS = {'/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray'}
 # what the vision nodes read with their packaged configuration (camera: realsense, raw)
 REALSENSE_COLOR = '/camera/color/image_raw'
 REALSENSE_DEPTH = '/camera/aligned_depth_to_color/image_raw'
+REALSENSE_COLOR_JPEG = REALSENSE_COLOR + '/compressed'
+REALSENSE_DEPTH_PNG = REALSENSE_DEPTH + '/compressedDepth'
+# raw or compressed, as useCompressed selects
+RGBD_INPUTS = ((REALSENSE_COLOR, REALSENSE_COLOR_JPEG), (REALSENSE_DEPTH, REALSENSE_DEPTH_PNG))
 
 
 @dataclass(frozen=True)
@@ -22,7 +27,7 @@ class NodeSpec:
     executable: str
     config_file: str
     outputs: Dict[str, str]
-    inputs: Tuple[str, ...] = ()
+    inputs: Tuple[Union[str, Tuple[str, ...]], ...] = ()
     echoes: Dict[str, Tuple[str, ...]] = field(default_factory=dict)
 
 
@@ -33,18 +38,23 @@ NODES = {spec.name: spec for spec in (
                       '/personDetection/debug': 'sensor_msgs/msg/Image',
                       '/personDetection/depth_debug': 'sensor_msgs/msg/Image',
                       **DIAGNOSTICS},
-             inputs=(REALSENSE_COLOR, REALSENSE_DEPTH),
-             echoes={REALSENSE_COLOR: ('/personDetection/data',)}),
+             inputs=RGBD_INPUTS,
+             echoes={REALSENSE_COLOR: ('/personDetection/data',),
+                     REALSENSE_COLOR_JPEG: ('/personDetection/data',)}),
     NodeSpec('face_detection', 'face_detection', 'face_detection',
              'face_detection_configuration.yaml',
              outputs={'/faceDetection/data': 'dec_interfaces/msg/FaceDetection',
                       '/faceDetection/debug': 'sensor_msgs/msg/Image',
-                      **DIAGNOSTICS}),
+                      **DIAGNOSTICS},
+             inputs=RGBD_INPUTS,
+             echoes={REALSENSE_COLOR: ('/faceDetection/data',),
+                     REALSENSE_COLOR_JPEG: ('/faceDetection/data',)}),
     NodeSpec('speech_recognition', 'speech_event', 'speech_recognition',
              'speech_event_configuration.yaml',
              outputs={'/speech_event/text': 'std_msgs/msg/String',
                       '/speech_event/vad_speech_prob': 'std_msgs/msg/Float32',
-                      **DIAGNOSTICS}),
+                      **DIAGNOSTICS},
+             inputs=('/naoqi_driver/audio',)),
     NodeSpec('speech_localization', 'speech_event', 'speech_localization',
              'speech_event_configuration.yaml',
              outputs={'/speech_localization/azimuth': 'std_msgs/msg/Float32',

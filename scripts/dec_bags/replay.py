@@ -98,7 +98,15 @@ def _is_ready(node, spec: NodeSpec) -> bool:
         return False
     subscribed = {topic for topic, _ in
                   node.get_subscriber_names_and_types_by_node(spec.name, '/')}
-    return all(topic in subscribed for topic in spec.inputs)
+    alternatives = [entry if isinstance(entry, tuple) else (entry,) for entry in spec.inputs]
+    return all(any(topic in subscribed for topic in topics) for topics in alternatives)
+
+
+def subscribed_inputs(node, specs: Sequence[NodeSpec], topics) -> List[str]:
+    """The played topics that the started nodes subscribe."""
+    subscribed = {topic for spec in specs for topic, _ in
+                  node.get_subscriber_names_and_types_by_node(spec.name, '/')}
+    return sorted(subscribed & set(topics))
 
 
 def wait_until_quiet(recorder: BagRecorder, settle: float, timeout: float) -> None:
@@ -144,7 +152,7 @@ def run(args: argparse.Namespace) -> Dict[str, int]:
             params = args.params_file or [default_params_file(spec)]
             processes.append(start_node(spec, params, log_dir))
         wait_until_ready(node, processes, args.startup_timeout)
-        inputs = [topic for spec in args.node_specs for topic in spec.inputs]
+        inputs = subscribed_inputs(node, args.node_specs, player.topics)
         unmatched = player.wait_for_subscribers(args.startup_timeout, inputs)
         if unmatched:
             raise ReplayError(f'no subscriber matched {", ".join(unmatched)}')

@@ -1,0 +1,130 @@
+"""The shared camera input's pure parts: decoding, checks, pairing, newest-frame worker, depth."""
+
+import math
+import threading
+
+import cv2
+import numpy as np
+import pytest
+
+from conftest import wait_for
+from dec_common.camera_input import check_sizes
+from dec_common.depth_sampling import Intrinsics, roi_depth
+from dec_common.image_codec import (COMPRESSED_DEPTH_HEADER, ImageFormatError,
+                                    decode_color, decode_compressed_color,
+                                    decode_compressed_depth, decode_depth)
+from dec_common.latest_worker import LatestWorker
+from dec_common.rgbd_pairing import RgbdPairer
+
+RGB = np.random.default_rng(0).integers(0, 255, (4, 5, 3), dtype=np.uint8)
+
+
+@pytest.mark.parametrize('encoding, pixels', [
+    ('rgb8', RGB), ('bgr8', RGB[:, :, ::-1]), ('rgba8', np.dstack([RGB, np.full((4, 5), 9)])),
+])
+def test_colour_encodings_come_out_as_bgr(encoding, pixels):
+    pixels = np.ascontiguousarray(pixels, dtype=np.uint8)
+    bgr = decode_color(encoding, 4, 5, pixels.shape[1] * pixels.shape[2], pixels.tobytes())
+    assert np.array_equal(bgr, RGB[:, :, ::-1])
+
+
+def test_row_padding_is_skipped():
+    padded = np.zeros((4, 5 * 3 + 1), np.uint8)
+    padded[:, :15] = RGB.reshape(4, 15)
+    assert np.array_equal(decode_color('rgb8', 4, 5, 16, padded.tobytes()), RGB[:, :, ::-1])
+
+
+@pytest.mark.parametrize('encoding, height, width, step, size, message', [
+    ('yuv422', 4, 5, 10, 40, "encoding 'yuv422' is not supported"),
+    ('rgb8', 0, 0, 0, 0, 'empty'),
+    ('rgb8', 4, 5, 15, 30, 'truncated'),
+    ('rgb8', 4, 5, 10, 60, 'step 10 is less than a row'),
+])
+def test_bad_colour_images_are_named(encoding, height, width, step, size, message):
+    with pytest.raises(ImageFormatError, match=message):
+        decode_color(encoding, height, width, step, bytes(size))
+
+
+def test_depth_in_millimetres_and_metres_with_invalid_readings():
+    millimetres = np.array([[0, 1500], [65535, 2000]], np.uint16)
+    assert np.allclose(decode_depth('16UC1', 2, 2, 4, millimetres.tobytes()),
+                       [[0, 1.5], [65.535, 2.0]])
+    metres = np.array([[np.nan, 1.5], [-1.0, np.inf]], np.float32)
+    assert np.array_equal(decode_depth('32FC1', 2, 2, 8, metres.tobytes()), [[0, 1.5], [0, 0]])
+    with pytest.raises(ImageFormatError, match="depth image encoding 'rgb8'"):
+        decode_depth('rgb8', 2, 2, 6, bytes(12))
+
+
+def test_compressed_images_round_trip_and_corrupt_bytes_are_named():
+    ok, jpeg = cv2.imencode('.png', RGB)
+    assert np.array_equal(decode_compressed_color('png', jpeg.tobytes()), RGB)
+    with pytest.raises(ImageFormatError, match='does not decode'):
+        decode_compressed_color('jpeg', b'\xff\xd8 not a jpeg')
+    depth = np.array([[0, 1200], [3000, 400]], np.uint16)
+    ok, png = cv2.imencode('.png', depth)
+    data = COMPRESSED_DEPTH_HEADER.pack(0, 0.0, 0.0) + png.tobytes()
+    assert np.allclose(decode_compressed_depth('16UC1; compressedDepth png', data),
+                       depth / 1000.0)
+    with pytest.raises(ImageFormatError, match='does not decode'):
+        decode_compressed_depth('16UC1; compressedDepth png', data[:12] + b'garbage' * 5)
+    with pytest.raises(ImageFormatError, match='not supported'):
+        decode_compressed_depth('32FC1; compressedDepth rvl', data)
+
+
+def test_depth_of_another_resolution_must_show_the_same_view():
+    check_sizes(np.zeros((480, 640, 3)), np.zeros((240, 320)))       # Pepper: half size
+    with pytest.raises(ImageFormatError, match='different aspect ratios'):
+        check_sizes(np.zeros((480, 640, 3)), np.zeros((480, 480)))
+
+
+def test_roi_depth_averages_valid_readings_and_scales_to_the_depth_image():
+    depth = np.zeros((480, 640), np.float32)
+    depth[200:280, 280:360] = 2.0
+    depth[238, 318] = np.nan
+    assert roi_depth(depth, (220, 40, 420, 440), (640, 480)) == pytest.approx(2.0)
+    half = cv2.resize(depth, (320, 240), interpolation=cv2.INTER_NEAREST)
+    assert roi_depth(half, (220, 40, 420, 440), (640, 480)) == pytest.approx(2.0)
+    assert roi_depth(depth, (0, 0, 40, 40), (640, 480)) == 0.0     # no valid reading
+    assert roi_depth(depth, (630, 470, 640, 480), (640, 480)) == 0.0   # at the border
+
+
+def test_back_projection_and_unknown_depth():
+    intrinsics = Intrinsics.from_k([615.0, 0, 319.5, 0, 615.0, 239.5, 0, 0, 1])
+    # the centre of pixel (319, 239) lies on the optical axis
+    assert intrinsics.back_project(320.0, 240.0, 2.0) == pytest.approx((0.0, 0.0, 2.0))
+    x, y, z = intrinsics.back_project(320.0 + 61.5, 240.0, 2.0)
+    assert (x, z) == pytest.approx((0.2, 2.0))
+    assert all(math.isnan(v) for v in intrinsics.back_project(100.0, 100.0, 0.0))
+    assert Intrinsics.from_k([0.0] * 9) is None
+
+
+def test_pairer_matches_by_stamp_within_the_slop():
+    pairer = RgbdPairer(slop_s=0.1)
+    assert pairer.add_depth(1_000_000_000, 'd1') is None
+    assert pairer.add_color(1_030_000_000, 'c1') is None            # a nearer depth may come
+    assert pairer.add_depth(1_100_000_000, 'd2') == ('c1', 'd1')    # it did not
+    assert pairer.add_color(1_100_000_000, 'c-same') == ('c-same', 'd2')
+    assert pairer.add_color(2_000_000_000, 'c2') is None            # no depth yet
+    assert pairer.add_depth(2_500_000_000, 'd-late') is None        # beyond the slop
+    assert pairer.add_color(2_520_000_000, 'c3') is None
+    assert pairer.add_depth(2_600_000_000, 'd-next') == ('c3', 'd-late')
+    assert pairer.unpaired_colors == 1                               # c2 never paired
+
+
+def test_latest_worker_drops_what_it_cannot_keep_up_with():
+    started, release, seen = threading.Event(), threading.Event(), []
+
+    def slow(item):
+        seen.append(item)
+        started.set()
+        release.wait(5)
+    worker = LatestWorker(slow)
+    worker.submit(1)
+    assert started.wait(5)
+    for item in (2, 3, 4):          # while 1 is processed, only the newest waits
+        worker.submit(item)
+    release.set()
+    wait_for(lambda: worker.processed == 2, 5, what='the newest item')
+    worker.stop()
+    assert seen[0] == 1 and seen[-1] == 4 and 2 not in seen and 3 not in seen
+    assert worker.dropped == 2

@@ -1,0 +1,154 @@
+"""person_detection as a process: generated RGB-D bags replayed through it with scripts/replay.
+
+Ground truth comes from the bag generator (scripts/dec_bags): people are photo sprites at
+known depths, so the depth of every box is known exactly.
+"""
+
+import json
+import math
+
+import cv2
+import numpy as np
+import pytest
+
+from bag_factory import image_fields, write_rgbd_bag
+from dec_bags.generate import SCENARIOS, write_bag
+from face_test_media import astronaut
+from test_replay import read_bag, replay
+
+NODE = '--nodes', 'person_detection'
+
+
+@pytest.fixture(scope='module')
+def people_walk(tmp_path_factory):
+    """people_walk (two walkers crossing, one briefly hidden, one standing) through the node."""
+    folder = tmp_path_factory.mktemp('people_walk')
+    bag = write_bag(SCENARIOS['people_walk'](), folder)
+    result = replay('--bag', bag, '--out', folder / 'out', *NODE, '--lockstep', timeout=300)
+    assert result.returncode == 0, result.stdout + result.stderr
+    truth = json.loads((folder / 'people_walk.truth.json').read_text())
+    return read_bag(folder / 'out')['/personDetection/data'], truth
+
+
+def _stamp(msg):
+    return msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+
+
+def _match(msg, people):
+    """{truth id: detection index}, each truth person to the nearest detected centroid."""
+    matches = {}
+    for person in people:
+        x1, y1, x2, y2 = person['box']
+        centre = ((x1 + x2) / 2, (y1 + y2) / 2)
+        distances = [math.dist(centre, (c.x, c.y)) for c in msg.centroids]
+        if distances and min(distances) < 0.25 * (x2 - x1):
+            matches[person['id']] = int(np.argmin(distances))
+    return matches
+
+
+def test_every_frame_is_answered_with_its_own_header(people_walk):
+    detections, truth = people_walk
+    frames = truth['video']['frames']
+    assert [_stamp(m) for m in detections] == [f['stamp_ns'] for f in frames]
+    assert {m.header.frame_id for m in detections} == {'camera_color_optical_frame'}
+    assert all(set(m.class_names) <= {'person'} for m in detections)
+
+
+def test_track_ids_persist_through_walking_and_occlusion(people_walk):
+    detections, truth = people_walk
+    ids = {}
+    for msg, frame in zip(detections, truth['video']['frames']):
+        visible = [p for p in frame['people'] if p['occluded_fraction'] < 0.3]
+        for person_id, index in _match(msg, visible).items():
+            ids.setdefault(person_id, set()).add(msg.person_label_id[index])
+    assert set(ids) == {'walker_near', 'walker_far', 'standing'}
+    # one id each for the whole sequence: the far walker's survives being hidden
+    assert all(len(track_ids) == 1 for track_ids in ids.values()), ids
+    assert len(set.union(*ids.values())) == 3
+
+
+def test_depth_and_positions_match_the_ground_truth(people_walk):
+    """Localisation (ROI depth + back-projection) is within 2 cm of the truth at the detected
+    pixel; against the true box centre the detector's own box offset adds a little more."""
+    detections, truth = people_walk
+    intrinsics = truth['video']['intrinsics']
+    depth_errors, localisation_errors, position_errors = [], [], []
+    for msg, frame in zip(detections, truth['video']['frames']):
+        visible = [p for p in frame['people'] if p['occluded_fraction'] == 0.0]
+        for person_id, index in _match(msg, visible).items():
+            person = next(p for p in visible if p['id'] == person_id)
+            centroid, position = msg.centroids[index], msg.positions[index]
+            depth_errors.append(abs(centroid.z - person['depth_m']))
+            # the true point on the ray through the detected centroid
+            true_z = person['depth_m']
+            on_ray = ((centroid.x - 0.5 - intrinsics['cx']) * true_z / intrinsics['fx'],
+                      (centroid.y - 0.5 - intrinsics['cy']) * true_z / intrinsics['fy'], true_z)
+            localisation_errors.append(math.dist((position.x, position.y, position.z), on_ray))
+            position_errors.append(math.dist((position.x, position.y, position.z),
+                                             person['position']))
+    assert len(depth_errors) > 80
+    assert max(depth_errors) < 0.02
+    assert max(localisation_errors) < 0.02
+    assert np.median(position_errors) < 0.03
+    assert np.percentile(position_errors, 95) < 0.10   # boxes of people passing each other
+
+
+def _bad_input_frames():
+    good_color = astronaut()[16:496, :, :]                   # 480 x 512
+    good_color = cv2.copyMakeBorder(good_color, 0, 0, 64, 64, cv2.BORDER_CONSTANT)
+    rgb = np.ascontiguousarray(good_color[:, :, ::-1])
+    depth = np.full((480, 640), 2000, np.uint16)
+    good = {'color': image_fields(rgb, 'rgb8'), 'depth': image_fields(depth, '16UC1')}
+    nan_depth = np.full((480, 640), np.nan, np.float32)
+    nan_depth[:, 320:] = 2.0
+    return [
+        good,
+        {'color': dict(image_fields(rgb, 'rgb8'), encoding='yuv9'),
+         'depth': image_fields(depth, '16UC1')},                       # unknown encoding
+        {'color': image_fields(rgb, 'rgb8'),
+         'depth': image_fields(np.full((480, 480), 2000, np.uint16), '16UC1')},   # sizes
+        {'color': dict(image_fields(rgb, 'rgb8'), data=b'\x00' * 1000),          # truncated
+         'depth': image_fields(depth, '16UC1')},
+        {'color': {'encoding': 'rgb8', 'height': 0, 'width': 0, 'step': 0, 'data': b''},
+         'depth': image_fields(depth, '16UC1')},                       # empty image
+        {'color': image_fields(rgb, 'rgb8'), 'depth': image_fields(nan_depth, '32FC1')},
+        good,
+    ]
+
+
+def test_bad_input_is_named_skipped_and_survived(tmp_path):
+    stamps = write_rgbd_bag(tmp_path / 'bad', _bad_input_frames(),
+                            camera_info=[615.0, 0, 319.5, 0, 615.0, 239.5, 0, 0, 1])
+    result = replay('--bag', tmp_path / 'bad', '--out', tmp_path / 'out', *NODE,
+                    '--rate', '0.5')
+    assert result.returncode == 0, result.stdout + result.stderr    # the node exited cleanly
+    answered = {_stamp(m): m for m in read_bag(tmp_path / 'out')['/personDetection/data']}
+    # the good frames and the NaN-depth frame are answered; the broken ones are skipped
+    assert sorted(answered) == [stamps[0], stamps[5], stamps[6]]
+    nan_frame = answered[stamps[5]]
+    assert len(nan_frame.centroids) == 1
+    assert nan_frame.centroids[0].z == pytest.approx(2.0) or nan_frame.centroids[0].z == 0.0
+    log = (tmp_path / 'out.logs' / 'person_detection.log').read_text()
+    for problem in ("encoding 'yuv9' is not supported", 'different aspect ratios',
+                    'truncated', 'empty rgb8 image'):
+        assert problem in log, problem
+
+
+def test_compressed_input_gives_the_raw_results(tmp_path):
+    bag = write_bag(SCENARIOS['still_people'](), tmp_path, compressed=True)
+    params = tmp_path / 'compressed.yaml'
+    params.write_text('person_detection:\n  ros__parameters:\n    useCompressed: true\n')
+    results = {}
+    for name, extra in (('raw', ()), ('compressed', ('--params-file', params))):
+        result = replay('--bag', bag, '--out', tmp_path / name, *NODE, '--lockstep', *extra)
+        assert result.returncode == 0, result.stdout + result.stderr
+        results[name] = read_bag(tmp_path / name)['/personDetection/data']
+    frames = json.loads((tmp_path / 'still_people.truth.json').read_text())['video']['frames']
+    assert len(results['raw']) == len(results['compressed']) == len(frames)
+    for raw, compressed in zip(results['raw'], results['compressed']):
+        assert _stamp(raw) == _stamp(compressed) and len(raw.centroids) >= 2
+        assert len(compressed.centroids) == len(raw.centroids)
+        for a, b in zip(sorted(raw.centroids, key=lambda c: c.x),
+                        sorted(compressed.centroids, key=lambda c: c.x)):
+            assert math.dist((a.x, a.y), (b.x, b.y)) < 5      # JPEG shifts boxes by pixels
+            assert b.z == pytest.approx(a.z, abs=0.02)         # PNG depth is lossless

@@ -1,0 +1,156 @@
+"""Person detection's functional core: the detectors on real weights (the embedded NanoDet-m)
+and, for the deliverable's YOLO11 layout that cannot be had here, on a small ONNX graph with
+exactly its signature; class filter, NMS, tracking and localisation."""
+
+from pathlib import Path
+
+import numpy as np
+import onnx
+import pytest
+import supervision as sv
+from onnx import TensorProto, helper
+
+from dec_common.depth_sampling import Intrinsics
+from face_test_media import astronaut, cameraman, grace_hopper
+from person_detection.detectors import (COCO_CLASSES, ModelError, class_ids_for, letterbox,
+                                        load_detector, nms_per_class)
+from person_detection.localization import locate
+from person_detection.tracking import PersonTracker
+
+WORKSPACE = Path(__file__).resolve().parents[1]
+NANODET = WORKSPACE / 'person_detection' / 'models' / 'person_detection_nanodet_m.onnx'
+
+
+@pytest.fixture(scope='module')
+def nanodet():
+    detector = load_detector(NANODET, threads=1)
+    detector.warm_up()
+    return detector
+
+
+@pytest.mark.parametrize('photo', [astronaut, grace_hopper, cameraman])
+def test_nanodet_finds_the_person_in_each_packaged_photo(nanodet, photo):
+    image = photo()
+    found = nanodet.detect(image, 0.5, class_ids_for(nanodet.class_names, ['person']), 0.45)
+    assert len(found) == 1
+    x1, y1, x2, y2 = found.xyxy[0]
+    height, width = image.shape[:2]
+    # the person fills most of each photo
+    assert (x2 - x1) * (y2 - y1) > 0.4 * width * height
+    assert 0 <= x1 < x2 <= width and 0 <= y1 < y2 <= height
+
+
+def test_class_filter_person_versus_all(nanodet):
+    image = grace_hopper()
+    people = nanodet.detect(image, 0.4, class_ids_for(nanodet.class_names, ['person']), 0.45)
+    everything = nanodet.detect(image, 0.4, class_ids_for(nanodet.class_names, ['all']), 0.45)
+    assert {nanodet.class_names[c] for c in people.class_id} == {'person'}
+    assert {'person', 'tie'} <= {nanodet.class_names[c] for c in everything.class_id}
+    with pytest.raises(ValueError, match="unknown class name"):
+        class_ids_for(nanodet.class_names, ['persn'])
+
+
+def test_letterbox_keeps_the_aspect_ratio_and_maps_boxes_back():
+    image = np.zeros((300, 600, 3), np.uint8)
+    tensor, transform = letterbox(image, 640, 640)
+    assert tensor.shape == (1, 3, 640, 640)
+    assert transform.scale_x == transform.scale_y == pytest.approx(640 / 600)
+    assert transform.pad_y == 160 and transform.pad_x == 0
+    # the padding is grey, the image band black
+    assert tensor[0, :, 0, 0] == pytest.approx([114 / 255] * 3)
+    assert tensor[0, :, 320, 320] == pytest.approx([0, 0, 0])
+    boxes = transform.to_image(np.array([[64.0, 160 + 64.0, 640.0, 480.0]]), 600, 300)
+    assert boxes[0] == pytest.approx([60, 60, 600, 300])
+
+
+def test_nms_is_per_class_with_its_own_threshold():
+    boxes = np.array([[0, 0, 100, 100], [5, 5, 100, 100], [5, 5, 100, 100]], np.float32)
+    scores = np.array([0.9, 0.8, 0.7], np.float32)
+    classes = np.array([0, 0, 1])
+    assert sorted(nms_per_class(boxes, scores, classes, 0.5)) == [0, 2]
+    assert sorted(nms_per_class(boxes, scores, classes, 0.95)) == [0, 1, 2]
+
+
+def _yolo11_graph(path: Path, predictions: np.ndarray, names) -> Path:
+    """A stand-in with the Ultralytics YOLO11 export's signature: images [1, 3, 640, 640] ->
+    output0 [1, 4 + classes, 8400], class names in the metadata. It returns `predictions`
+    plus 0 x the input's mean, so the input is consumed like a real network's."""
+    nodes = [
+        helper.make_node('ReduceMean', ['images'], ['mean'], keepdims=0),
+        helper.make_node('Mul', ['mean', 'zero'], ['nothing']),
+        helper.make_node('Add', ['predictions', 'nothing'], ['output0']),
+    ]
+    graph = helper.make_graph(
+        nodes, 'yolo11_stand_in',
+        [helper.make_tensor_value_info('images', TensorProto.FLOAT, [1, 3, 640, 640])],
+        [helper.make_tensor_value_info('output0', TensorProto.FLOAT, list(predictions.shape))],
+        initializer=[onnx.numpy_helper.from_array(predictions.astype(np.float32), 'predictions'),
+                     onnx.numpy_helper.from_array(np.zeros((), np.float32), 'zero')])
+    model = helper.make_model(graph, opset_imports=[helper.make_opsetid('', 13)])
+    model.ir_version = 8
+    helper.set_model_props(model, {'names': repr(dict(enumerate(names)))})
+    onnx.save(model, path)
+    return path
+
+
+def test_yolo11_layout_decodes_filters_and_maps_to_the_image(tmp_path):
+    names = ['person', 'bicycle', 'dog']
+    predictions = np.zeros((1, 4 + len(names), 8400), np.float32)
+    # (cx, cy, w, h) in network pixels, then class scores; no objectness column
+    candidates = [((320, 320, 100, 200), (0.9, 0, 0)), ((322, 318, 100, 200), (0.8, 0, 0)),
+                  ((100, 300, 50, 50), (0, 0, 0.7)), ((500, 300, 50, 50), (0.2, 0, 0))]
+    for index, (box, scores) in enumerate(candidates):
+        predictions[0, :4, index] = box
+        predictions[0, 4:, index] = scores
+    detector = load_detector(_yolo11_graph(tmp_path / 'person_detection_yolov11m.onnx',
+                                           predictions, names))
+    assert detector.class_names == tuple(names)
+    image = np.zeros((480, 640, 3), np.uint8)     # letterboxed: scale 1, 80 px pad above
+    people = detector.detect(image, 0.5, class_ids_for(names, ['person']), 0.45)
+    assert len(people) == 1                        # the overlapping twin suppressed
+    assert people.xyxy[0] == pytest.approx([270, 140, 370, 340])
+    assert people.confidence[0] == pytest.approx(0.9)
+    everything = detector.detect(image, 0.5, None, 0.45)
+    assert sorted(names[c] for c in everything.class_id) == ['dog', 'person']
+
+
+def test_a_broken_model_file_is_named(tmp_path):
+    truncated = tmp_path / 'person_detection_nanodet_m.onnx'
+    truncated.write_bytes(NANODET.read_bytes()[:100_000])
+    with pytest.raises(ModelError, match='does not load'):
+        load_detector(truncated)
+    with pytest.raises(ModelError, match='not found'):
+        load_detector(tmp_path / 'missing.onnx')
+
+
+def test_tracker_keeps_ids_and_is_updated_on_empty_frames():
+    tracker = PersonTracker(0.25, track_buffer=2, match_threshold=0.8, frame_rate=30)
+
+    def frame(*boxes):
+        return sv.Detections(xyxy=np.array(boxes, np.float32).reshape(-1, 4),
+                             confidence=np.full(len(boxes), 0.9, np.float32),
+                             class_id=np.zeros(len(boxes), int))
+    first = tracker.update(frame([10, 10, 50, 90], [200, 10, 240, 90]))
+    second = tracker.update(frame([12, 10, 52, 90], [202, 10, 242, 90]))
+    assert len(first) == 2 and list(second.tracker_id) == list(first.tracker_id)
+    for _ in range(5):                  # longer than the buffer: the tracks end
+        assert len(tracker.update(sv.Detections.empty())) == 0
+    again = tracker.update(frame([12, 10, 52, 90]))
+    assert len(again) == 0 or again.tracker_id[0] not in first.tracker_id
+
+
+def test_locate_gives_exact_positions_for_known_boxes_and_nan_without_depth():
+    intrinsics = Intrinsics(615.0, 615.0, 319.5, 239.5)
+    depth = np.zeros((480, 640), np.float32)
+    depth[100:400, 300:400] = 1.8
+    tracked = sv.Detections(xyxy=np.array([[300, 100, 400, 400], [0, 0, 40, 40]], np.float32),
+                            confidence=np.array([0.9, 0.6], np.float32),
+                            class_id=np.array([0, 16]), tracker_id=np.array([4, 7]))
+    person, dog = locate(tracked, COCO_CLASSES, depth, (640, 480), intrinsics)
+    assert (person.track_id, person.class_name, dog.class_name) == ('4', 'person', 'dog')
+    assert person.centroid == pytest.approx((350, 250, 1.8))
+    assert person.position == pytest.approx(((349.5 - 319.5) * 1.8 / 615,
+                                             (249.5 - 239.5) * 1.8 / 615, 1.8))
+    assert dog.centroid[2] == 0.0 and all(np.isnan(dog.position))
+    no_info, = locate(tracked[:1], COCO_CLASSES, depth, (640, 480), None)
+    assert no_info.centroid[2] == pytest.approx(1.8) and all(np.isnan(no_info.position))
