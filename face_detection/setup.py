@@ -14,6 +14,8 @@ setup(
         ('share/' + package_name + '/launch', glob('launch/*')),
         ('share/' + package_name + '/config', glob('config/*')),
         ('share/' + package_name + '/data', glob('data/*')),
+        # provisioned or supplied models (git-ignored), installed when present at build time
+        ('share/' + package_name + '/models', glob('models/*.onnx')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

@@ -108,6 +108,16 @@ def test_without_person_detection_a_frame_does_not_wait():
     assert time.monotonic() - started < 0.1
 
 
+def test_the_first_frame_waits_for_a_person_detection_that_is_there():
+    tracks = PersonTracks(TIMEOUT_S, source_present=lambda: True)
+    first = threading.Timer(0.1, tracks.add, args=(answer(0),))
+    first.start()
+    try:
+        assert tracks.for_frame(0).stamp_ns == 0
+    finally:
+        first.join()
+
+
 def test_a_wait_for_an_answer_that_never_comes_ends_at_the_timeout():
     tracks = PersonTracks(0.3)
     tracks.add(answer(0))

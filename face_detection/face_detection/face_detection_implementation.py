@@ -1,20 +1,181 @@
-"""The face_detection node.
+"""The face_detection node: faces, head pose and mutual gaze in RGB-D frames, each face tied
+to its person track from /personDetection/data.
 
-Skeleton: it declares and validates its parameters; face detection, head pose and
-association come with the face detection issue.
+Wiring only; the work is in face_pipeline and the modules it uses. Frames are processed on
+the camera input's worker thread (newest pair only), so receiving never waits; person
+answers arrive on their own callback group meanwhile.
 """
 
-from rclpy.node import Node
+import statistics
+import time
+from collections import deque
+from pathlib import Path
+from typing import Sequence
 
+import numpy as np
+from ament_index_python.packages import get_package_share_directory
+from geometry_msgs.msg import Point
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.node import Node
+from sensor_msgs.msg import Image
+
+from dec_common import image_codec
+from dec_common.camera_input import WARNING_PERIOD_S, RgbdFrame, RgbdInput, camera_topics
+from dec_common.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher
+from dec_common.models import resolve_model
+from dec_common.node_runner import StartupError
 from dec_common.parameters import declare_parameters
+from dec_interfaces.msg import FaceDetection, PersonDetection
+from face_detection import face_debug_view
 from face_detection.face_detection_parameters import PARAMETERS
+from face_detection.face_detector import load_face_detector
+from face_detection.face_pipeline import Face, FacePipeline
+from face_detection.head_pose_estimator import load_head_pose_estimator
+from face_detection.model_files import ModelFileError, how_to_get
+from face_detection.person_tracks import PersonBoxes, PersonTracks
+
+PACKAGE = 'face_detection'
+PERSON_TOPIC = '/personDetection/data'
+# /diagnostics levels by median frame latency, as hri_face_detect reports them
+SLOW_FRAME_S, STALLED_FRAME_S = 0.5, 2.0
 
 
 class FaceDetectionNode(Node):
 
     def __init__(self):
-        super().__init__('face_detection')
+        super().__init__(PACKAGE)
+        self._input = None   # until the camera is subscribed, last
         self.config = declare_parameters(self, PARAMETERS)
+        threads = self.config.inferenceThreads
+        detector = self._load_model(
+            'faceDetectorModel',
+            lambda path: load_face_detector(path, self.config.sixdrepnetConfidence, threads))
+        head_pose = self._load_model(
+            'headPoseModel', lambda path: load_head_pose_estimator(path, threads))
+        self._pipeline = FacePipeline(detector, head_pose, self.config.sixdrepnetHeadposeAngle)
+        self._pipeline.warm_up()
+        self._publisher = self.create_publisher(FaceDetection, '/faceDetection/data', 10)
+        if self.config.verboseMode:
+            self._debug = self.create_publisher(Image, '/faceDetection/debug', 1)
+        self._latencies = deque(maxlen=300)   # receipt -> publish, seconds
+        self.counts = {'published': 0, 'faces': 0, 'frames_without_persons': 0,
+                       'bad_person_messages': 0}
+        self._diagnostics = DiagnosticsPublisher(
+            self, self._health, hardware_id=f'{detector.model_path.name}, '
+                                            f'{head_pose.model_path.name}')
+        # subscriptions last, the camera's very last: a subscribed node is a ready node
+        self._persons = None
+        if self.config.requirePersonDetection:
+            self._persons = PersonTracks(
+                self.config.objectDetectionTimeout,
+                source_present=lambda: self.count_publishers(PERSON_TOPIC) > 0)
+            self.create_subscription(PersonDetection, PERSON_TOPIC, self._on_persons, 10,
+                                     callback_group=MutuallyExclusiveCallbackGroup())
+        topics = camera_topics(self.config.camera, self.config.useCompressed,
+                               Path(get_package_share_directory(PACKAGE)) / 'data'
+                               / 'pepper_topics.yaml')
+        self._input = RgbdInput(self, topics, self._process, self.config.imageTimeout)
         self.get_logger().info(
-            f'face_detection started (camera={self.config.camera}); '
-            'face detection is not implemented yet')
+            f'ready: {detector.model_path.name} + {head_pose.model_path.name}, colour '
+            f'{topics.color}, depth {topics.depth}, persons '
+            f'{PERSON_TOPIC if self._persons else "not used"}')
+
+    def _load_model(self, parameter: str, load):
+        name = getattr(self.config, parameter)
+        path = resolve_model(PACKAGE, name, parameter, how_to_get(Path(name)))
+        try:
+            return load(path)
+        except ModelFileError as error:
+            raise StartupError(f"parameter '{parameter}': {error}") from None
+
+    def _on_persons(self, msg: PersonDetection) -> None:
+        try:
+            self._persons.add(person_boxes(msg))
+        except ValueError as error:
+            self.counts['bad_person_messages'] += 1
+            self.get_logger().warning(f'{PERSON_TOPIC}: {error}; message skipped',
+                                      throttle_duration_sec=WARNING_PERIOD_S)
+
+    def _process(self, frame: RgbdFrame) -> None:
+        persons = None
+        if self._persons is not None:
+            persons = self._persons.for_frame(_stamp_ns(frame.header))
+            if persons is None:
+                self.counts['frames_without_persons'] += 1
+                self.get_logger().warning(
+                    f'no person detections within objectDetectionTimeout '
+                    f'({self.config.objectDetectionTimeout:g} s) of the frame; faces get ids '
+                    'of their own', throttle_duration_sec=WARNING_PERIOD_S)
+        faces = self._pipeline.process(frame.color, frame.depth, frame.intrinsics, persons)
+        self._publisher.publish(face_message(frame, faces))
+        self._latencies.append(time.monotonic() - frame.received)
+        self.counts['published'] += 1
+        self.counts['faces'] += len(faces)
+        if self.config.verboseMode:
+            self._publish_debug(frame, faces)
+            self.get_logger().info(f'{len(faces)} faces: ' + ', '.join(
+                f'#{face.face_id} gaze={face.mutual_gaze} yaw={face.pose.yaw:.0f} '
+                f'pitch={face.pose.pitch:.0f} roll={face.pose.roll:.0f} '
+                f'z={face.depth_m:.2f}' for face in faces))
+
+    def _publish_debug(self, frame: RgbdFrame, faces: Sequence[Face]) -> None:
+        msg = Image(header=frame.header)
+        msg.encoding, msg.height, msg.width, msg.step, data = image_codec.bgr8_payload(
+            face_debug_view.annotate(frame.color, faces))
+        msg.data = data
+        self._debug.publish(msg)
+
+    def _health(self):
+        latencies = sorted(self._latencies)
+        p50 = statistics.median(latencies) if latencies else 0.0
+        p95 = latencies[int(0.95 * (len(latencies) - 1))] if latencies else 0.0
+        values = dict(self._input.counts, **self.counts, dropped=self._input.dropped,
+                      latency_p50_s=p50, latency_p95_s=p95)
+        if p50 > STALLED_FRAME_S:
+            return ERROR, f'stalled: median frame latency {p50:.1f} s', values
+        if p50 > SLOW_FRAME_S:
+            return WARN, f'slow: median frame latency {p50 * 1000:.0f} ms', values
+        return OK, 'ok', values
+
+    def destroy_node(self):
+        if self._input is not None:
+            self._input.close()
+        super().destroy_node()
+
+
+def _stamp_ns(header) -> int:
+    return header.stamp.sec * 1_000_000_000 + header.stamp.nanosec
+
+
+def person_boxes(msg: PersonDetection) -> PersonBoxes:
+    """The `person` class tracks of a message as boxes; ValueError when its arrays disagree."""
+    lengths = {len(msg.person_label_id), len(msg.class_names), len(msg.centroids),
+               len(msg.width), len(msg.height)}
+    if len(lengths) != 1:
+        raise ValueError(f'arrays of different lengths {sorted(lengths)}')
+    people = [index for index, name in enumerate(msg.class_names) if name == 'person']
+    centres = np.array([(msg.centroids[i].x, msg.centroids[i].y) for i in people],
+                       np.float64).reshape(-1, 2)
+    sizes = np.array([(msg.width[i], msg.height[i]) for i in people], np.float64).reshape(-1, 2)
+    return PersonBoxes(_stamp_ns(msg.header), tuple(msg.person_label_id[i] for i in people),
+                       np.hstack([centres - sizes / 2, centres + sizes / 2]))
+
+
+def _point(xyz) -> Point:
+    return Point(x=float(xyz[0]), y=float(xyz[1]), z=float(xyz[2]))
+
+
+def face_message(frame: RgbdFrame, faces: Sequence[Face]) -> FaceDetection:
+    msg = FaceDetection(header=frame.header)
+    msg.face_label_id = [face.face_id for face in faces]
+    msg.person_label_id = [face.person_id for face in faces]
+    msg.centroids = [_point((*face.centre, face.depth_m)) for face in faces]
+    msg.width = [float(face.xyxy[2] - face.xyxy[0]) for face in faces]
+    msg.height = [float(face.xyxy[3] - face.xyxy[1]) for face in faces]
+    msg.confidences = [face.confidence for face in faces]
+    msg.yaw = [float(face.pose.yaw) for face in faces]
+    msg.pitch = [float(face.pose.pitch) for face in faces]
+    msg.roll = [float(face.pose.roll) for face in faces]
+    msg.mutual_gaze = [face.mutual_gaze for face in faces]
+    msg.positions = [_point(face.position) for face in faces]
+    return msg

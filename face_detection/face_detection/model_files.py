@@ -20,9 +20,9 @@ class ModelFileError(Exception):
 def how_to_get(path: Path) -> str:
     """What to do about a missing or broken model file."""
     if path.name in DELIVERABLE_MODELS:
-        return (f'{path.name} is one of the robot\'s own models and cannot be downloaded here: '
-                'copy it from the robot PC into face_detection/models/ (see '
-                'face_detection/README.md, "Models"), or configure the default models')
+        return (f'{path.name} is one of the robot\'s own models and cannot be downloaded: copy '
+                'it from the robot PC into face_detection/models/ and rebuild, or give its '
+                'absolute path (see face_detection/README.md, "Models")')
     return ('provision it with scripts/setup.sh, or: .venv/bin/python scripts/models/provision.py '
             f'--only {path.stem}')
 

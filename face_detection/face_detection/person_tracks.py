@@ -4,15 +4,17 @@ person_detection works on the same camera frames and stamps its answer with the 
 stamp, so a face frame is best matched with the person answer of the same stamp. When that
 answer has not come yet and person detection is alive (it answered within the timeout), the
 face frame waits for it, up to objectDetectionTimeout; it stops waiting as soon as person
-detection answers that frame or a later one (it skipped this one). Then the answer nearest
-in stamp is used, if it is within objectDetectionTimeout of the frame; otherwise none is.
+detection answers that frame or a later one (it skipped this one). Before the first answer,
+person detection counts as alive while its publisher exists, so the first frames of a replay
+wait for their answers too. Then the answer nearest in stamp is used, if it is within
+objectDetectionTimeout of the frame; otherwise none is.
 """
 
 import threading
 import time
 from collections import deque
 from dataclasses import dataclass
-from typing import Deque, Optional, Tuple
+from typing import Callable, Deque, Optional, Tuple
 
 import numpy as np
 
@@ -30,8 +32,9 @@ class PersonBoxes:
 class PersonTracks:
     """Filled from the subscription callback, read from the frame worker thread."""
 
-    def __init__(self, timeout_s: float):
+    def __init__(self, timeout_s: float, source_present: Callable[[], bool] = lambda: False):
         self._timeout_s = timeout_s
+        self._source_present = source_present
         self._condition = threading.Condition()
         self._answers: Deque[PersonBoxes] = deque(maxlen=_HISTORY)
         self._last_arrival = -float('inf')
@@ -55,8 +58,11 @@ class PersonTracks:
             return self._nearest(stamp_ns)
 
     def _is_due(self, stamp_ns: int) -> bool:
-        alive = time.monotonic() - self._last_arrival <= self._timeout_s
-        return alive and not any(answer.stamp_ns >= stamp_ns for answer in self._answers)
+        if any(answer.stamp_ns >= stamp_ns for answer in self._answers):
+            return False
+        if not self._answers:
+            return self._source_present()
+        return time.monotonic() - self._last_arrival <= self._timeout_s
 
     def _nearest(self, stamp_ns: int) -> Optional[PersonBoxes]:
         timeout_ns = self._timeout_s * 1e9
