@@ -1,24 +1,53 @@
-"""Start person_detection with its configuration (ROS 2 installs only).
+"""person_detection on the robot (ROS 2 installs only), after the camera driver.
 
-The camera driver selection described in the spec comes with the person detection issue.
+    ros2 launch person_detection person_detection_launch_robot.launch.py \
+        [params_file:=<yaml>] [launch_camera:=true|false] [robot_ip:=<Pepper's address>]
+
+The `camera` value of the params file picks the driver (dec_common.launch_support): the
+RealSense driver, naoqi_driver for Pepper, or none for any other value (bag replay).
 """
 
 import os
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument
+from launch.actions import DeclareLaunchArgument, OpaqueFunction, SetEnvironmentVariable
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
+from dec_common.launch_support import camera_driver, camera_from_params, fastdds_profile
+
+
+def _nodes(context):
+    params_file = LaunchConfiguration('params_file').perform(context)
+    actions = []
+    if LaunchConfiguration('launch_camera').perform(context).lower() == 'true':
+        driver = camera_driver(camera_from_params(params_file, 'person_detection'),
+                               LaunchConfiguration('robot_ip').perform(context),
+                               int(LaunchConfiguration('robot_port').perform(context)),
+                               LaunchConfiguration('network_interface').perform(context))
+        if driver is not None:
+            actions.append(Node(package=driver.package, executable=driver.executable,
+                                name=driver.name, namespace=driver.namespace,
+                                parameters=[driver.parameters], output='screen'))
+    actions.append(Node(package='person_detection', executable='person_detection',
+                        name='person_detection', output='screen', parameters=[params_file],
+                        respawn=True, respawn_delay=2.0))
+    return actions
+
 
 def generate_launch_description():
-    default_params = os.path.join(get_package_share_directory('person_detection'), 'config',
-                                  'person_detection_configuration.yaml')
+    share = get_package_share_directory('person_detection')
     return LaunchDescription([
-        DeclareLaunchArgument('params_file', default_value=default_params,
-                              description='person_detection parameters (YAML)'),
-        Node(package='person_detection', executable='person_detection',
-             name='person_detection', output='screen',
-             parameters=[LaunchConfiguration('params_file')]),
+        DeclareLaunchArgument('params_file', default_value=os.path.join(
+            share, 'config', 'person_detection_configuration.yaml')),
+        DeclareLaunchArgument('launch_camera', default_value='true',
+                              description='start the camera driver (false for bag replay)'),
+        DeclareLaunchArgument('robot_ip', default_value='',
+                              description="Pepper's address (camera: pepper)"),
+        DeclareLaunchArgument('robot_port', default_value='9559'),
+        DeclareLaunchArgument('network_interface', default_value='eth0'),
+        SetEnvironmentVariable('FASTDDS_DEFAULT_PROFILES_FILE', fastdds_profile(
+            get_package_share_directory('dec_common'))),
+        OpaqueFunction(function=_nodes),
     ])
