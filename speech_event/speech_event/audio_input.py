@@ -1,4 +1,5 @@
-"""Turn naoqi AudioBuffer contents into per-microphone float signals, checking them.
+"""Turn naoqi AudioBuffer contents into per-microphone signals, checking them, and join
+consecutive buffers into the windows an estimate analyses.
 
 Pure numpy: the nodes pass the message fields in and get arrays or an AudioFormatError
 whose message says what was wrong, for a throttled warning. Nothing here assumes an order
