@@ -1,5 +1,5 @@
 """Azimuth of a sound source from a planar microphone array: SRP-PHAT, its confidence, the
-loudness gate and circular smoothing. Pure numpy, no ROS: the node only wires it up.
+loudness gate and circular smoothing. Pure numpy and scipy, no ROS: the node only wires it up.
 
 The steered response is pyroomacoustics' SRP-PHAT (`pra.doa.algorithms['SRP']`) value for
 value: the same frequency bins, pair terms and normalisation, so its confidence means the
