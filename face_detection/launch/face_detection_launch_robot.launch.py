@@ -1,24 +1,61 @@
-"""Start face_detection with its configuration (ROS 2 installs only).
+"""Start the camera driver, person_detection and face_detection (ROS 2 installs only).
 
-The camera driver selection described in the spec comes with the face detection issue.
+    ros2 launch face_detection face_detection_launch_robot.launch.py [launch_camera:=false]
+        [robot_ip:=<Pepper's address>] [launch_person_detection:=false]
+
+What starts is decided by face_detection.launch_plan (tested where launch cannot run); this
+file only turns its plan into launch actions. face_detection starts once person_detection's
+process has started, so that person tracks are there for its first frames.
 """
 
 import os
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument
+from launch.actions import DeclareLaunchArgument, OpaqueFunction, RegisterEventHandler
+from launch.event_handlers import OnProcessStart
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
+from dec_common.camera_drivers import NAOQI_PORT
+from face_detection.launch_plan import launch_plan
+
+ARGUMENTS = (
+    ('launch_camera', 'true', 'start the camera driver (false when replaying a bag)'),
+    ('launch_person_detection', 'true',
+     'start person_detection too (false when another launch file starts it)'),
+    ('face_params_file', os.path.join(get_package_share_directory('face_detection'), 'config',
+                                      'face_detection_configuration.yaml'),
+     'face_detection parameters (YAML); its camera picks the driver'),
+    ('person_params_file', os.path.join(get_package_share_directory('person_detection'),
+                                        'config', 'person_detection_configuration.yaml'),
+     'person_detection parameters (YAML)'),
+    ('robot_ip', '', "Pepper's address, for camera: pepper"),
+    ('robot_port', str(NAOQI_PORT), "Pepper's NAOqi port"),
+    ('network_interface', 'eth0', 'the network interface that reaches Pepper'),
+)
+
+
+def _nodes(context):
+    argument = {name: LaunchConfiguration(name).perform(context) for name, _, _ in ARGUMENTS}
+    plan = launch_plan(argument['face_params_file'], argument['person_params_file'],
+                       argument['launch_camera'], argument['launch_person_detection'],
+                       argument['robot_ip'], int(argument['robot_port']),
+                       argument['network_interface'])
+    nodes = [Node(package=n.package, executable=n.executable, name=n.name,
+                  namespace=n.namespace, parameters=list(n.parameters), output='screen')
+             for n in plan]
+    *first, face = nodes
+    person = next((node for node, n in zip(nodes, plan) if n.name == 'person_detection'),
+                  None)
+    if person is None:
+        return nodes
+    return first + [RegisterEventHandler(OnProcessStart(target_action=person,
+                                                        on_start=[face]))]
+
 
 def generate_launch_description():
-    default_params = os.path.join(get_package_share_directory('face_detection'), 'config',
-                                  'face_detection_configuration.yaml')
-    return LaunchDescription([
-        DeclareLaunchArgument('params_file', default_value=default_params,
-                              description='face_detection parameters (YAML)'),
-        Node(package='face_detection', executable='face_detection',
-             name='face_detection', output='screen',
-             parameters=[LaunchConfiguration('params_file')]),
-    ])
+    return LaunchDescription(
+        [DeclareLaunchArgument(name, default_value=default, description=description)
+         for name, default, description in ARGUMENTS]
+        + [OpaqueFunction(function=_nodes)])

@@ -1,0 +1,45 @@
+"""What face_detection_launch_robot.launch.py starts, decided without launch imports.
+
+The camera comes from face_detection_configuration.yaml (spec: read at launch time). In
+order: the camera driver when `launch_camera` is true and the camera has one, then
+person_detection (given the same camera, so both nodes read the same topics), then
+face_detection, which the launch file starts once person_detection's process is up.
+"""
+
+from pathlib import Path
+from typing import List, Union
+
+import yaml
+
+from dec_common.camera_drivers import NAOQI_PORT, NodeLaunch, camera_driver, parse_flag
+
+DEFAULT_CAMERA = 'realsense'
+
+
+def configured_camera(face_config: Union[str, Path]) -> str:
+    """The `camera` of the face_detection group (or the /** group) of a params file."""
+    groups = yaml.safe_load(Path(face_config).read_text()) or {}
+    for group in ('face_detection', '/**'):
+        camera = (groups.get(group) or {}).get('ros__parameters', {}).get('camera')
+        if camera is not None:
+            return str(camera)
+    return DEFAULT_CAMERA
+
+
+def launch_plan(face_config: Union[str, Path], person_config: Union[str, Path],
+                launch_camera: str = 'true', launch_person_detection: str = 'true',
+                robot_ip: str = '', robot_port: int = NAOQI_PORT,
+                network_interface: str = 'eth0') -> List[NodeLaunch]:
+    """The nodes to start, in order. ValueError names a bad launch argument."""
+    camera = configured_camera(face_config)
+    nodes = []
+    if parse_flag('launch_camera', launch_camera):
+        driver = camera_driver(camera, robot_ip, robot_port, network_interface)
+        if driver is not None:
+            nodes.append(driver)
+    if parse_flag('launch_person_detection', launch_person_detection):
+        nodes.append(NodeLaunch('person_detection', 'person_detection', 'person_detection',
+                                parameters=(str(person_config), {'camera': camera})))
+    nodes.append(NodeLaunch('face_detection', 'face_detection', 'face_detection',
+                            parameters=(str(face_config),)))
+    return nodes
