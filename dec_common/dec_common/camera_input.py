@@ -68,6 +68,7 @@ class RgbdFrame:
     depth: np.ndarray           # float32 metres, 0 = no reading; may differ in size (Pepper)
     intrinsics: Optional[Intrinsics]   # None until a valid colour CameraInfo arrived
     received: float             # time.monotonic() when the colour image arrived
+    started: float              # time.monotonic() when the worker took the pair up
 
 
 def _stamp_ns(header: Header) -> int:
@@ -150,6 +151,7 @@ class RgbdInput:
 
     def _process(self, pair) -> None:
         (color_msg, received), depth_msg = pair
+        started = time.monotonic()
         try:
             color = _decode_color(color_msg)
             depth = _decode_depth(depth_msg)
@@ -160,7 +162,7 @@ class RgbdInput:
             return
         try:
             self._on_frame(RgbdFrame(color_msg.header, color, depth, self._intrinsics,
-                                     received))
+                                     received, started))
         except Exception:  # noqa: BLE001 - one bad frame must not stop the node
             self.counts['bad'] += 1
             self._node.get_logger().error(

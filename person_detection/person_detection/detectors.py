@@ -78,9 +78,9 @@ def resize_normalised(bgr: np.ndarray, width: int, height: int, mean: Sequence[f
     """The network input [1, 3, height, width]: the image resized, (BGR - mean) / std."""
     image_h, image_w = bgr.shape[:2]
     resized = cv2.resize(bgr, (width, height), interpolation=cv2.INTER_LINEAR)
-    tensor = ((resized.astype(np.float32) - mean) / np.asarray(std, np.float32))
-    return (np.ascontiguousarray(tensor.transpose(2, 0, 1)[None], dtype=np.float32),
-            InputTransform(width / image_w, height / image_h))
+    planes = cv2.dnn.blobFromImage(resized, 1.0, mean=tuple(mean))   # [1, 3, H, W], BGR
+    planes *= (1.0 / np.asarray(std, np.float32)).reshape(1, 3, 1, 1)
+    return planes, InputTransform(width / image_w, height / image_h)
 
 
 def class_ids_for(names: Sequence[str], target_classes: Sequence[str]) -> Optional[np.ndarray]:
@@ -141,11 +141,10 @@ class Detector:
                class_filter: Optional[np.ndarray], iou_threshold: float) -> sv.Detections:
         tensor, transform = self._prepare(bgr)
         outputs = self.session.run(None, {self.input_name: tensor})
-        boxes, scores, class_ids = self._decode(outputs)
-        keep = scores >= confidence_threshold
+        boxes, scores, class_ids = self._decode(outputs, confidence_threshold)
         if class_filter is not None:
-            keep &= np.isin(class_ids, class_filter)
-        boxes, scores, class_ids = boxes[keep], scores[keep], class_ids[keep]
+            keep = np.isin(class_ids, class_filter)
+            boxes, scores, class_ids = boxes[keep], scores[keep], class_ids[keep]
         kept = nms_per_class(boxes, scores, class_ids, iou_threshold)
         image_h, image_w = bgr.shape[:2]
         return sv.Detections(xyxy=transform.to_image(boxes[kept], image_w, image_h).reshape(-1, 4),
@@ -156,8 +155,9 @@ class Detector:
         """The network input for `bgr`, and how to map boxes back."""
         raise NotImplementedError
 
-    def _decode(self, outputs) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(boxes xyxy in network-input pixels, best score, its class) per candidate."""
+    def _decode(self, outputs, threshold: float) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(boxes xyxy in network-input pixels, best score, its class) of the candidates
+        whose best score reaches `threshold`."""
         raise NotImplementedError
 
 
@@ -167,13 +167,14 @@ class YoloDetector(Detector):
     def _prepare(self, bgr):
         return letterbox(bgr, self.input_width, self.input_height)
 
-    def _decode(self, outputs):
-        predictions = outputs[0][0].T                     # [N, 4 + classes]
-        centre, size = predictions[:, :2], predictions[:, 2:4]
-        class_scores = predictions[:, 4:]
-        class_ids = class_scores.argmax(axis=1)
-        scores = class_scores[np.arange(len(class_ids)), class_ids]
-        return np.hstack([centre - size / 2, centre + size / 2]), scores, class_ids
+    def _decode(self, outputs, threshold):
+        predictions = outputs[0][0]                       # [4 + classes, N]
+        class_ids = predictions[4:].argmax(axis=0)
+        scores = predictions[4:][class_ids, np.arange(predictions.shape[1])]
+        keep = scores >= threshold
+        centre, size = predictions[:2, keep].T, predictions[2:4, keep].T
+        return (np.hstack([centre - size / 2, centre + size / 2]), scores[keep],
+                class_ids[keep])
 
 
 class NanoDetDetector(Detector):
@@ -192,7 +193,7 @@ class NanoDetDetector(Detector):
         return resize_normalised(bgr, self.input_width, self.input_height, NANODET_MEAN_BGR,
                                  NANODET_STD_BGR)
 
-    def _decode(self, outputs):
+    def _decode(self, outputs, threshold):
         by_shape = {}
         for output in outputs:
             by_shape.setdefault(output.shape[1], []).append(output[0])
@@ -200,14 +201,18 @@ class NanoDetDetector(Detector):
         for cells, (stride, centres) in self._grids.items():
             score_map, distribution = sorted(by_shape[cells],
                                              key=lambda a: a.shape[1] != len(self.class_names))
-            bins = distribution.reshape(cells, 4, -1)
+            ids = score_map.argmax(axis=1)
+            best = score_map[np.arange(cells), ids]
+            keep = best >= threshold     # the distance softmax only where it is needed
+            bins = distribution[keep].reshape(-1, 4, distribution.shape[1] // 4)
             weights = np.exp(bins - bins.max(axis=2, keepdims=True))
             weights /= weights.sum(axis=2, keepdims=True)
             distances = (weights * np.arange(bins.shape[2])).sum(axis=2) * stride  # l t r b
-            boxes.append(np.hstack([centres - distances[:, :2], centres + distances[:, 2:]]))
-            ids = score_map.argmax(axis=1)
-            class_ids.append(ids)
-            scores.append(score_map[np.arange(cells), ids])
+            kept_centres = centres[keep]
+            boxes.append(np.hstack([kept_centres - distances[:, :2],
+                                    kept_centres + distances[:, 2:]]))
+            class_ids.append(ids[keep])
+            scores.append(best[keep])
         return np.vstack(boxes), np.concatenate(scores), np.concatenate(class_ids)
 
 

@@ -60,6 +60,7 @@ class PersonDetectionNode(Node):
             self._debug = self.create_publisher(Image, '/personDetection/debug', 1)
             self._depth_debug = self.create_publisher(Image, '/personDetection/depth_debug', 1)
         self._latencies = deque(maxlen=300)   # receipt -> publish, seconds
+        self._processing = deque(maxlen=300)  # decoding -> publish, seconds
         self._published = 0
         self._diagnostics = DiagnosticsPublisher(self, self._health, hardware_id=model_path.name)
         topics = camera_topics(self.config.camera, self.config.useCompressed,
@@ -78,7 +79,9 @@ class PersonDetectionNode(Node):
         objects = locate(tracked, self._detector.class_names, frame.depth, (width, height),
                          frame.intrinsics)
         self._publisher.publish(_message(frame, objects))
-        self._latencies.append(time.monotonic() - frame.received)
+        published = time.monotonic()
+        self._latencies.append(published - frame.received)
+        self._processing.append(published - frame.started)
         self._published += 1
         if self.config.verboseMode:
             self._publish_debug(frame, objects)
@@ -95,11 +98,11 @@ class PersonDetectionNode(Node):
             publisher.publish(msg)
 
     def _health(self):
-        latencies = sorted(self._latencies)
-        p50 = statistics.median(latencies) if latencies else 0.0
-        p95 = latencies[int(0.95 * (len(latencies) - 1))] if latencies else 0.0
+        p50, p95 = _percentiles(self._latencies)
+        processing_p50, _ = _percentiles(self._processing)
         values = dict(self._input.counts, published=self._published,
-                      dropped=self._input.dropped, latency_p50_s=p50, latency_p95_s=p95)
+                      dropped=self._input.dropped, latency_p50_s=p50, latency_p95_s=p95,
+                      processing_p50_s=processing_p50)
         if p50 > SLOW_FRAME_S:
             return WARN, f'slow: median frame latency {p50 * 1000:.0f} ms', values
         return OK, 'ok', values
@@ -107,6 +110,14 @@ class PersonDetectionNode(Node):
     def destroy_node(self):
         self._input.close()
         super().destroy_node()
+
+
+def _percentiles(samples):
+    """(median, 95th percentile) of `samples`, zeros when there are none."""
+    ordered = sorted(samples)
+    if not ordered:
+        return 0.0, 0.0
+    return statistics.median(ordered), ordered[int(0.95 * (len(ordered) - 1))]
 
 
 def _point(xyz) -> Point:

@@ -1,0 +1,175 @@
+"""Person detection cost: the node as a process on a 15 fps 640x480 RGB-D stream, against
+the bare ONNX Runtime inference of the same model on the same frames, in the same run.
+
+    scripts/bench person [--seconds 60] [--fps 15]
+
+Frames are the people_walk scene (three people), looped. Measured:
+  - `node_latency_*`: receipt of the colour image to publication, as the node reports it on
+    /diagnostics (its last 300 frames), waiting for the worker included;
+  - `node_processing_p50_ms`: from the worker taking the frame up to publication (decoding,
+    detection, tracking, depth, message);
+  - `round_trip_*`: publication of the colour image here to arrival of the answer here;
+  - `inference_p50_ms`: session.run alone on the same frames, pre-processed;
+  - the ratio node processing p50 / inference p50 (target <= 1.15), the output rate, the frames
+    dropped (newest-frame policy), the node's CPU use (per cent of one core), and whether
+    latency grew over the run (p95 of the last third against the first third).
+Prints one JSON line.
+"""
+
+import argparse
+import json
+import os
+import statistics
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import CameraInfo, Image
+
+from dec_bags import rgbd_scene
+from dec_bags.node_registry import NODES
+from dec_bags.processes import default_params_file, start_node, stop_node
+from dec_common.image_codec import bgr8_payload
+from dec_interfaces.msg import PersonDetection
+from diagnostic_msgs.msg import DiagnosticArray
+from person_detection.detectors import load_detector
+
+MODEL = (Path(__file__).resolve().parents[2] / 'person_detection' / 'models' /
+         'person_detection_nanodet_m.onnx')
+
+
+def percentile(values, fraction):
+    ordered = sorted(values)
+    return ordered[int(fraction * (len(ordered) - 1))] if ordered else float('nan')
+
+
+def scene_frames():
+    scenario = rgbd_scene.people_walk()
+    return [(frame.rgb[:, :, ::-1].copy(), frame.depth) for frame in rgbd_scene.render(scenario)]
+
+
+def bare_inference_ms(frames):
+    detector = load_detector(MODEL)
+    detector.warm_up()
+    times = []
+    for bgr, _depth in frames:
+        tensor, _ = detector._prepare(bgr)
+        started = time.perf_counter()
+        detector.session.run(None, {detector.input_name: tensor})
+        times.append((time.perf_counter() - started) * 1000)
+    return statistics.median(times)
+
+
+def cpu_seconds(pid):
+    fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+
+
+def image_messages(frames):
+    messages = []
+    for bgr, depth in frames:
+        color = Image(encoding='rgb8', height=480, width=640, step=1920)
+        color.data = bgr[:, :, ::-1].tobytes()
+        depth_msg = Image(encoding='16UC1', height=480, width=640, step=1280)
+        depth_msg.data = depth.astype(np.uint16).tobytes()
+        messages.append((color, depth_msg))
+    return messages
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--seconds', type=float, default=60.0)
+    parser.add_argument('--fps', type=float, default=15.0)
+    args = parser.parse_args(argv)
+    frames = scene_frames()
+    inference_ms = bare_inference_ms(frames)
+
+    rclpy.init()
+    node = rclpy.create_node('person_benchmark')
+    sent, answered, reported = {}, [], {}
+
+    def on_answer(msg):
+        key = (msg.header.stamp.sec, msg.header.stamp.nanosec)
+        if key in sent:
+            answered.append((time.monotonic(), time.monotonic() - sent[key]))
+
+    def on_diagnostics(msg):
+        for status in msg.status:
+            if status.name == 'person_detection':
+                reported.update({kv.key: kv.value for kv in status.values})
+    node.create_subscription(PersonDetection, '/personDetection/data', on_answer, 100)
+    node.create_subscription(DiagnosticArray, '/diagnostics', on_diagnostics, 10)
+    color_pub = node.create_publisher(Image, '/camera/color/image_raw', qos_profile_sensor_data)
+    depth_pub = node.create_publisher(Image, '/camera/aligned_depth_to_color/image_raw',
+                                      qos_profile_sensor_data)
+    info_pub = node.create_publisher(CameraInfo, '/camera/color/camera_info', 10)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    spinner = threading.Thread(target=executor.spin, daemon=True)
+    spinner.start()
+
+    spec = NODES['person_detection']
+    log_dir = Path('/tmp/person_benchmark_logs')
+    process = start_node(spec, [default_params_file(spec)], log_dir)
+    try:
+        deadline = time.monotonic() + 60
+        while color_pub.get_subscription_count() == 0 or node.count_publishers(
+                '/personDetection/data') == 0:
+            if time.monotonic() > deadline or process.popen.poll() is not None:
+                raise SystemExit(f'person_detection did not start; log {process.log_path}')
+            time.sleep(0.05)
+        messages = image_messages(frames)
+        info = CameraInfo(width=640, height=480,
+                          k=rgbd_scene.Intrinsics().K[0] + rgbd_scene.Intrinsics().K[1] +
+                          rgbd_scene.Intrinsics().K[2])
+        period = 1.0 / args.fps
+        count = int(args.seconds * args.fps)
+        cpu_start, wall_start = cpu_seconds(process.popen.pid), time.monotonic()
+        for index in range(count):
+            color, depth = messages[index % len(messages)]
+            stamp = node.get_clock().now().to_msg()
+            for msg in (color, depth, info):
+                msg.header.stamp = stamp
+                msg.header.frame_id = 'camera_color_optical_frame'
+            sent[(stamp.sec, stamp.nanosec)] = time.monotonic()
+            info_pub.publish(info)
+            depth_pub.publish(depth)
+            color_pub.publish(color)
+            time.sleep(max(0.0, wall_start + (index + 1) * period - time.monotonic()))
+        time.sleep(1.5)   # the last answers and a /diagnostics report
+        elapsed = time.monotonic() - wall_start
+        cpu = (cpu_seconds(process.popen.pid) - cpu_start) / elapsed * 100
+    finally:
+        stop_node(process)
+        executor.shutdown()
+        spinner.join(5.0)
+        node.destroy_node()
+        rclpy.shutdown()
+
+    latencies = [latency for _, latency in answered]
+    third = max(len(latencies) // 3, 1)
+    node_p50 = float(reported.get('latency_p50_s', 'nan')) * 1000
+    processing_p50 = float(reported.get('processing_p50_s', 'nan')) * 1000
+    print(json.dumps({
+        'benchmark': 'person', 'frames_sent': count, 'fps_in': args.fps,
+        'frames_answered': len(answered), 'output_rate_hz': round(len(answered) / elapsed, 2),
+        'dropped_by_node': int(reported.get('dropped', -1)),
+        'node_latency_p50_ms': round(node_p50, 1),
+        'node_latency_p95_ms': round(float(reported.get('latency_p95_s', 'nan')) * 1000, 1),
+        'node_processing_p50_ms': round(processing_p50, 1),
+        'round_trip_p50_ms': round(statistics.median(latencies) * 1000, 1),
+        'round_trip_p95_ms': round(percentile(latencies, 0.95) * 1000, 1),
+        'inference_p50_ms': round(inference_ms, 1),
+        'overhead_ratio': round(processing_p50 / inference_ms, 3),
+        'p95_first_third_ms': round(percentile(latencies[:third], 0.95) * 1000, 1),
+        'p95_last_third_ms': round(percentile(latencies[-third:], 0.95) * 1000, 1),
+        'node_cpu_percent': round(cpu, 1),
+    }))
+
+
+if __name__ == '__main__':
+    main()
