@@ -235,3 +235,48 @@ def speech_around(n_directions: int = 12, rt60_s: Optional[float] = None,
 def noise_only(duration_s: float = 3.0) -> AudioScenario:
     """Fan noise alone, at the level it has under speech at 10 dB SNR."""
     return AudioScenario(duration_s, [])
+
+
+# Requests to a receptionist robot, 1.5 to 4.5 s when spoken: the speech recognition set.
+ASR_SENTENCES = (
+    'good morning how are you today', 'please follow me to the kitchen',
+    'can you help me find the kitchen', 'please bring me a glass of water from the table',
+    'i would like to know where the nearest exit is',
+    'could you tell me more about the exhibition in the main hall',
+    'the meeting has been moved to the large room on the second floor',
+    'when you are finished please come back and wait next to the door by the stairs',
+    'turn left at the end of the corridor', 'thank you very much for your help',
+    'my friend is waiting outside in the garden', 'show me the way to the library please',
+)
+LONG_SENTENCE = ('good afternoon and welcome to the science museum where you can see the '
+                 'oldest telescope in the country the famous collection of butterflies from '
+                 'the mountains and a model of the first train that ever ran along the coast '
+                 'between the two largest cities')
+
+
+def _one_after_another(texts: Sequence[str], first_onset_s: float, pause_s: float,
+                       azimuths_deg: Sequence[float]) -> Tuple[List[Utterance], float]:
+    """Utterances with `pause_s` of silence between them; also the time after the last."""
+    utterances, onset = [], first_onset_s
+    for k, text in enumerate(texts):
+        utterances.append(Utterance(text, onset, azimuths_deg[k % len(azimuths_deg)]))
+        onset += len(speak(text)) / FS + pause_s
+    return utterances, onset
+
+
+def asr_utterances(snr_db: Optional[float] = 10.0, pause_s: float = 2.0) -> AudioScenario:
+    """ASR_SENTENCES from in front of the robot (0, +30, -30 degrees), `pause_s` apart:
+    a pause long enough to end every segment, and a stretch of noise alone each time."""
+    utterances, end_s = _one_after_another(ASR_SENTENCES, 1.0, pause_s, (0.0, 30.0, -30.0))
+    return AudioScenario(round(end_s, 1), utterances, snr_db=snr_db)
+
+
+def long_utterance() -> AudioScenario:
+    """One sentence of about 12 s without a pause: longer than a segment may be (10 s)."""
+    utterances, end_s = _one_after_another([LONG_SENTENCE], 1.0, 1.5, (0.0,))
+    return AudioScenario(round(end_s, 1), utterances)
+
+
+def silence(duration_s: float = 3.0) -> AudioScenario:
+    """Digital silence: no speech, no noise (a muted or disconnected microphone)."""
+    return AudioScenario(duration_s, [], snr_db=None)

@@ -75,6 +75,9 @@ SCENARIOS: Dict[str, Callable[[], BagScenario]] = {
     'speech_around_reverb': lambda: BagScenario(
         'speech_around_reverb', audio=audio_scene.speech_around(rt60_s=0.4)),
     'noise_only': lambda: BagScenario('noise_only', audio=audio_scene.noise_only()),
+    'asr_utterances': lambda: BagScenario('asr_utterances', audio=audio_scene.asr_utterances()),
+    'long_utterance': lambda: BagScenario('long_utterance', audio=audio_scene.long_utterance()),
+    'silence': lambda: BagScenario('silence', audio=audio_scene.silence()),
     'sample': _sample,
 }
 
