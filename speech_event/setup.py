@@ -1,3 +1,4 @@
+import os
 from glob import glob
 
 from setuptools import find_packages, setup
@@ -14,6 +15,11 @@ setup(
         ('share/' + package_name + '/launch', glob('launch/*')),
         ('share/' + package_name + '/config', glob('config/*')),
         ('share/' + package_name + '/data', glob('data/*')),
+        # provisioned or supplied models (git-ignored), installed when present at build time:
+        # ONNX files, and CTranslate2 model directories (faster-whisper) file by file
+        ('share/' + package_name + '/models', glob('models/*.onnx')),
+        *[('share/' + package_name + '/' + os.path.normpath(directory), glob(directory + '*'))
+          for directory in glob('models/*/')],
     ],
     install_requires=['setuptools'],
     zip_safe=True,

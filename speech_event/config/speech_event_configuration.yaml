@@ -4,24 +4,31 @@ speech_recognition:
   ros__parameters:
     # Topic of the raw audio stream (naoqi_bridge_msgs/AudioBuffer).
     microphone_topic: "/naoqi_driver/audio"
-    # Sample rate (Hz) of the incoming audio. Range 8000 to 192000.
+    # Microphone transcribed, as an AudioBuffer channel id (looked up in each message's
+    # channel_map): 0 front-left, 2 front-right, 3 rear-left, 5 rear-right on Pepper. Range 0
+    # to 9.
+    channel: 0
+    # Sample rate (Hz) of the incoming audio; buffers at another rate are skipped with a
+    # warning. Range 8000 to 192000.
     input_sample_rate: 48000
     # Sample rate (Hz) after resampling, as Silero VAD and Whisper need. One of: 16000.
     sample_rate: 16000
     # Inference device for faster-whisper. One of: cpu, cuda, auto.
     device: cpu
-    # Numerical precision for faster-whisper. One of: int8, int8_float16, int8_float32, float16,
-    # float32, bfloat16, default.
+    # Numerical precision for faster-whisper (float16 needs cuda). One of: int8, int8_float16,
+    # int8_float32, float16, float32, bfloat16, default.
     compute_type: int8
     # Language code passed to Whisper.
     language: en
-    # faster-whisper model: a local CTranslate2 directory or a model id.
-    whisper_model_id: deepdml/faster-whisper-large-v3-turbo-ct2
-    # VAD probability above which speech onset is declared. Range 0.0 to 1.0.
+    # faster-whisper model: a CTranslate2 directory (absolute, or a name in the package's
+    # installed models/ folder) or a Hugging Face model id, e.g. the robot's
+    # deepdml/faster-whisper-large-v3-turbo-ct2 (with device: cuda, compute_type: float16).
+    whisper_model_id: faster-whisper-tiny.en
+    # VAD probability at or above which speech onset is declared. Range 0.0 to 1.0.
     speech_threshold: 0.7
-    # VAD probability below which silence accumulates toward segment end. Range 0.0 to 1.0.
+    # VAD probability below which silence starts; at most speech_threshold. Range 0.0 to 1.0.
     neg_threshold: 0.35
-    # Silence (ms) that closes a speech segment. Range 0 to 10000.
+    # Silence (ms) that closes a speech segment. Range 32 to 10000.
     min_silence_duration_ms: 400
     # Shortest speech segment (s) kept; shorter ones are discarded. Range 0.0 to 60.0.
     min_speech_duration: 0.3
@@ -38,8 +45,8 @@ speech_recognition:
     vad_always_active: true
     # Denoise each speech segment before transcription.
     noise_cleaning_enabled: false
-    # Noise profile (.npy) for the denoiser; relative paths are taken from the speech_event
-    # package share directory.
+    # Noise profile (.npy, written by scripts/make_noise_profile) for the denoiser; relative
+    # paths are taken from the speech_event package share directory.
     noise_profile_path: data/noise_profile.npy
     # Weight (0-1) of the rolling noise estimate against the static profile. Range 0.0 to 1.0.
     noise_alpha: 0.5

@@ -1,19 +1,337 @@
-"""The speech_recognition node.
+"""The speech_recognition node: Pepper's microphone audio to verbatim transcriptions.
 
-Skeleton: it declares and validates its parameters; speech recognition comes with its issue.
+A thin ROS shell around plain modules: audio_input decodes the AudioBuffer, speech_front_end
+resamples, gates, runs Silero VAD and cuts segments, segment_transcriber runs faster-whisper
+(after the denoiser, when enabled) on a worker thread. Two modes (`action_server`):
+- action: each /speech_recognition_action goal listens for one utterance;
+- continuous: every utterance is published on /speech_event/text.
+/speech_event/set_enabled pauses and resumes the processing in either mode; an utterance in
+progress when it pauses is cut there and still transcribed.
+
+Threads: the audio subscription has a mutually exclusive callback group of its own, so audio
+is taken in order and never waits behind the action server, whose execute callback blocks
+until its goal ends (a reentrant group, so that cancel requests and a second goal's
+rejection get through meanwhile); the service and the diagnostics timer share a third group.
 """
 
+import math
+import threading
+import time
+from typing import Optional
+
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Float32, String
+from std_srvs.srv import SetBool
 
 from dec_common.parameters import declare_parameters
+from dec_interfaces.action import SpeechRecognition
+from naoqi_bridge_msgs.msg import AudioBuffer
+from speech_event import speech_recognition_setup as setup
+from speech_event.audio_input import AudioFormatError, ContinuityMonitor, decode_buffer
+from speech_event.listen_goal import SPEECH, TRANSCRIBING, WAITING, ListenGoal
+from speech_event.recognition_diagnostics import RecognitionStats, diagnostic_array
+from speech_event.segment_transcriber import SegmentTranscriber
 from speech_event.speech_event_parameters import SPEECH_RECOGNITION_PARAMETERS
+from speech_event.speech_front_end import SpeechFrontEnd
+from speech_event.startup_signals import StopSignalsHeld
+from speech_event.speech_segmenter import (SegmentDiscarded, SegmentEnded, SpeechPaused,
+                                           SpeechResumed, SpeechStarted)
+
+# Sensor-data QoS (best effort), deep enough for a few seconds of audio should the callback
+# be held up (4096-sample messages come at 11.7 Hz).
+AUDIO_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50,
+                       reliability=ReliabilityPolicy.BEST_EFFORT)
+# Driver stamps jitter; a jump larger than this is audio lost or repeated: the stream restarts.
+GAP_TOLERANCE_S = 0.1
+WARNING_THROTTLE_S = 5.0
+GOAL_POLL_S = 0.05
+# A goal in 'speech' longer than the longest segment plus this has lost its audio.
+SPEECH_OVERRUN_S = 3.0
+DIAGNOSTICS_PERIOD_S = 1.0
 
 
 class SpeechRecognitionNode(Node):
 
     def __init__(self):
-        super().__init__('speech_recognition')
-        self.config = declare_parameters(self, SPEECH_RECOGNITION_PARAMETERS)
+        # Loading the models takes a second or two; a stop requested meanwhile is honoured
+        # as soon as the node spins (see startup_signals).
+        with StopSignalsHeld() as held_signals:
+            super().__init__('speech_recognition')
+            self._start_up()
+        if held_signals.received is not None:
+            self._resend_timer = self.create_timer(0.0, lambda: self._resend(held_signals))
+
+    def _start_up(self) -> None:
+        self.config = config = declare_parameters(self, SPEECH_RECOGNITION_PARAMETERS)
+        setup.check_configuration(config)
+        denoiser = setup.load_denoiser(config) if config.noise_cleaning_enabled else None
+        self._front_end = SpeechFrontEnd(
+            config.input_sample_rate, setup.load_vad(), setup.segmenter_config(config),
+            config.intensity_threshold, on_noise=denoiser.observe_noise if denoiser else None)
+        whisper = setup.load_whisper(config)
+        whisper.warm_up()
+        self._transcriber = SegmentTranscriber(whisper, prepare=denoiser)
+        self._continuity = ContinuityMonitor(GAP_TOLERANCE_S)
+        self._stats = RecognitionStats()
+        self._previous_counts = None
+        # Guards the front end, the goal and the switches: audio, action and service threads.
+        self._lock = threading.Lock()
+        self._enabled = True
+        self._was_listening = False
+        self._goal: Optional[ListenGoal] = None
+
+        self._probability_pub = self.create_publisher(Float32, '/speech_event/vad_speech_prob',
+                                                      10)
+        self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        control = MutuallyExclusiveCallbackGroup()
+        self.create_service(SetBool, '/speech_event/set_enabled', self._on_set_enabled,
+                            callback_group=control)
+        self.create_timer(DIAGNOSTICS_PERIOD_S, self._publish_diagnostics, callback_group=control)
+        self._text_pub = None
+        self._action_server = None
+        if config.action_server:
+            self._action_server = ActionServer(
+                self, SpeechRecognition, '/speech_recognition_action', self._execute,
+                goal_callback=self._on_goal, cancel_callback=self._on_cancel,
+                callback_group=ReentrantCallbackGroup())
+        else:
+            self._text_pub = self.create_publisher(String, '/speech_event/text', 10)
+        # Last: the node counts as ready once it subscribes, models loaded and warmed up.
+        self.create_subscription(AudioBuffer, config.microphone_topic, self._on_audio, AUDIO_QOS,
+                                 callback_group=MutuallyExclusiveCallbackGroup())
+        mode = 'action server /speech_recognition_action' if config.action_server else \
+            'continuous, publishing /speech_event/text'
+        notches = ', '.join(f'{f:.0f}' for f in sorted(denoiser.notch_hz)) if denoiser else ''
         self.get_logger().info(
-            f'speech_recognition started (audio on {self.config.microphone_topic}); '
-            'speech recognition is not implemented yet')
+            f'ready: {mode}; channel {config.channel} of {config.microphone_topic}; Whisper '
+            f'{config.whisper_model_id} on {config.device}/{config.compute_type}; denoiser '
+            + (f'on, notches at {notches} Hz' if denoiser else 'off'))
+
+    def _resend(self, held_signals: StopSignalsHeld) -> None:
+        self.destroy_timer(self._resend_timer)
+        held_signals.resend()
+
+    def destroy_node(self):
+        self._transcriber.shutdown()
+        if self._action_server is not None:
+            self._action_server.destroy()
+        super().destroy_node()
+
+    # --- audio ---------------------------------------------------------------------------
+
+    def _on_audio(self, msg: AudioBuffer) -> None:
+        stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        try:
+            chunk = decode_buffer(msg.data, msg.channel_map, msg.frequency, stamp_ns,
+                                  [self.config.channel], self.config.input_sample_rate)
+        except AudioFormatError as error:
+            self._stats.add(bad_buffers=1)
+            self.get_logger().warning(str(error), throttle_duration_sec=WARNING_THROTTLE_S)
+            return
+        self._stats.add(messages=1, audio_s=chunk.duration_s)
+        with self._lock:
+            listening = self._listening()
+            if listening and not self._was_listening:
+                self._restart_stream()
+            self._was_listening = listening
+            if not listening:
+                return
+            gap_s = self._continuity.check(chunk)
+            if gap_s:
+                self._stats.add(gaps=1)
+                self.get_logger().warning(
+                    f'audio stamps jump by {1e3 * gap_s:+.0f} ms (messages lost or repeated); '
+                    'the utterance in progress ends there', throttle_duration_sec=WARNING_THROTTLE_S)
+                self._route(self._front_end.finish())
+                self._restart_stream()
+                self._continuity.check(chunk)
+            output = self._front_end.push(chunk.samples[0])
+            self._route(output.events)
+        for probability in output.probabilities:
+            self._probability_pub.publish(Float32(data=probability))
+
+    def _listening(self) -> bool:
+        """Whether audio is processed now (called with the lock held)."""
+        return self._enabled and (not self.config.action_server or self.config.vad_always_active
+                                  or self._goal is not None)
+
+    def _restart_stream(self) -> None:
+        self._front_end.reset()
+        self._continuity = ContinuityMonitor(GAP_TOLERANCE_S)
+
+    def _route(self, events) -> None:
+        """Hand the segmenter's events on (called with the lock held)."""
+        for event in events:
+            if isinstance(event, SpeechStarted):
+                self._stats.add(segments_started=1)
+                if self._goal is not None:
+                    self._goal.speech_started(event.number)
+            elif isinstance(event, SegmentDiscarded):
+                self._stats.add(segments_discarded=1)
+                self.get_logger().debug(f'segment {event.number} discarded: '
+                                        f'{event.speech_s:.2f} s of speech')
+                if self._goal is not None:
+                    self._goal.speech_discarded(event.number)
+            elif self._wanted(_segment_number(event)):
+                transcription = self._transcriber.handle(event)
+                if isinstance(event, SegmentEnded):
+                    self._deliver(event, transcription)
+
+    def _wanted(self, number: int) -> bool:
+        """Segments are transcribed in continuous mode, and in action mode for a goal."""
+        if not self.config.action_server:
+            return True
+        return self._goal is not None and self._goal.wants(number)
+
+    def _deliver(self, event: SegmentEnded, transcription) -> None:
+        ended = time.monotonic()
+        transcription.add_done_callback(lambda future: self._on_transcribed(future, ended))
+        if self._goal is not None:
+            self._goal.segment_ended(event.segment, transcription)
+
+    def _on_transcribed(self, future, ended: float) -> None:
+        """On the worker thread (or here, when the early result was ready)."""
+        if future.cancelled():
+            return
+        error = future.exception()
+        if error is not None:
+            self.get_logger().error(f'transcription failed: {type(error).__name__}: {error}')
+            return
+        result = future.result()
+        self._stats.add(segments_transcribed=1, transcription_s=result.compute_s,
+                        transcribed_audio_s=result.audio_s)
+        self._stats.set(last_latency_s=time.monotonic() - ended)
+        self.get_logger().info(f'heard "{result.text}" ({result.audio_s:.2f} s of audio, '
+                               f'transcribed in {result.compute_s:.2f} s)')
+        if self._text_pub is not None and result.text:
+            self._text_pub.publish(String(data=result.text))
+
+    # --- /speech_event/set_enabled ---------------------------------------------------------
+
+    def _on_set_enabled(self, request, response):
+        with self._lock:
+            if request.data == self._enabled:
+                response.message = 'already ' + ('enabled' if self._enabled else 'paused')
+            elif request.data:
+                self._enabled = True
+                response.message = 'audio processing resumed'
+            else:
+                in_progress = self._front_end.segmenter.open_segment is not None
+                self._route(self._front_end.finish())
+                self._enabled = False
+                response.message = 'audio processing paused' + (
+                    '; the utterance in progress was cut here and is transcribed'
+                    if in_progress else '')
+        response.success = True
+        self.get_logger().info(response.message)
+        return response
+
+    # --- /speech_recognition_action --------------------------------------------------------
+
+    def _on_goal(self, request) -> GoalResponse:
+        if not (math.isfinite(request.wait) and request.wait >= 0.0):
+            self.get_logger().warning(f'goal rejected: wait = {request.wait} s; it must be a '
+                                      'finite number of seconds >= 0')
+            return GoalResponse.REJECT
+        with self._lock:
+            if self._goal is not None:
+                self.get_logger().warning('goal rejected: another goal is being served; one '
+                                          'goal at a time (cancel it first)')
+                return GoalResponse.REJECT
+            self._goal = ListenGoal()
+            # an utterance already under way when the goal comes is the goal's (the VAD runs
+            # between goals only with vad_always_active)
+            if self._listening() and self._was_listening:
+                number = self._front_end.segmenter.open_segment
+                if number is not None:
+                    self._goal.speech_started(number)
+        return GoalResponse.ACCEPT
+
+    def _on_cancel(self, _goal_handle) -> CancelResponse:
+        goal = self._goal
+        if goal is not None:
+            goal.wake()
+        return CancelResponse.ACCEPT
+
+    def _execute(self, goal_handle):
+        goal = self._goal
+        try:
+            return self._listen(goal_handle, goal, goal_handle.request.wait)
+        finally:
+            with self._lock:
+                self._goal = None
+
+    def _listen(self, goal_handle, goal: ListenGoal, wait_s: float):
+        deadline = time.monotonic() + wait_s
+        longest_speech_s = self.config.max_speech_duration_s + \
+            self.config.min_silence_duration_ms / 1000 + SPEECH_OVERRUN_S
+        reported = speech_since = None
+        while True:
+            status = goal.status
+            if status != reported:
+                goal_handle.publish_feedback(SpeechRecognition.Feedback(status=status))
+                reported = status
+            if goal_handle.is_cancel_requested:
+                goal_handle.canceled()
+                self.get_logger().info(f'goal canceled while {status}')
+                return SpeechRecognition.Result()
+            if self._shutting_down():
+                goal_handle.abort()
+                return SpeechRecognition.Result()
+            now = time.monotonic()
+            if status == WAITING:
+                speech_since = None
+                if now >= deadline:
+                    goal_handle.succeed()
+                    self.get_logger().info(f'no speech within {wait_s:.1f} s')
+                    return SpeechRecognition.Result(speech_detected=False)
+            elif status == SPEECH:
+                speech_since = speech_since or now
+                if now - speech_since > longest_speech_s:
+                    goal_handle.abort()
+                    self.get_logger().error('goal aborted: the audio stopped during speech')
+                    return SpeechRecognition.Result(speech_detected=True)
+            elif status == TRANSCRIBING and goal.transcription.done():
+                return self._goal_result(goal_handle, goal)
+            goal.wait(GOAL_POLL_S)
+
+    def _goal_result(self, goal_handle, goal: ListenGoal):
+        if goal.transcription.exception() is not None:   # logged by _on_transcribed
+            goal_handle.abort()
+            return SpeechRecognition.Result(speech_detected=True)
+        transcription = goal.transcription.result()
+        goal_handle.succeed()
+        return SpeechRecognition.Result(
+            transcription=transcription.text, speech_detected=True,
+            audio_duration=transcription.audio_s, transcription_time=transcription.compute_s)
+
+    def _shutting_down(self) -> bool:
+        # rclpy has no public "shutting down" flag, and Executor.shutdown() waits for running
+        # callbacks, so a goal must notice the flag it sets or the node could never stop.
+        executor = self.executor
+        return executor is None or getattr(executor, '_is_shutdown', False)
+
+    # --- /diagnostics ----------------------------------------------------------------------
+
+    def _publish_diagnostics(self) -> None:
+        cost = self._front_end.cost
+        self._stats.set(vad_chunks=cost.chunks, vad_gated=cost.gated, vad_s=cost.seconds,
+                        early_results_used=self._transcriber.early_results_used)
+        counts = self._stats.snapshot()
+        mode = 'action' if self.config.action_server else 'continuous'
+        self._diagnostics_pub.publish(diagnostic_array(
+            self.get_clock().now(), counts, self._previous_counts, DIAGNOSTICS_PERIOD_S,
+            self._enabled, mode))
+        self._previous_counts = counts
+
+
+def _segment_number(event) -> int:
+    if isinstance(event, SpeechResumed):
+        return event.number
+    if isinstance(event, (SpeechPaused, SegmentEnded)):
+        return event.segment.number
+    raise TypeError(f'unexpected segmenter event {event!r}')

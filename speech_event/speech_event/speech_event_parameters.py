@@ -11,27 +11,35 @@ _AUDIO_TOPIC = ParameterSpec(
 
 SPEECH_RECOGNITION_PARAMETERS = (
     _AUDIO_TOPIC,
+    ParameterSpec('channel', 0,
+                  'Microphone transcribed, as an AudioBuffer channel id (looked up in each '
+                  "message's channel_map): 0 front-left, 2 front-right, 3 rear-left, "
+                  '5 rear-right on Pepper.', minimum=0, maximum=9),
     ParameterSpec('input_sample_rate', 48000,
-                  'Sample rate (Hz) of the incoming audio.', minimum=8000, maximum=192000),
+                  'Sample rate (Hz) of the incoming audio; buffers at another rate are '
+                  'skipped with a warning.', minimum=8000, maximum=192000),
     ParameterSpec('sample_rate', 16000,
                   'Sample rate (Hz) after resampling, as Silero VAD and Whisper need.',
                   choices=(16000,)),
     ParameterSpec('device', 'cpu', 'Inference device for faster-whisper.',
                   choices=('cpu', 'cuda', 'auto')),
-    ParameterSpec('compute_type', 'int8', 'Numerical precision for faster-whisper.',
+    ParameterSpec('compute_type', 'int8', 'Numerical precision for faster-whisper '
+                  '(float16 needs cuda).',
                   choices=('int8', 'int8_float16', 'int8_float32', 'float16', 'float32',
                            'bfloat16', 'default')),
     ParameterSpec('language', 'en', 'Language code passed to Whisper.'),
-    ParameterSpec('whisper_model_id', 'deepdml/faster-whisper-large-v3-turbo-ct2',
-                  'faster-whisper model: a local CTranslate2 directory or a model id.'),
+    ParameterSpec('whisper_model_id', 'faster-whisper-tiny.en',
+                  'faster-whisper model: a CTranslate2 directory (absolute, or a name in the '
+                  "package's installed models/ folder) or a Hugging Face model id, e.g. "
+                  "the robot's deepdml/faster-whisper-large-v3-turbo-ct2."),
     ParameterSpec('speech_threshold', 0.7,
-                  'VAD probability above which speech onset is declared.',
+                  'VAD probability at or above which speech onset is declared.',
                   minimum=0.0, maximum=1.0),
     ParameterSpec('neg_threshold', 0.35,
-                  'VAD probability below which silence accumulates toward segment end.',
+                  'VAD probability below which silence starts; at most speech_threshold.',
                   minimum=0.0, maximum=1.0),
     ParameterSpec('min_silence_duration_ms', 400,
-                  'Silence (ms) that closes a speech segment.', minimum=0, maximum=10000),
+                  'Silence (ms) that closes a speech segment.', minimum=32, maximum=10000),
     ParameterSpec('min_speech_duration', 0.3,
                   'Shortest speech segment (s) kept; shorter ones are discarded.',
                   minimum=0.0, maximum=60.0),
@@ -53,8 +61,9 @@ SPEECH_RECOGNITION_PARAMETERS = (
     ParameterSpec('noise_cleaning_enabled', False,
                   'Denoise each speech segment before transcription.'),
     ParameterSpec('noise_profile_path', 'data/noise_profile.npy',
-                  'Noise profile (.npy) for the denoiser; relative paths are taken from '
-                  'the speech_event package share directory.'),
+                  'Noise profile (.npy, written by scripts/make_noise_profile) for the '
+                  'denoiser; relative paths are taken from the speech_event package share '
+                  'directory.'),
     ParameterSpec('noise_alpha', 0.5,
                   'Weight (0-1) of the rolling noise estimate against the static profile.',
                   minimum=0.0, maximum=1.0),

@@ -1,0 +1,101 @@
+"""Start-up of the speech_recognition node: configuration checks and model loading.
+
+Everything here fails with a StartupError that names the parameter or file at fault and
+says how to fix it, before the node subscribes to anything.
+"""
+
+import os
+from pathlib import Path
+
+from ament_index_python.packages import get_package_share_directory
+
+from dec_common.node_runner import StartupError
+from speech_event.noise_profile import NoiseProfileError, load_noise_profile
+from speech_event.segment_transcriber import WhisperTranscriber
+from speech_event.silero_vad import SAMPLE_RATE, SileroVad
+from speech_event.speech_event_denoiser import SpeechDenoiser
+from speech_event.speech_segmenter import SegmenterConfig
+
+PACKAGE = 'speech_event'
+VAD_MODEL = 'silero_vad_v6.onnx'
+PROVISION = '.venv/bin/python scripts/models/provision.py --only'
+HOW_TO_GET_VAD = f'run scripts/setup.sh (or {PROVISION} speech_event_silero_vad), then rebuild'
+HOW_TO_GET_WHISPER = (f'run scripts/setup.sh (or {PROVISION} speech_event_whisper_tiny_en) for '
+                      'the bundled faster-whisper-tiny.en, or give a CTranslate2 directory or '
+                      'a Hugging Face model id')
+
+
+def share_directory() -> Path:
+    return Path(get_package_share_directory(PACKAGE))
+
+
+def check_configuration(config) -> None:
+    """Checks across parameters, which the per-parameter ranges cannot make."""
+    if config.neg_threshold > config.speech_threshold:
+        raise StartupError(
+            f"parameter 'neg_threshold' = {config.neg_threshold} is above 'speech_threshold' "
+            f'= {config.speech_threshold}; the silence threshold must not exceed the speech one')
+    if config.min_speech_duration >= config.max_speech_duration_s:
+        raise StartupError(
+            f"parameter 'min_speech_duration' = {config.min_speech_duration} s is not below "
+            f"'max_speech_duration_s' = {config.max_speech_duration_s} s: no segment could be kept")
+    from faster_whisper.tokenizer import _LANGUAGE_CODES
+    if config.language not in _LANGUAGE_CODES:
+        raise StartupError(f"parameter 'language' = {config.language!r} is not a Whisper "
+                           "language code (e.g. 'en', 'fr', 'sw', 'rw')")
+
+
+def segmenter_config(config) -> SegmenterConfig:
+    return SegmenterConfig(
+        sample_rate=config.sample_rate, speech_threshold=config.speech_threshold,
+        neg_threshold=config.neg_threshold, min_silence_ms=config.min_silence_duration_ms,
+        min_speech_s=config.min_speech_duration, max_speech_s=config.max_speech_duration_s,
+        pre_speech_ms=config.pre_speech_buffer_ms)
+
+
+def load_vad() -> SileroVad:
+    path = share_directory() / 'models' / VAD_MODEL
+    if not path.is_file():
+        raise StartupError(f'VAD model not found at {path}; {HOW_TO_GET_VAD}')
+    try:
+        return SileroVad(path)
+    except Exception as error:  # noqa: BLE001 - onnxruntime raises several kinds
+        raise StartupError(f'VAD model {path} cannot be loaded: {error}; {HOW_TO_GET_VAD}') \
+            from None
+
+
+def load_whisper(config) -> WhisperTranscriber:
+    """The model named by whisper_model_id: an absolute directory, a name in the installed
+    models/ folder, or (when neither exists) a Hugging Face model id."""
+    name = config.whisper_model_id
+    path = Path(name) if Path(name).is_absolute() else share_directory() / 'models' / name
+    is_hub_id = not Path(name).is_absolute() and name.count('/') == 1 and not path.exists()
+    if not path.is_dir() and not is_hub_id:
+        raise StartupError(f"parameter 'whisper_model_id': model '{name}' not found at {path}; "
+                           f'{HOW_TO_GET_WHISPER}')
+    offline = os.environ.get('HF_HUB_OFFLINE', '') not in ('', '0')
+    try:
+        return WhisperTranscriber(name if is_hub_id else str(path), config.device,
+                                  config.compute_type, config.language,
+                                  local_files_only=offline or not is_hub_id)
+    except Exception as error:  # noqa: BLE001 - CTranslate2 and the hub raise many kinds
+        if is_hub_id:
+            where = ('the hub is not reachable (HF_HUB_OFFLINE is set) and it is not in the '
+                     'local cache' if offline else 'it could not be downloaded or loaded')
+            raise StartupError(f"parameter 'whisper_model_id': '{name}' is not a local model "
+                               f'(looked at {path}) and {where}: {error}; '
+                               f'{HOW_TO_GET_WHISPER}') from None
+        raise StartupError(f"parameters 'whisper_model_id', 'device', 'compute_type', "
+                           f"'language': faster-whisper cannot load {path} as "
+                           f'{config.device}/{config.compute_type}: {error}') from None
+
+
+def load_denoiser(config) -> SpeechDenoiser:
+    path = Path(config.noise_profile_path)
+    if not path.is_absolute():
+        path = share_directory() / path
+    try:
+        profile = load_noise_profile(path, SAMPLE_RATE)
+    except NoiseProfileError as error:
+        raise StartupError(f"parameter 'noise_profile_path': {error}") from None
+    return SpeechDenoiser(profile, config.noise_alpha)
