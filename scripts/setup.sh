@@ -147,10 +147,10 @@ fi
 
 # --- the workspace ----------------------------------------------------------------------------
 packages=(dec_interfaces dec_common person_detection face_detection speech_event launch_all)
-# the package files, and the models installed with them (known by their provenance stamps)
-workspace_hash=$( (cd "$ROOT" && { git ls-files -co --exclude-standard -- "${packages[@]}" colcon.meta;
-  ls -d */models/*.provenance.json 2>/dev/null || true; } | sort | xargs -r sha256sum) \
-  | sha256sum | cut -d' ' -f1)
+# the package files, and the models installed with them (git-ignored: name, size, time)
+workspace_hash=$(cd "$ROOT" && { git ls-files -co --exclude-standard -- "${packages[@]}" colcon.meta \
+  | sort | xargs -r sha256sum; find "${packages[@]}" -path '*/models/*' -type f ! -name .gitignore \
+  -printf '%p %s %T@\n' 2>/dev/null | sort; } | sha256sum | cut -d' ' -f1)
 if up_to_date workspace "$workspace_hash" && [ -f "$ROOT/install/setup.bash" ]; then
   log "workspace build up to date"
 else
