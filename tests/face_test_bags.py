@@ -39,8 +39,12 @@ def still_actors(placements: Sequence[tuple], n_frames: int) -> List[rgbd_scene.
             for actor_id, photo, column, depth in placements]
 
 
-def scene_bag(out_dir: Path, name: str, actors: List[rgbd_scene.Actor]) -> Path:
-    return write_bag(BagScenario(name, video=rgbd_scene.RgbdScenario(actors)), out_dir)
+def scene_bag(out_dir: Path, name: str, actors: List[rgbd_scene.Actor],
+              compressed: bool = False) -> Path:
+    """The generator's bag of `actors`; with `compressed`, JPEG colour and compressedDepth
+    beside the raw topics."""
+    return write_bag(BagScenario(name, video=rgbd_scene.RgbdScenario(actors)), out_dir,
+                     compressed=compressed)
 
 
 def read_messages(bag: Path) -> Dict[str, list]:

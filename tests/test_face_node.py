@@ -131,20 +131,23 @@ def test_faces_take_their_persons_ids_until_the_person_data_is_stale(tmp_path):
     actors = bags.still_actors([('left', 'grace_hopper', 120.0, 1.9),
                                 ('middle', 'astronaut', 330.0, 2.2),
                                 ('right', 'grace_hopper', 520.0, 2.6)], n_frames=8)
-    scene = bags.scene_bag(tmp_path, 'three', actors)
+    scene = bags.scene_bag(tmp_path, 'three', actors, compressed=True)
     truth = read_truth(scene)
     # person answers for frames 0-2 only; frames 3 and 4 are within 0.15 s of frame 2
     bag = bags.rewrite(scene, tmp_path / 'three_persons',
                        bags.person_detections(truth, TRACK_IDS, frames=(0, 1, 2)))
+    # from the compressed topics (JPEG colour, compressedDepth)
     recorded = replay(bag, tmp_path / 'out', ['face_detection'],
-                      overrides(tmp_path, objectDetectionTimeout=0.15))
+                      overrides(tmp_path, objectDetectionTimeout=0.15, useCompressed=True))
     answers = assert_one_answer_per_frame(recorded, truth)
     own_ids = set()
     for msg, frame in zip(answers, truth['video']['frames']):
         faces = faces_of(msg)
         assert len(faces) == 3
         for face in faces:
-            expected = TRACK_IDS[actor_of(face, frame['people'])['id']]
+            actor = actor_of(face, frame['people'])
+            assert face['depth'] == pytest.approx(actor['depth_m'], abs=0.002)
+            expected = TRACK_IDS[actor['id']]
             if frame['index'] <= 4:
                 # the very first frame may come before the person topic is matched
                 if frame['index'] > 0 or face['person_id']:

@@ -7,8 +7,9 @@ face box, turned so that the eyes are level when the detector gives eye landmark
 
 The head's axes come from the landmarks mapped back into the image: left-right from pairs of
 points mirrored across the face (eye corners, mouth corners, the face outline), up-down from
-the chin to the top of the forehead. Symmetry fixes yaw and roll; for pitch nothing marks a
-face's "level", so a frontal face would read PITCH_OFFSET_DEG and that is subtracted.
+the chin to the top of the forehead (the pairs were checked to mirror each other on the
+frontal photos). Symmetry fixes yaw and roll; for pitch nothing marks a face's "level", and
+frontal faces read PITCH_OFFSET_DEG: the head's frame is tipped back by that much.
 """
 
 import math
@@ -27,9 +28,9 @@ from face_detection.model_files import Signature, dims_match
 CROP_SIZE = 192
 CROP_MARGIN = 1.5
 _LANDMARK_COUNT = 468
-# below this presence probability the crop holds no face the mesh can read
-MIN_FACE_PRESENCE = 0.5
-# the pitch frontal faces read without it: calibrated on the frontal photos (see README)
+# below this presence logit (probability 0.5) the crop holds no face the mesh can read
+MIN_FACE_PRESENCE_LOGIT = 0.0
+# the pitch frontal faces read uncorrected: the mean over the frontal photos (see README)
 PITCH_OFFSET_DEG = -8.5
 
 # (person's right, person's left) landmark pairs mirrored across the face
@@ -80,7 +81,7 @@ class FaceMeshHeadPose:
         landmarks, presence_logit = self.session.run(
             [self._landmarks_name, self._presence_name],
             {self._input_name: rgb[np.newaxis].astype(np.float32) / 255.0})
-        if _sigmoid(float(presence_logit.reshape(-1)[0])) < MIN_FACE_PRESENCE:
+        if float(presence_logit.reshape(-1)[0]) < MIN_FACE_PRESENCE_LOGIT:
             return None
         points = landmarks.reshape(_LANDMARK_COUNT, 3).astype(np.float64)
         in_image = np.empty_like(points)
@@ -106,7 +107,3 @@ def _output_sizes(session: onnxruntime.InferenceSession):
 
 def _unit(vector: np.ndarray) -> np.ndarray:
     return vector / max(float(np.linalg.norm(vector)), 1e-9)
-
-
-def _sigmoid(logit: float) -> float:
-    return 1.0 / (1.0 + math.exp(-logit))
