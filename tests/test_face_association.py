@@ -1,14 +1,18 @@
 """Faces to person tracks: the geometry of the match, the person answers a frame is matched
-with (and the wait for them), and the face node's own ids."""
+with (and the wait for them), the face node's own ids, and reading person messages."""
 
 import threading
 import time
 
 import numpy as np
 import pytest
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import Point
 
+from dec_interfaces.msg import PersonDetection
 from face_detection.face_association import associate
 from face_detection.face_boxes import iou_matrix
+from face_detection.face_detection_implementation import person_boxes
 from face_detection.face_ids import OWN_ID_BASE, OwnFaceIds
 from face_detection.person_tracks import PersonBoxes, PersonTracks
 
@@ -138,3 +142,27 @@ def test_own_ids_are_above_person_ids_and_last_while_the_face_stays():
     assert ids.assign(boxes((105, 100, 165, 170), (10, 300, 70, 370))) == [
         first[0], str(OWN_ID_BASE + 3)]
     assert ids.assign(boxes()) == []
+
+
+# --- person messages --------------------------------------------------------------------------
+
+def person_message(ids, classes, centres, sizes):
+    msg = PersonDetection()
+    msg.header.stamp = Time(sec=3, nanosec=5)
+    msg.person_label_id, msg.class_names = list(ids), list(classes)
+    msg.centroids = [Point(x=float(x), y=float(y), z=2.0) for x, y in centres]
+    msg.width = [float(w) for w, _ in sizes]
+    msg.height = [float(h) for _, h in sizes]
+    return msg
+
+
+def test_only_person_tracks_are_read_from_a_person_message():
+    persons = person_boxes(person_message(['4', '9'], ['dog', 'person'],
+                                          [(50, 60), (300, 240)], [(40, 30), (100, 400)]))
+    assert persons.stamp_ns == 3_000_000_005 and persons.track_ids == ('9',)
+    np.testing.assert_allclose(persons.xyxy, [[250, 40, 350, 440]])
+
+
+def test_a_person_message_with_arrays_of_different_lengths_is_refused():
+    with pytest.raises(ValueError, match='different lengths'):
+        person_boxes(person_message(['4', '9'], ['person'], [(50, 60)], [(40, 30)]))
