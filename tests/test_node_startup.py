@@ -8,6 +8,7 @@ import pytest
 from conftest import log_text, wait_for
 from dec_bags.node_registry import NODES
 from dec_bags.processes import default_params_file, executable_path
+from dec_bags.replay import is_ready
 
 
 def _command(name, *ros_args):
@@ -20,13 +21,13 @@ def _command(name, *ros_args):
 @pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
 def test_starts_and_stops_cleanly(ros, process_runner, name, signum):
     process = process_runner(_command(name), name=name)
-    wait_for(lambda: process.poll() is not None
-             or (name, '/') in ros.node.get_node_names_and_namespaces(),
-             30, what=f'{name} to appear in the graph')
+    wait_for(lambda: process.poll() is not None or is_ready(ros.node, NODES[name]),
+             60, what=f'{name} to be ready (its input subscriptions exist)')
     assert process.poll() is None, f'{name} exited early:\n{log_text(process)}'
     process.send_signal(signum)
     assert process.wait(timeout=15) == 0, log_text(process)
-    assert 'shutting down' in log_text(process)
+    # the signal may land just before the constructor returns: both paths are clean
+    assert 'shutting down' in log_text(process) or 'stopped during start-up' in log_text(process)
 
 
 @pytest.mark.parametrize('name, override, named', [
@@ -41,3 +42,13 @@ def test_bad_configuration_fails_naming_the_parameter(process_runner, name, over
     assert process.wait(timeout=30) == 1
     output = log_text(process)
     assert 'start-up failed' in output and f"'{named}'" in output, output
+
+
+@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+def test_a_stop_during_start_up_is_clean(ros, process_runner, signum):
+    # speech_recognition loads and warms up its models after it appears in the graph
+    process = process_runner(_command('speech_recognition'), name='speech_recognition')
+    wait_for(lambda: process.poll() is not None or ('speech_recognition', '/') in
+             ros.node.get_node_names_and_namespaces(), 30, what='the node in the graph')
+    process.send_signal(signum)
+    assert process.wait(timeout=15) == 0, log_text(process)

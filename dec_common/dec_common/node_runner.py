@@ -23,20 +23,32 @@ class StartupError(Exception):
 _STOP_POLL_S = 0.1
 
 
+class _StartupInterrupted(BaseException):
+    """Ctrl-C or SIGTERM while the node is being built (a BaseException, so that no
+    `except Exception` in start-up code swallows it)."""
+
+
+def _interrupt_startup(_signum, _frame):
+    raise _StartupInterrupted
+
+
 def run_node(node_factory: Callable[[], Node], args: Optional[List[str]] = None) -> int:
     """Create the node, spin it until Ctrl-C or SIGTERM, then shut down cleanly.
 
-    Returns the process exit code: 0 after a clean shutdown, 1 when start-up failed (the
-    reason is printed on stderr), 130 when interrupted during start-up.
+    Returns the process exit code: 0 after a clean shutdown (also when stopped while still
+    starting, e.g. loading models), 1 when start-up failed (the reason is printed on stderr).
     """
     # Our own handlers, so that Ctrl-C and SIGTERM both end the spin loop and the node is
     # destroyed while its context is still valid.
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, _interrupt_startup)
     try:
         node = node_factory()
-    except KeyboardInterrupt:
+    except _StartupInterrupted:
+        print('stopped during start-up', file=sys.stderr, flush=True)
         _shutdown_rclpy()
-        return 130
+        return 0
     except StartupError as error:
         print(f'start-up failed: {error}', file=sys.stderr, flush=True)
         _shutdown_rclpy()

@@ -84,7 +84,7 @@ def wait_until_ready(node, processes: List[NodeProcess], timeout: float) -> None
                 raise ReplayError(
                     f'{process.spec.name} exited with code {process.popen.returncode} during '
                     f'start-up; log {process.log_path}:\n{process.log_tail()}')
-            if _is_ready(node, process.spec):
+            if is_ready(node, process.spec):
                 waiting.remove(process)
         if waiting and time.monotonic() > deadline:
             raise ReplayError(
@@ -93,7 +93,8 @@ def wait_until_ready(node, processes: List[NodeProcess], timeout: float) -> None
         time.sleep(0.05)
 
 
-def _is_ready(node, spec: NodeSpec) -> bool:
+def is_ready(node, spec: NodeSpec) -> bool:
+    """The node is in the graph and subscribes to its inputs (created last, so it is ready)."""
     if (spec.name, '/') not in node.get_node_names_and_namespaces():
         return False
     subscribed = {topic for topic, _ in
