@@ -108,7 +108,9 @@ class PersonDetectionNode(Node):
         return OK, 'ok', values
 
     def destroy_node(self):
-        self._input.close()
+        # also called by rclpy.shutdown() after a failed start-up, before _input exists
+        if hasattr(self, '_input'):
+            self._input.close()
         super().destroy_node()
 
 
