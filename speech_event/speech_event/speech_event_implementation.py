@@ -28,6 +28,7 @@ from std_msgs.msg import Float32, String
 from std_srvs.srv import SetBool
 
 from dec_common.parameters import declare_parameters
+from dec_common.problem_log import ProblemLog
 from dec_interfaces.action import SpeechRecognition
 from naoqi_bridge_msgs.msg import AudioBuffer
 from speech_event import speech_recognition_setup as setup
@@ -78,6 +79,7 @@ class SpeechRecognitionNode(Node):
         self._continuity = ContinuityMonitor(GAP_TOLERANCE_S)
         self._stats = RecognitionStats()
         self._previous_counts = None
+        self._problems = ProblemLog(self.get_logger(), WARNING_THROTTLE_S)   # per kind
         # Guards the front end, the goal and the switches: audio, action and service threads.
         self._lock = threading.Lock()
         self._enabled = True
@@ -130,7 +132,7 @@ class SpeechRecognitionNode(Node):
                                   [self.config.channel], self.config.input_sample_rate)
         except AudioFormatError as error:
             self._stats.add(bad_buffers=1)
-            self.get_logger().warning(str(error), throttle_duration_sec=WARNING_THROTTLE_S)
+            self._problems.warn(str(error))
             return
         self._stats.add(messages=1, audio_s=chunk.duration_s)
         with self._lock:
@@ -143,9 +145,8 @@ class SpeechRecognitionNode(Node):
             gap_s = self._continuity.check(chunk)
             if gap_s:
                 self._stats.add(gaps=1)
-                self.get_logger().warning(
-                    f'audio stamps jump by {1e3 * gap_s:+.0f} ms (messages lost or repeated); '
-                    'the utterance in progress ends there', throttle_duration_sec=WARNING_THROTTLE_S)
+                self._problems.warn(f'audio stamps jump by {1e3 * gap_s:+.0f} ms (messages lost '
+                                    'or repeated); the utterance in progress ends there')
                 self._route(self._front_end.finish())
                 self._restart_stream()
                 self._continuity.check(chunk)
@@ -277,7 +278,7 @@ class SpeechRecognitionNode(Node):
                 reported = status
             if goal_handle.is_cancel_requested:
                 goal_handle.canceled()
-                self.get_logger().info(f'goal canceled while {status}')
+                self.get_logger().info(f'goal canceled (status was {status})')
                 return SpeechRecognition.Result()
             if self._shutting_down():
                 goal_handle.abort()

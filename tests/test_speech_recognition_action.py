@@ -1,0 +1,191 @@
+"""speech_recognition as a process in action mode: /speech_recognition_action goals against a
+live stream of Pepper's fan noise into which sentences are spoken, as a behaviour
+controller would use it: timeouts, results, cancelling at every stage, a second goal, speech
+begun before the goal, pausing."""
+
+import threading
+
+import pytest
+from action_msgs.msg import GoalStatus
+from rclpy.action import ActionClient
+from std_msgs.msg import Float32
+from std_srvs.srv import SetBool
+
+from conftest import RosHarness, log_text, wait_for
+from dec_bags.word_error_rate import word_error_rate
+from dec_interfaces.action import SpeechRecognition
+from speech_feed import AudioFeed, LiveMicrophone, scene, spoken_seconds, start_node
+from test_speech_recognition_node import CLEAR_SNR_DB, module_processes  # noqa: F401
+
+MAX_SPEECH_S = 3.0       # short, so that a cut (and its slow transcription) comes soon
+SENTENCE = 'please follow me to the kitchen'
+LONG_SENTENCE = 'when you are finished please come back and wait next to the door by the stairs'
+
+
+@pytest.fixture(scope='module')
+def ros():
+    harness = RosHarness('speech_action_test')
+    yield harness
+    harness.close()
+
+
+@pytest.fixture(scope='module')
+def server(ros, module_processes):  # noqa: F811
+    process = start_node(module_processes, ros, f'max_speech_duration_s:={MAX_SPEECH_S}')
+    client = ActionClient(ros.node, SpeechRecognition, '/speech_recognition_action')
+    assert client.wait_for_server(timeout_sec=30), log_text(process)
+    probabilities = []
+    ros.node.create_subscription(Float32, '/speech_event/vad_speech_prob',
+                                 lambda m: probabilities.append(m.data), 100)
+    microphone = LiveMicrophone(AudioFeed(ros))
+    yield process, client, microphone, probabilities
+    microphone.close()
+    process.send_signal(2)
+    assert process.wait(timeout=20) == 0, log_text(process)
+
+
+def _wait_future(future, timeout=30):
+    done = threading.Event()
+    future.add_done_callback(lambda _f: done.set())
+    assert done.wait(timeout), 'no answer in time'
+    return future.result()
+
+
+class Goal:
+    def __init__(self, client, wait):
+        self.feedback = []
+        self.handle = _wait_future(client.send_goal_async(
+            SpeechRecognition.Goal(wait=wait),
+            feedback_callback=lambda f: self.feedback.append(f.feedback.status)))
+
+    def result(self, timeout=30):
+        return _wait_future(self.handle.get_result_async(), timeout)
+
+    def cancel(self):
+        return _wait_future(self.handle.cancel_goal_async())
+
+
+def _speech(text, seed=1):
+    return scene(text, spoken_seconds(text) + 1.0, onset_s=0.3, seed=seed, snr_db=CLEAR_SNR_DB)
+
+
+def test_no_speech_within_wait_gives_an_empty_result(server):
+    _process, client, _microphone, _probabilities = server
+    goal = Goal(client, wait=1.5)
+    assert goal.handle.accepted
+    response = goal.result()
+    assert response.status == GoalStatus.STATUS_SUCCEEDED
+    result = response.result
+    assert (result.transcription, result.speech_detected, result.audio_duration,
+            result.transcription_time) == ('', False, 0.0, 0.0)
+    assert goal.feedback == ['waiting']
+
+
+def test_a_sentence_said_within_wait_is_the_result(server):
+    _process, client, microphone, _probabilities = server
+    goal = Goal(client, wait=5.0)
+    microphone.say(_speech(SENTENCE))
+    response = goal.result()
+    assert response.status == GoalStatus.STATUS_SUCCEEDED
+    result = response.result
+    assert result.speech_detected
+    assert word_error_rate([SENTENCE], [result.transcription]) <= 0.35, result.transcription
+    # the segment: the sentence plus the pre-speech buffer and a little of the silence after
+    assert spoken_seconds(SENTENCE) < result.audio_duration < spoken_seconds(SENTENCE) + 0.8
+    assert 0.0 < result.transcription_time < 10.0
+    wait_for(lambda: goal.feedback == ['waiting', 'speech', 'transcribing'], 5,
+             what=f'the feedback sequence (got {goal.feedback})')
+    microphone.wait_until_said()
+
+
+def test_cancel_while_waiting(server):
+    _process, client, _microphone, _probabilities = server
+    goal = Goal(client, wait=60.0)
+    wait_for(lambda: goal.feedback == ['waiting'], 10, what='waiting feedback')
+    goal.cancel()
+    response = goal.result(timeout=5)
+    assert response.status == GoalStatus.STATUS_CANCELED
+    assert response.result.transcription == ''
+
+
+def test_cancel_during_speech(server):
+    _process, client, microphone, _probabilities = server
+    goal = Goal(client, wait=10.0)
+    microphone.say(_speech(LONG_SENTENCE))
+    wait_for(lambda: 'speech' in goal.feedback, 10, what='speech feedback')
+    goal.cancel()
+    response = goal.result(timeout=5)
+    assert response.status == GoalStatus.STATUS_CANCELED
+    assert 'transcribing' not in goal.feedback
+    microphone.wait_until_said()
+
+
+def test_cancel_while_transcribing(server):
+    """A segment cut at max_speech_duration_s is transcribed only once cut (no early start),
+    so 'transcribing' lasts the whole Whisper run."""
+    _process, client, microphone, _probabilities = server
+    canceled = []
+    goal = Goal(client, wait=10.0)
+
+    def cancel_on_transcribing():
+        wait_for(lambda: 'transcribing' in goal.feedback, 20, interval=0.005,
+                 what='transcribing feedback')
+        canceled.append(_wait_future(goal.handle.cancel_goal_async()))
+
+    canceller = threading.Thread(target=cancel_on_transcribing)
+    canceller.start()
+    microphone.say(_speech(LONG_SENTENCE))
+    canceller.join(timeout=30)
+    response = goal.result(timeout=10)
+    assert response.status == GoalStatus.STATUS_CANCELED, response
+    assert goal.feedback == ['waiting', 'speech', 'transcribing']
+    microphone.wait_until_said()
+
+
+def test_a_second_goal_is_rejected_while_one_is_served(server):
+    process, client, _microphone, _probabilities = server
+    first = Goal(client, wait=30.0)
+    second = Goal(client, wait=1.0)
+    assert first.handle.accepted and not second.handle.accepted
+    wait_for(lambda: 'another goal is being served' in log_text(process), 5,
+             what='the rejection in the log')
+    first.cancel()
+    assert first.result(timeout=5).status == GoalStatus.STATUS_CANCELED
+    third = Goal(client, wait=0.5)                 # once it is over, goals are welcome again
+    assert third.handle.accepted and third.result().status == GoalStatus.STATUS_SUCCEEDED
+
+
+def test_a_goal_with_a_negative_wait_is_rejected(server):
+    _process, client, _microphone, _probabilities = server
+    assert not Goal(client, wait=-1.0).handle.accepted
+
+
+def test_speech_begun_before_the_goal_is_not_missed(server):
+    """vad_always_active (the default): the utterance under way when the goal arrives is the
+    goal's, from its onset on."""
+    _process, client, microphone, probabilities = server
+    heard = len(probabilities)
+    microphone.say(_speech(SENTENCE, seed=2))
+    wait_for(lambda: any(p >= 0.7 for p in probabilities[heard:]), 10,
+             what='the onset to be detected')
+    response = Goal(client, wait=1.0).result()
+    assert response.result.speech_detected
+    assert word_error_rate([SENTENCE], [response.result.transcription]) <= 0.35
+    assert response.result.transcription.lower().startswith('please')
+    microphone.wait_until_said()
+
+
+def test_while_paused_a_goal_hears_nothing_and_after_resuming_it_does(server, ros):
+    _process, client, microphone, _probabilities = server
+    switch = ros.node.create_client(SetBool, '/speech_event/set_enabled')
+    assert switch.wait_for_service(timeout_sec=10)
+    assert _wait_future(switch.call_async(SetBool.Request(data=False))).success
+    goal = Goal(client, wait=2.0)
+    microphone.say(_speech(SENTENCE, seed=3))
+    assert not goal.result().result.speech_detected
+    microphone.wait_until_said()
+    assert _wait_future(switch.call_async(SetBool.Request(data=True))).success
+    goal = Goal(client, wait=5.0)
+    microphone.say(_speech(SENTENCE, seed=3))
+    assert goal.result().result.speech_detected
+    microphone.wait_until_said()

@@ -1,0 +1,208 @@
+"""speech_recognition as a process in continuous mode: generated speech in Pepper's fan noise
+replayed through it (scripts/replay) and sent to it as naoqi AudioBuffers, judged by word
+error rate; noise and silence, bad buffers, gaps, pausing; start-up failures."""
+
+import json
+import signal
+import subprocess
+import threading
+
+import numpy as np
+import pytest
+
+from conftest import WORKSPACE, RosHarness, log_text, wait_for
+from dec_bags import audio_scene
+from dec_bags.generate import SCENARIOS, write_bag
+from dec_bags.word_error_rate import word_error_rate
+from speech_feed import AudioFeed, buffer, scene, spoken_seconds, start_node
+from test_replay import read_bag, replay
+
+CONTINUOUS = 'action_server:=false'
+# Functional tests speak at 20 dB SNR, where tiny.en gets the words reliably whatever the
+# segment's exact bounds; accuracy at 10 dB is the replayed set's (and the benchmark's).
+CLEAR_SNR_DB = 20.0
+
+
+@pytest.fixture(scope='module')
+def module_ros():
+    harness = RosHarness('speech_recognition_test')
+    yield harness
+    harness.close()
+
+
+@pytest.fixture(scope='module')
+def module_processes(tmp_path_factory):
+    """process_runner for processes shared by a module's tests."""
+    folder = tmp_path_factory.mktemp('processes')
+    started = []
+
+    def start(command, name='process', env=None):
+        popen = subprocess.Popen([str(c) for c in command], stdout=open(folder / name, 'wb'),
+                                 stderr=subprocess.STDOUT, start_new_session=True,
+                                 env=dict(__import__('os').environ, **(env or {})))
+        popen.log_path = folder / name
+        started.append(popen)
+        return popen
+
+    yield start
+    for popen in started:
+        if popen.poll() is None:
+            popen.kill()
+            popen.wait(timeout=10)
+
+
+class Listener:
+    """What the node publishes, as it comes."""
+
+    def __init__(self, ros):
+        from diagnostic_msgs.msg import DiagnosticArray
+        from std_msgs.msg import Float32, String
+        self.texts, self.probabilities, self.diagnostics = [], [], []
+        ros.node.create_subscription(String, '/speech_event/text',
+                                     lambda m: self.texts.append(m.data), 10)
+        ros.node.create_subscription(Float32, '/speech_event/vad_speech_prob',
+                                     lambda m: self.probabilities.append(m.data), 1000)
+        ros.node.create_subscription(DiagnosticArray, '/diagnostics',
+                                     lambda m: self.diagnostics.append(m), 10)
+
+    def latest_values(self):
+        status = next(s for s in self.diagnostics[-1].status
+                      if s.name.startswith('speech_recognition'))
+        return {v.key: v.value for v in status.values}
+
+
+@pytest.fixture(scope='module')
+def node(module_ros, module_processes):
+    listener = Listener(module_ros)
+    process = start_node(module_processes, module_ros, CONTINUOUS)
+    feed = AudioFeed(module_ros)
+    feed.play(scene(None, 1.0), speed=4.0)       # lets discovery settle on the node's side
+    yield process, feed, listener
+    process.send_signal(signal.SIGINT)
+    assert process.wait(timeout=20) == 0, log_text(process)
+
+
+def _set_enabled(ros, enabled):
+    from std_srvs.srv import SetBool
+    client = ros.node.create_client(SetBool, '/speech_event/set_enabled')
+    assert client.wait_for_service(timeout_sec=20)
+    done = threading.Event()
+    future = client.call_async(SetBool.Request(data=enabled))
+    future.add_done_callback(lambda _f: done.set())
+    assert done.wait(10)
+    ros.node.destroy_client(client)
+    return future.result()
+
+
+def _prob_count_after(listener, audio, before):
+    """Wait until the node has scored all of `audio` (one probability per 32 ms chunk)."""
+    expected = before + audio.shape[1] // 3 // 512 - 1
+    wait_for(lambda: len(listener.probabilities) >= expected, 30, what='the VAD to catch up')
+
+
+def test_replayed_sentences_in_fan_noise_are_transcribed(tmp_path):
+    bag = write_bag(SCENARIOS['asr_utterances'](), tmp_path)
+    params = tmp_path / 'continuous.yaml'
+    params.write_text('speech_recognition:\n  ros__parameters:\n    action_server: false\n')
+    result = replay('--bag', bag, '--out', tmp_path / 'out', '--nodes', 'speech_recognition',
+                    '--params-file', WORKSPACE / 'speech_event/config/speech_event_configuration.yaml',
+                    '--params-file', params, '--rate', '3', timeout=240)
+    assert result.returncode == 0, result.stdout + result.stderr
+    truth = json.loads((tmp_path / 'asr_utterances.truth.json').read_text())
+    references = [segment['text'] for segment in truth['audio']['segments']]
+    texts = [m.data for m in read_bag(tmp_path / 'out').get('/speech_event/text', [])]
+    # one transcript per sentence: none from the stretches of fan noise between them
+    assert len(texts) == len(references), texts
+    wer = word_error_rate(references, texts)
+    assert wer <= 0.35, list(zip(references, texts))
+
+
+def test_noise_and_silence_give_no_transcript(node):
+    _process, feed, listener = node
+    texts, before = len(listener.texts), len(listener.probabilities)
+    noise_then_silence = np.concatenate([scene(None, 4.0, seed=11), scene(None, 2.0, snr_db=None)],
+                                        axis=1)
+    feed.play(noise_then_silence, speed=2.0)
+    _prob_count_after(listener, noise_then_silence, before)
+    assert len(listener.texts) == texts
+    scored = np.array(listener.probabilities[before:])
+    assert np.all(scored[-40:] == 0.0)         # digital silence: gated, the model not run
+    assert np.median(scored[:100]) < 0.3       # fan noise: scored low
+
+
+def test_bad_buffers_are_skipped_with_a_warning_each_and_audio_goes_on(node, module_ros):
+    process, feed, listener = node
+    payload = audio_scene.naoqi_chunks(scene(None, 0.1))[0]
+    stamp = 1_800_000_000 * 10**9
+    bad = {
+        'audio at 44100 Hz, expected 48000 Hz': buffer(payload, stamp, frequency=44100),
+        'is not a whole number of': buffer(payload[:-3], stamp),                     # truncated
+        'lacks channel(s) [0]': buffer(payload[:3 * 4096], stamp, channel_map=(3, 5, 2)),
+        'empty audio buffer': buffer(payload[:0], stamp),
+        'empty channel_map': buffer(payload, stamp, channel_map=()),
+    }
+    for message in bad.values():
+        feed.publish(message)
+    wait_for(lambda: all(text in log_text(process) for text in bad), 10,
+             what=f'a warning for each bad buffer in {process.log_path}')
+    wait_for(lambda: listener.diagnostics and
+             int(listener.latest_values()['bad buffers']) >= len(bad), 5,
+             what='bad buffers counted in /diagnostics')
+    # the node is still listening: a sentence after them is transcribed
+    sentence = 'please follow me to the kitchen'
+    texts = len(listener.texts)
+    feed.play(scene(sentence, spoken_seconds(sentence) + 1.5, seed=1, snr_db=CLEAR_SNR_DB),
+              speed=2.0)
+    wait_for(lambda: len(listener.texts) > texts, 20, what='the sentence after bad buffers')
+    assert word_error_rate([sentence], listener.texts[texts:]) <= 0.35
+
+
+def test_a_gap_in_the_audio_is_noticed_and_ends_the_utterance(node):
+    process, feed, listener = node
+    sentence = 'could you tell me more about the exhibition in the main hall'
+    audio = scene(sentence, spoken_seconds(sentence) + 1.5, seed=3, snr_db=CLEAR_SNR_DB)
+    half = audio.shape[1] // 2 // 4096 * 4096
+    texts = len(listener.texts)
+    feed.play(audio[:, :half], speed=2.0)
+    feed.skip(1.0)                                  # a second of messages lost
+    feed.play(audio[:, half:], speed=2.0)
+    wait_for(lambda: 'audio stamps jump by +1000 ms' in log_text(process), 10,
+             what='the gap warning')
+    # the first half was transcribed on its own, the rest as another segment
+    wait_for(lambda: len(listener.texts) >= texts + 2, 20, what='both halves')
+    assert int(listener.latest_values()['gaps']) >= 1
+
+
+def test_set_enabled_pauses_and_resumes_and_keeps_the_utterance_in_progress(node, module_ros):
+    _process, feed, listener = node
+    sentence = 'please bring me a glass of water from the table'
+    audio = scene(sentence, spoken_seconds(sentence) + 1.5, seed=2, snr_db=CLEAR_SNR_DB)
+    assert _set_enabled(module_ros, False).success
+    texts = len(listener.texts)
+    feed.play(audio, speed=2.0)                     # while paused: not heard at all
+    wait_for(lambda: listener.diagnostics and listener.latest_values()['enabled'] == 'false',
+             5, what='the pause in /diagnostics')
+    assert len(listener.texts) == texts
+    assert _set_enabled(module_ros, True).success
+    # paused in the middle of the sentence: what was said so far is still transcribed
+    cut = (int(0.5 * audio_scene.FS) + int(0.6 * spoken_seconds(sentence) * audio_scene.FS))
+    cut = cut // 4096 * 4096
+    feed.play(audio[:, :cut], speed=1.0)
+    response = _set_enabled(module_ros, False)
+    assert 'utterance in progress' in response.message
+    wait_for(lambda: len(listener.texts) > texts, 20, what='the cut utterance')
+    heard = listener.texts[-1].lower()
+    assert 'please' in heard and 'table' not in heard, heard
+    assert _set_enabled(module_ros, True).success
+    texts = len(listener.texts)
+    feed.play(audio, speed=2.0)
+    wait_for(lambda: len(listener.texts) > texts, 20, what='the sentence after resuming')
+
+
+def test_diagnostics_report_rates_and_costs(node):
+    _process, _feed, listener = node
+    values = listener.latest_values()
+    assert values['mode'] == 'continuous'
+    assert float(values['vad ms per chunk']) > 0
+    assert int(values['segments transcribed']) >= 3
+    assert float(values['transcription real-time factor']) > 0
