@@ -206,3 +206,16 @@ def test_diagnostics_report_rates_and_costs(node):
     assert float(values['vad ms per chunk']) > 0
     assert int(values['segments transcribed']) >= 3
     assert float(values['transcription real-time factor']) > 0
+
+
+def test_an_utterance_longer_than_max_speech_duration_is_cut_and_goes_on(node):
+    process, feed, listener = node
+    long_scene = scene(audio_scene.LONG_SENTENCE, spoken_seconds(audio_scene.LONG_SENTENCE) + 1.5,
+                       seed=5, snr_db=CLEAR_SNR_DB)
+    texts = len(listener.texts)
+    feed.play(long_scene, speed=3.0)
+    wait_for(lambda: len(listener.texts) >= texts + 2, 30, what='the two pieces')
+    first, rest = listener.texts[texts], ' '.join(listener.texts[texts + 1:])
+    # the first piece is 10 s of speech: it ends before the last words, which come after
+    assert first.lower().startswith('good afternoon') and 'cities' not in first.lower()
+    assert 'cities' in rest.lower(), listener.texts[texts:]
