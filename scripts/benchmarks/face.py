@@ -10,12 +10,14 @@ once here, so that both see the same load on a shared machine. The node runs wit
 packaged configuration, requirePersonDetection false (its own cost only). Per scene:
   - `node_p50_ms`, `node_p95_ms`: receipt of the colour image to publication, as the node
     reports it on /diagnostics (a fresh node per scene);
-  - `round_trip_p50_ms`: publication of the colour image here to the answer's arrival here;
+  - `round_trip_p50_ms`, `round_trip_p95_ms`: publication of the colour image here to the
+    answer's arrival here;
   - `bare_p50_ms`: session.run of CenterFace on its pre-processed input plus session.run of
     the face mesh on each face's crop (the packaged models), same thread setting;
   - `overhead_ratio`: node p50 / bare p50 (target <= 1.2);
   - `node_cpu_percent` (over the scene's wall time, bare runs included) and
-    `node_cpu_ms_per_frame` (the node's CPU time per answered frame).
+    `node_cpu_ms_per_frame` (the node's CPU time per answered frame);
+  - `frames_lost`: frames whose answer never came (lost on the way as best-effort images).
 Prints one JSON line.
 """
 
@@ -47,7 +49,8 @@ from face_detection.head_pose_estimator import load_head_pose_estimator
 WORKSPACE = Path(__file__).resolve().parents[2]
 MODELS = WORKSPACE / 'face_detection' / 'models'
 SPEC = NODES['face_detection']
-ANSWER_TIMEOUT_S = 10.0
+# a frame without an answer by then was lost on the way (best-effort images) and is counted
+ANSWER_TIMEOUT_S = 3.0
 # the first frame may go before the node's side of discovery has seen this publisher
 FIRST_FRAME_TRIES, FIRST_FRAME_WAIT_S = 10, 1.0
 SCENES = {
@@ -83,14 +86,15 @@ class BareInference:
         self.detector = load_face_detector(MODELS / config['faceDetectorModel'],
                                            config['sixdrepnetConfidence'], threads)
         self.head_pose = load_head_pose_estimator(MODELS / config['headPoseModel'], threads)
-        self.faces = len(self.detector.detect(bgr))
+        faces = self.detector.detect(bgr)
+        self.faces = len(faces)
         tensor, _scale = self.detector.input_tensor(bgr)
         self._detector_feed = {self.detector.session.get_inputs()[0].name: tensor}
         mesh_input = self.head_pose.session.get_inputs()[0].name
         self._mesh_feeds = [
             {mesh_input: square_crop(bgr, box, face_mesh_head_pose.CROP_MARGIN,
                                      face_mesh_head_pose.CROP_SIZE).pixels[np.newaxis, :, :, ::-1]
-             .astype(np.float32) / 255.0} for box in self.detector.detect(bgr).xyxy]
+             .astype(np.float32) / 255.0} for box in faces.xyxy]
         self.times_ms = []
         self.run()   # warm-up, not counted
         self.times_ms.clear()
@@ -115,6 +119,8 @@ class Driver:
         self.node = node
         self.sent, self.round_trips, self.health = {}, [], {}
         self.faces = 0   # in the last answer
+        self._awaited = None
+        self._messages = ()
         self.answered = threading.Event()
         node.create_subscription(FaceDetection, '/faceDetection/data', self._on_answer, 10)
         node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics, 10)
@@ -125,19 +131,21 @@ class Driver:
         self.info = node.create_publisher(CameraInfo, '/camera/color/camera_info', 10)
 
     def _on_answer(self, msg):
-        sent = self.sent.pop((msg.header.stamp.sec, msg.header.stamp.nanosec), None)
+        key = (msg.header.stamp.sec, msg.header.stamp.nanosec)
+        sent = self.sent.pop(key, None)
         if sent is not None:
             self.round_trips.append(time.monotonic() - sent)
             self.faces = len(msg.face_label_id)
-            self.answered.set()
+            if key == self._awaited:
+                self.answered.set()
 
     def _on_diagnostics(self, msg):
         for status in msg.status:
             if status.name == SPEC.name:
                 self.health = {value.key: value.value for value in status.values}
 
-    def send(self, bgr, depth, timeout_s: float = ANSWER_TIMEOUT_S) -> bool:
-        """Publish one frame and wait for its answer; whether it came in time."""
+    def use_frame(self, bgr, depth) -> None:
+        """The colour, depth and camera info messages that send() stamps and publishes."""
         color = Image(encoding='rgb8', height=480, width=640, step=1920)
         color.data = bgr[:, :, ::-1].tobytes()
         depth_msg = Image(encoding='16UC1', height=480, width=640, step=1280)
@@ -145,15 +153,19 @@ class Driver:
         intrinsics = rgbd_scene.Intrinsics()
         info = CameraInfo(width=640, height=480, k=[value for row in intrinsics.K
                                                     for value in row])
+        self._messages = (info, depth_msg, color)
+
+    def send(self, timeout_s: float = ANSWER_TIMEOUT_S) -> bool:
+        """Publish the frame, newly stamped, and wait for its answer; whether it came."""
         stamp = self.node.get_clock().now().to_msg()
-        for msg in (color, depth_msg, info):
+        for msg in self._messages:
             msg.header.stamp = stamp
             msg.header.frame_id = 'camera_color_optical_frame'
+        self._awaited = (stamp.sec, stamp.nanosec)
         self.answered.clear()
-        self.sent[(stamp.sec, stamp.nanosec)] = time.monotonic()
-        self.info.publish(info)
-        self.depth.publish(depth_msg)
-        self.color.publish(color)
+        self.sent[self._awaited] = time.monotonic()
+        for publisher, msg in zip((self.info, self.depth, self.color), self._messages):
+            publisher.publish(msg)
         return self.answered.wait(timeout_s)
 
 
@@ -164,6 +176,7 @@ def run_node_on(bgr, depth, bare: BareInference, frames: int, fps: float, params
     rclpy.init()
     node = rclpy.create_node('face_benchmark')
     driver = Driver(node)
+    driver.use_frame(bgr, depth)
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     spinner = threading.Thread(target=executor.spin, daemon=True)
@@ -177,24 +190,26 @@ def run_node_on(bgr, depth, bare: BareInference, frames: int, fps: float, params
                 raise SystemExit(f'face_detection did not start; log {process.log_path}')
             time.sleep(0.05)
         # not counted: until discovery has settled both ways
-        if not any(driver.send(bgr, depth, FIRST_FRAME_WAIT_S)
+        if not any(driver.send(FIRST_FRAME_WAIT_S)
                    for _ in range(FIRST_FRAME_TRIES)):
             raise SystemExit(f'face_detection never answered; log {process.log_path}')
         driver.round_trips.clear()
         period = 1.0 / fps
         cpu_start, wall_start = cpu_seconds(process.popen.pid), time.monotonic()
-        node_cpu_s = 0.0
+        node_cpu_s, lost = 0.0, 0
         for index in range(frames):
             bare.run()
             cpu_before = cpu_seconds(process.popen.pid)
-            if not driver.send(bgr, depth):
-                raise SystemExit(f'no answer from face_detection within {ANSWER_TIMEOUT_S} s')
-            node_cpu_s += cpu_seconds(process.popen.pid) - cpu_before
+            if driver.send():
+                node_cpu_s += cpu_seconds(process.popen.pid) - cpu_before
+            else:
+                lost += 1
             time.sleep(max(0.0, wall_start + (index + 1) * period - time.monotonic()))
         elapsed = time.monotonic() - wall_start
         cpu = (cpu_seconds(process.popen.pid) - cpu_start) / elapsed * 100
         deadline = time.monotonic() + 3.0   # a /diagnostics report that has seen every frame
-        while int(driver.health.get('published', 0)) <= frames and time.monotonic() < deadline:
+        while int(driver.health.get('published', 0)) <= frames - lost and \
+                time.monotonic() < deadline:
             time.sleep(0.05)
     finally:
         stop_node(process)
@@ -205,8 +220,9 @@ def run_node_on(bgr, depth, bare: BareInference, frames: int, fps: float, params
     return {'node_p50_ms': float(driver.health['latency_p50_s']) * 1000,
             'node_p95_ms': float(driver.health['latency_p95_s']) * 1000,
             'round_trip_p50_ms': statistics.median(driver.round_trips) * 1000,
-            'faces_answered': driver.faces, 'node_cpu_percent': cpu,
-            'node_cpu_ms_per_frame': node_cpu_s / frames * 1000}
+            'round_trip_p95_ms': percentile(driver.round_trips, 0.95) * 1000,
+            'faces_answered': driver.faces, 'frames_lost': lost, 'node_cpu_percent': cpu,
+            'node_cpu_ms_per_frame': node_cpu_s / max(frames - lost, 1) * 1000}
 
 
 def main(argv=None):
@@ -228,9 +244,11 @@ def main(argv=None):
         bare_ms = statistics.median(bare.times_ms)
         result[name] = {
             'faces_found': bare.faces, 'faces_answered': measured['faces_answered'],
+            'frames_lost': measured['frames_lost'],
             'node_p50_ms': round(measured['node_p50_ms'], 1),
             'node_p95_ms': round(measured['node_p95_ms'], 1),
             'round_trip_p50_ms': round(measured['round_trip_p50_ms'], 1),
+            'round_trip_p95_ms': round(measured['round_trip_p95_ms'], 1),
             'bare_p50_ms': round(bare_ms, 1),
             'overhead_ratio': round(measured['node_p50_ms'] / bare_ms, 3),
             'node_cpu_percent': round(measured['node_cpu_percent'], 1),
