@@ -7,6 +7,11 @@
   <maintainer email="cssr4africa@example.org">CSSR4Africa perception team</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
   <exec_depend>dec_common</exec_depend>
   <exec_depend>person_detection</exec_depend>
   <exec_depend>face_detection</exec_depend>

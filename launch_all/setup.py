@@ -19,4 +19,9 @@ setup(
     maintainer_email='cssr4africa@example.org',
     description='Launches the whole CSSR4Africa perception stack.',
     license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'launch_all = launch_all.launch_all_application:main',
+        ],
+    },
 )

@@ -1,9 +1,10 @@
-"""Start, spin and stop one node: the body of every `<pkg>_application.py`."""
+"""Start, spin and stop nodes: the body of every `<pkg>_application.py` (one node) and of
+launch_all's in-one-process stack (several nodes on one executor)."""
 
 import signal
 import sys
 import threading
-from typing import Callable, List, Optional
+from typing import Callable, Dict, List, Optional
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
@@ -38,24 +39,37 @@ def run_node(node_factory: Callable[[], Node], args: Optional[List[str]] = None)
     Returns the process exit code: 0 after a clean shutdown (also when stopped while still
     starting, e.g. loading models), 1 when start-up failed (the reason is printed on stderr).
     """
-    # Our own handlers, so that Ctrl-C and SIGTERM both end the spin loop and the node is
-    # destroyed while its context is still valid.
+    return run_nodes({'': node_factory}, args)
+
+
+def run_nodes(node_factories: Dict[str, Callable[[], Node]],
+              args: Optional[List[str]] = None) -> int:
+    """run_node for several nodes, created in order and spun on one executor.
+
+    A start-up failure names the node (its key) and destroys the nodes already created.
+    """
+    # Our own handlers, so that Ctrl-C and SIGTERM both end the spin loop and the nodes are
+    # destroyed while their context is still valid.
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, _interrupt_startup)
+    nodes: List[Node] = []
+    label = ''
     try:
-        node = node_factory()
+        for label, node_factory in node_factories.items():
+            nodes.append(node_factory())
     except _StartupInterrupted:
         print('stopped during start-up', file=sys.stderr, flush=True)
-        _shutdown_rclpy()
+        _destroy_and_shut_down(nodes)
         return 0
     except StartupError as error:
-        print(f'start-up failed: {error}', file=sys.stderr, flush=True)
-        _shutdown_rclpy()
+        print(f'start-up failed: {_named(label)}{error}', file=sys.stderr, flush=True)
+        _destroy_and_shut_down(nodes)
         return 1
     except Exception as error:  # noqa: BLE001 - any start-up crash gets a clear exit code
-        print(f'start-up failed: {type(error).__name__}: {error}', file=sys.stderr, flush=True)
-        _shutdown_rclpy()
+        print(f'start-up failed: {_named(label)}{type(error).__name__}: {error}',
+              file=sys.stderr, flush=True)
+        _destroy_and_shut_down(nodes)
         raise
 
     stop_requested = threading.Event()
@@ -65,18 +79,29 @@ def run_node(node_factory: Callable[[], Node], args: Optional[List[str]] = None)
     # Several threads, so that a node's heavy work in one callback group never delays the
     # callbacks that receive messages in another.
     executor = MultiThreadedExecutor()
-    executor.add_node(node)
+    for node in nodes:
+        executor.add_node(node)
     try:
         while rclpy.ok() and not stop_requested.is_set():
             executor.spin_once(timeout_sec=_STOP_POLL_S)
     except ExternalShutdownException:
         pass
     finally:
-        node.get_logger().info('shutting down')
+        for node in nodes:
+            node.get_logger().info('shutting down')
         executor.shutdown()
-        node.destroy_node()
-        _shutdown_rclpy()
+        _destroy_and_shut_down(nodes)
     return 0
+
+
+def _named(label: str) -> str:
+    return f'{label}: ' if label else ''
+
+
+def _destroy_and_shut_down(nodes: List[Node]) -> None:
+    for node in nodes:
+        node.destroy_node()
+    _shutdown_rclpy()
 
 
 def _shutdown_rclpy() -> None:

@@ -1,25 +1,75 @@
 """Start the whole perception stack (ROS 2 installs only).
 
-Each package's launch file in turn; camera driver selection and respawn come with the
-whole-stack issue.
+    ros2 launch launch_all launch_all.launch.py [camera:=realsense|pepper|<bag>]
+        [launch_camera:=false] [robot_ip:=<Pepper's address>] [nodes:=all|a,b,...]
+        [person_params:=<yaml>] [face_params:=<yaml>] [speech_params:=<yaml>]
+
+What starts, in which order and with which parameters is decided by launch_all.stack
+(tested where launch cannot run): the camera driver, person_detection, then face_detection
+once person_detection's process has started, then both speech nodes on one audio stream.
+Every node but the driver is respawned after a crash.
 """
 
 import os
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import IncludeLaunchDescription
-from launch.launch_description_sources import PythonLaunchDescriptionSource
+from launch.actions import (DeclareLaunchArgument, OpaqueFunction, RegisterEventHandler,
+                            SetEnvironmentVariable)
+from launch.event_handlers import OnProcessStart
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+
+from dec_common.camera_drivers import NAOQI_PORT
+from dec_common.launch_support import fastdds_profile
+from launch_all.stack import CONFIG_FILES, NODES_BY_NAME, chosen_nodes, stack_plan
+
+RESPAWN_DELAY_S = 2.0
 
 
-def _include(package, launch_file):
-    path = os.path.join(get_package_share_directory(package), 'launch', launch_file)
-    return IncludeLaunchDescription(PythonLaunchDescriptionSource(path))
+def _config(package, file_name):
+    return os.path.join(get_package_share_directory(package), 'config', file_name)
+
+
+ARGUMENTS = (
+    ('nodes', 'all', 'comma-separated stack nodes to start, or all'),
+    ('camera', '', 'realsense, pepper or another value (bag replay, no driver); '
+                   "default: person_params' camera"),
+    ('launch_camera', 'true', 'start the camera driver (false when replaying a bag)'),
+    ('audio_topic', '', "the speech nodes' audio topic; default: speech_params' one"),
+    ('robot_ip', '', "Pepper's address, for camera: pepper"),
+    ('robot_port', str(NAOQI_PORT), "Pepper's NAOqi port"),
+    ('network_interface', 'eth0', 'the network interface that reaches Pepper'),
+) + tuple((argument, _config(package, file_name), f'{package} parameters (YAML)')
+          for argument, (package, file_name) in CONFIG_FILES.items())
+
+
+def _nodes(context):
+    argument = {name: LaunchConfiguration(name).perform(context) for name, _, _ in ARGUMENTS}
+    plan = stack_plan({name: [argument[name]] for name in CONFIG_FILES},
+                      chosen_nodes(argument['nodes']), argument['camera'],
+                      argument['launch_camera'], argument['audio_topic'],
+                      argument['robot_ip'], int(argument['robot_port']),
+                      argument['network_interface'])
+    actions = [Node(package=n.package, executable=n.executable, name=n.name,
+                    namespace=n.namespace, parameters=list(n.parameters), output='screen',
+                    respawn=n.name in NODES_BY_NAME, respawn_delay=RESPAWN_DELAY_S)
+               for n in plan]
+    names = [n.name for n in plan]
+    if 'person_detection' in names and 'face_detection' in names:
+        # face_detection waits for person_detection's process, so tracks are there early;
+        # once only, so that a respawn of person_detection does not start a second one
+        person = actions[names.index('person_detection')]
+        face = actions.pop(names.index('face_detection'))
+        actions.append(RegisterEventHandler(OnProcessStart(
+            target_action=person, on_start=[face], handle_once=True)))
+    return actions
 
 
 def generate_launch_description():
-    return LaunchDescription([
-        _include('person_detection', 'person_detection_launch_robot.launch.py'),
-        _include('face_detection', 'face_detection_launch_robot.launch.py'),
-        _include('speech_event', 'speech_event_launch_robot.launch.py'),
-    ])
+    return LaunchDescription(
+        [DeclareLaunchArgument(name, default_value=default, description=description)
+         for name, default, description in ARGUMENTS]
+        + [SetEnvironmentVariable('FASTDDS_DEFAULT_PROFILES_FILE', fastdds_profile(
+            get_package_share_directory('dec_common'))),
+           OpaqueFunction(function=_nodes)])

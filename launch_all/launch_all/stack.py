@@ -1,0 +1,108 @@
+"""What the whole stack is, decided without launch imports, for launch_all.launch.py (ROS 2
+installs) and the in-one-process launch_all executable (anywhere); tested.
+
+In start order: the camera driver (when `launch_camera` and the camera has one), then
+person_detection, then face_detection (which associates faces with person tracks), then
+speech_recognition and speech_localization on one audio stream. The camera is the `camera`
+launch argument, else the person_detection configuration's; both vision nodes are given it,
+so they read the same topics.
+"""
+
+from dataclasses import dataclass
+from typing import Dict, List, Mapping, Optional, Sequence
+
+import yaml
+
+from dec_common.camera_drivers import NAOQI_PORT, NodeLaunch, camera_driver, parse_flag
+
+
+@dataclass(frozen=True)
+class StackNode:
+    name: str
+    package: str
+    params_argument: str      # the launch argument naming its parameters file
+    node_class: str           # 'module:Class', for the in-one-process stack
+
+
+STACK_NODES = (
+    StackNode('person_detection', 'person_detection', 'person_params',
+              'person_detection.person_detection_implementation:PersonDetectionNode'),
+    StackNode('face_detection', 'face_detection', 'face_params',
+              'face_detection.face_detection_implementation:FaceDetectionNode'),
+    StackNode('speech_recognition', 'speech_event', 'speech_params',
+              'speech_event.speech_event_implementation:SpeechRecognitionNode'),
+    StackNode('speech_localization', 'speech_event', 'speech_params',
+              'speech_event.speech_event_localization:SpeechLocalizationNode'),
+)
+NODES_BY_NAME = {node.name: node for node in STACK_NODES}
+VISION_NODES = ('person_detection', 'face_detection')
+SPEECH_NODES = ('speech_recognition', 'speech_localization')
+DEFAULT_CAMERA = 'realsense'
+DEFAULT_AUDIO_TOPIC = '/naoqi_driver/audio'
+CONFIG_FILES = {'person_params': ('person_detection', 'person_detection_configuration.yaml'),
+                'face_params': ('face_detection', 'face_detection_configuration.yaml'),
+                'speech_params': ('speech_event', 'speech_event_configuration.yaml')}
+
+
+def chosen_nodes(names: str) -> List[StackNode]:
+    """The stack's nodes named in a comma-separated list, in start order; 'all' for all."""
+    wanted = [name.strip() for name in names.split(',') if name.strip()]
+    if wanted == ['all']:
+        return list(STACK_NODES)
+    unknown = sorted(set(wanted) - set(NODES_BY_NAME))
+    if unknown or not wanted:
+        raise ValueError(f"unknown node(s) {', '.join(unknown) or '(none given)'}; "
+                         f"choose from {', '.join(NODES_BY_NAME)} or all")
+    return [node for node in STACK_NODES if node.name in wanted]
+
+
+def configured(params_files: Sequence[str], node_name: str, name: str) -> Optional[str]:
+    """Parameter `name` of `node_name` as its params files set it (later files win, the
+    node's own group over `/**`), None when unset."""
+    value = None
+    for params_file in params_files:
+        with open(params_file) as stream:
+            groups = yaml.safe_load(stream) or {}
+        for key in ('/**', node_name, f'/{node_name}'):
+            setting = (groups.get(key) or {}).get('ros__parameters', {}).get(name)
+            value = value if setting is None else str(setting)
+    return value
+
+
+def microphone_topic(speech_params: Sequence[str]) -> str:
+    """The one audio topic both speech nodes read; ValueError when their groups disagree."""
+    topics = {configured(speech_params, name, 'microphone_topic') or DEFAULT_AUDIO_TOPIC
+              for name in SPEECH_NODES}
+    if len(topics) > 1:
+        raise ValueError(f'{", ".join(speech_params)}: speech_recognition and '
+                         f'speech_localization read different audio topics '
+                         f'({", ".join(sorted(topics))}); give one with audio_topic')
+    return topics.pop()
+
+
+def stack_plan(params_files: Mapping[str, Sequence[str]], nodes: Sequence[StackNode] = STACK_NODES,
+               camera: str = '', launch_camera: str = 'true', audio_topic: str = '',
+               robot_ip: str = '', robot_port: int = NAOQI_PORT,
+               network_interface: str = 'eth0') -> List[NodeLaunch]:
+    """The nodes to start, in order, each with its parameters (files, then overrides).
+
+    `params_files` maps each params argument (person_params, ...) to its files, later ones
+    overriding earlier ones. ValueError names a bad launch argument.
+    """
+    names = {node.name for node in nodes}
+    plan = []
+    if names & set(VISION_NODES):
+        camera = camera or configured(params_files['person_params'], 'person_detection',
+                                      'camera') or DEFAULT_CAMERA
+        if parse_flag('launch_camera', launch_camera):
+            driver = camera_driver(camera, robot_ip, robot_port, network_interface)
+            plan += [driver] if driver is not None else []
+    if names & set(SPEECH_NODES):
+        audio_topic = audio_topic or microphone_topic(params_files['speech_params'])
+    for node in nodes:
+        overrides: Dict[str, object] = (
+            {'camera': camera} if node.name in VISION_NODES else {'microphone_topic': audio_topic})
+        files = tuple(str(path) for path in params_files[node.params_argument])
+        plan.append(NodeLaunch(node.package, node.name, node.name,
+                               parameters=files + (overrides,)))
+    return plan
