@@ -70,3 +70,6 @@ NODES = {spec.name: spec for spec in (
 
 DEFAULT_NODES = ('person_detection', 'face_detection', 'speech_recognition',
                  'speech_localization')
+
+# the in-one-process stack: runs any of the nodes above but audio_recorder (processes.start_stack)
+LAUNCH_ALL = NodeSpec('launch_all', 'launch_all', 'launch_all', config_file='', outputs={})

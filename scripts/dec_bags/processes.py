@@ -5,11 +5,11 @@ import signal
 import subprocess
 from dataclasses import dataclass
 from pathlib import Path
-from typing import List, Optional, Sequence
+from typing import List, Optional, Sequence, Tuple
 
 from ament_index_python.packages import PackageNotFoundError, get_package_prefix
 
-from dec_bags.node_registry import NodeSpec
+from dec_bags.node_registry import LAUNCH_ALL, NodeSpec
 
 
 class NodeProcessError(RuntimeError):
@@ -21,6 +21,12 @@ class NodeProcess:
     spec: NodeSpec
     popen: subprocess.Popen
     log_path: Path
+    # the nodes it runs, when several run in one process (launch_all)
+    members: Tuple[NodeSpec, ...] = ()
+
+    @property
+    def node_specs(self) -> Tuple[NodeSpec, ...]:
+        return self.members or (self.spec,)
 
     def log_tail(self, lines: int = 20) -> str:
         try:
@@ -53,7 +59,21 @@ def start_node(spec: NodeSpec, params_files: Sequence[Path], log_dir: Path,
     command = [str(executable_path(spec)), '--ros-args', '-r', f'__node:={spec.name}']
     for params_file in params_files:
         command += ['--params-file', str(params_file)]
-    command += extra_args or []
+    return _start(spec, command + (extra_args or []), log_dir)
+
+
+def start_stack(specs: Sequence[NodeSpec], params_files: Sequence[Path],
+                log_dir: Path) -> NodeProcess:
+    """Start `specs` in one launch_all process, every params file given to every node (as
+    start_node does; default: each node's package configuration)."""
+    command = [str(executable_path(LAUNCH_ALL)), '--nodes', ','.join(s.name for s in specs)]
+    for option in ('--person-params', '--face-params', '--speech-params'):
+        command += [item for path in params_files for item in (option, str(path))]
+    return _start(LAUNCH_ALL, command, log_dir, members=tuple(specs))
+
+
+def _start(spec: NodeSpec, command: List[str], log_dir: Path,
+           members: Tuple[NodeSpec, ...] = ()) -> NodeProcess:
     log_dir.mkdir(parents=True, exist_ok=True)
     log_path = log_dir / f'{spec.name}.log'
     with open(log_path, 'wb') as log:
@@ -61,7 +81,7 @@ def start_node(spec: NodeSpec, params_files: Sequence[Path], log_dir: Path,
         # its own session, so a Ctrl-C in the terminal reaches it only through stop_node
         popen = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, env=env,
                                  start_new_session=True)
-    return NodeProcess(spec, popen, log_path)
+    return NodeProcess(spec, popen, log_path, members)
 
 
 def stop_node(process: NodeProcess, timeout: float = 10.0) -> int:

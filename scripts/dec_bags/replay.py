@@ -2,6 +2,7 @@
 
     scripts/replay --bag IN --out OUT [--nodes person_detection,face_detection,...]
                    [--params-file F ...] [--rate R | --lockstep] [--record-inputs]
+                   [--in-one-process]
 
 Starts the named nodes as processes from the built workspace with their YAML configuration,
 waits until they are ready, plays IN, records every output topic of those nodes into OUT
@@ -22,7 +23,7 @@ from rclpy.executors import SingleThreadedExecutor
 from dec_bags.node_registry import DEFAULT_NODES, DIAGNOSTICS, NODES, NodeSpec
 from dec_bags.player import BagPlayer, EchoTracker
 from dec_bags.processes import (NodeProcess, NodeProcessError, default_params_file,
-                                start_node, stop_node)
+                                start_node, start_stack, stop_node)
 from dec_bags.recorder import BagRecorder
 
 
@@ -50,6 +51,8 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
                         help='wait for the nodes to answer each frame before the next')
     parser.add_argument('--lockstep-timeout', type=float, default=10.0,
                         help='seconds to wait for one frame\'s answers (default 10)')
+    parser.add_argument('--in-one-process', action='store_true',
+                        help='run the nodes in one launch_all process instead of one each')
     parser.add_argument('--record-inputs', action='store_true',
                         help='record the played topics into OUT as well')
     parser.add_argument('--startup-timeout', type=float, default=60.0,
@@ -84,7 +87,7 @@ def wait_until_ready(node, processes: List[NodeProcess], timeout: float) -> None
                 raise ReplayError(
                     f'{process.spec.name} exited with code {process.popen.returncode} during '
                     f'start-up; log {process.log_path}:\n{process.log_tail()}')
-            if is_ready(node, process.spec):
+            if all(is_ready(node, spec) for spec in process.node_specs):
                 waiting.remove(process)
         if waiting and time.monotonic() > deadline:
             raise ReplayError(
@@ -149,15 +152,19 @@ def run(args: argparse.Namespace) -> Dict[str, int]:
         record = dict(outputs, **(player.topics if args.record_inputs else {}))
         recorder = BagRecorder(node, args.out, record, on_message=tracker.notify)
         spin_thread.start()
-        for spec in args.node_specs:
-            params = args.params_file or [default_params_file(spec)]
-            processes.append(start_node(spec, params, log_dir))
+        if args.in_one_process:
+            processes.append(start_stack(args.node_specs, args.params_file, log_dir))
+        else:
+            for spec in args.node_specs:
+                params = args.params_file or [default_params_file(spec)]
+                processes.append(start_node(spec, params, log_dir))
         wait_until_ready(node, processes, args.startup_timeout)
         inputs = subscribed_inputs(node, args.node_specs, player.topics)
         unmatched = player.wait_for_subscribers(args.startup_timeout, inputs)
         if unmatched:
             raise ReplayError(f'no subscriber matched {", ".join(unmatched)}')
-        print(f'[replay] nodes ready: {", ".join(p.spec.name for p in processes)}; '
+        print(f'[replay] nodes ready: '
+              f'{", ".join(s.name for p in processes for s in p.node_specs)}; '
               f'playing {args.bag}', flush=True)
         stats = player.play()
         wait_until_quiet(recorder, args.settle, args.drain_timeout)
