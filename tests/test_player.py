@@ -29,20 +29,20 @@ def echo_setup(ros, process_runner, tmp_path):
     return tmp_path / 'images', stamps, tracker, answered, peer
 
 
-def _play(ros, bag, tracker, lockstep):
+@pytest.fixture
+def player(ros, echo_setup):
+    bag, _stamps, tracker, _answered, _peer = echo_setup
     player = BagPlayer(ros.node, bag, rate=0.0, tracker=tracker,
-                       lockstep={'/camera/color/image_raw': ['/echo']} if lockstep else None)
+                       lockstep={'/camera/color/image_raw': ['/echo']})
     assert player.wait_for_subscribers(30) == []
     wait_for(lambda: ros.node.count_publishers('/echo') > 0, 30, what='the echo peer')
-    try:
-        return player.play()
-    finally:
-        player.close()
+    yield player
+    player.close()
 
 
-def test_lockstep_answers_every_frame_in_order_where_free_play_drops(ros, echo_setup):
-    bag, stamps, tracker, answered, _peer = echo_setup
-    stats = _play(ros, bag, tracker, lockstep=True)
+def test_lockstep_answers_every_frame_in_order_where_free_play_drops(echo_setup, player):
+    _bag, stamps, _tracker, answered, _peer = echo_setup
+    stats = player.play()
     assert stats.published['/camera/color/image_raw'] == FRAMES
     assert stats.lockstep_misses == []
     wait_for(lambda: len(set(answered)) >= FRAMES, 5, what='all answers')
@@ -50,9 +50,10 @@ def test_lockstep_answers_every_frame_in_order_where_free_play_drops(ros, echo_s
     assert list(dict.fromkeys(answered)) == stamps
 
     # The contrast that makes lock-step necessary for deterministic regression runs: the
-    # same bag as fast as possible, without waiting, loses frames at the slow node.
+    # same bag as fast as possible, without waiting, loses frames at the slow node. (The
+    # same publisher: the peer has matched it, so nothing is lost to discovery.)
     answered.clear()
-    stats = _play(ros, bag, tracker, lockstep=False)
+    stats = player.play(lockstep=False)
     assert stats.published['/camera/color/image_raw'] == FRAMES
     wait_for(lambda: answered, 5, what='any answer')
     settled = []

@@ -32,16 +32,16 @@ def bags(tmp_path_factory):
             for name in ('speech_azimuths', 'speech_azimuths_reverb', 'noise_only')}
 
 
-def replay(bag, out, **overrides):
-    """Replay `bag` through the node (packaged configuration plus `overrides`); return the
-    recorded messages by topic and the ground truth."""
+def replay(bag, out, rate=2.0, **overrides):
+    """Replay `bag` through the node (packaged configuration plus `overrides`) at `rate`;
+    return the recorded messages by topic and the ground truth."""
     params = [default_params_file(SPEC)]
     if overrides:
         params.append(out.parent / f'{out.name}.yaml')
         lines = ''.join(f'    {key}: {str(value).lower()}\n' for key, value in overrides.items())
         params[-1].write_text(f'speech_localization:\n  ros__parameters:\n{lines}')
     command = [REPLAY, '--bag', bag, '--out', out, '--nodes', 'speech_localization',
-               '--rate', '2', '--settle', '2']
+               '--rate', str(rate), '--settle', '2']
     for path in params:
         command += ['--params-file', path]
     result = subprocess.run(list(map(str, command)), capture_output=True, text=True,
@@ -61,9 +61,12 @@ def runs(bags, tmp_path_factory):
     out = tmp_path_factory.mktemp('runs')
     return {
         'anechoic': replay(bags['speech_azimuths'], out / 'anechoic'),
-        'reverberant': replay(bags['speech_azimuths_reverb'], out / 'reverberant',
+        # the smoothing test compares these two window by window: at recorded speed, so
+        # that no audio message is lost to a busy machine in either run
+        'reverberant': replay(bags['speech_azimuths_reverb'], out / 'reverberant', rate=1.0,
                               enable_smoothing=False),
-        'reverberant_smoothed': replay(bags['speech_azimuths_reverb'], out / 'smoothed'),
+        'reverberant_smoothed': replay(bags['speech_azimuths_reverb'], out / 'smoothed',
+                                       rate=1.0),
     }
 
 

@@ -106,8 +106,11 @@ class BagPlayer:
                 return unmatched
             time.sleep(0.02)
 
-    def play(self, stop: Optional[threading.Event] = None) -> PlayStats:
+    def play(self, stop: Optional[threading.Event] = None, lockstep: bool = True) -> PlayStats:
+        """Play the bag once (again, if called again); lockstep=False ignores the lock-step
+        topics given at construction for this run."""
         stats = PlayStats()
+        waits_for = self._lockstep if lockstep else {}
         pending: Dict[str, Tuple[int, bytes]] = {}   # trigger topic -> (stamp, message) unanswered
         answered_once: Set[str] = set()
         wall_start = time.monotonic()
@@ -128,7 +131,7 @@ class BagPlayer:
             data = bytes(cdr)
             self._publishers[topic].publish(data)
             stats.published[topic] += 1
-            if topic in self._lockstep:
+            if topic in waits_for:
                 stamp = header_stamp_ns(data)
                 if stamp is not None:
                     pending[topic] = (stamp, data)
