@@ -105,7 +105,3 @@ def _type_name(default: Any) -> str:
         return 'a list'
     return type(default).__name__
 
-
-def names(specs: Iterable[ParameterSpec]) -> Sequence[str]:
-    """The parameter names of a table, in order (for checking the YAML files against it)."""
-    return [spec.name for spec in specs]

@@ -33,7 +33,6 @@ from sensor_msgs.msg import CameraInfo, Image
 from dec_bags import rgbd_scene
 from dec_bags.node_registry import NODES
 from dec_bags.processes import default_params_file, start_node, stop_node
-from dec_common.image_codec import bgr8_payload
 from dec_interfaces.msg import PersonDetection
 from diagnostic_msgs.msg import DiagnosticArray
 from person_detection.detectors import load_detector
