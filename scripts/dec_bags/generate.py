@@ -59,9 +59,17 @@ class BagScenario:
 
 def _sample() -> BagScenario:
     """8 s of people walking, with speech from the front and then from the left."""
-    audio = audio_scene.AudioScenario(8.0, [audio_scene.Utterance('hello robot', 1.0, 0.0),
-                                            audio_scene.Utterance('please follow me', 4.5, 90.0)])
+    audio = audio_scene.AudioScenario(8.0, [
+        audio_scene.Utterance('good morning, how are you', 1.0, 0.0),
+        audio_scene.Utterance('please follow me', 4.5, 90.0)])
     return BagScenario('sample', rgbd_scene.people_walk(n_frames=120), audio)
+
+
+def _sample_short() -> BagScenario:
+    """The sample's first 2.5 s, with one request from the left: the regression case."""
+    audio = audio_scene.AudioScenario(2.5, [audio_scene.Utterance('please follow me', 0.5,
+                                                                  90.0)])
+    return BagScenario('sample_short', rgbd_scene.people_walk(n_frames=30), audio)
 
 
 SCENARIOS: Dict[str, Callable[[], BagScenario]] = {
@@ -79,6 +87,7 @@ SCENARIOS: Dict[str, Callable[[], BagScenario]] = {
     'long_utterance': lambda: BagScenario('long_utterance', audio=audio_scene.long_utterance()),
     'silence': lambda: BagScenario('silence', audio=audio_scene.silence()),
     'sample': _sample,
+    'sample_short': _sample_short,
 }
 
 
@@ -185,7 +194,8 @@ def write_bag(scenario: BagScenario, out_dir: Path, seed: int = 0,
                            'width': video.intrinsics.width, 'height': video.intrinsics.height,
                            'K': video.intrinsics.K},
             'actors': [{'id': a.id, 'photo': a.photo,
-                        'height_m': rgbd_scene.PHOTOS[a.photo].height_m}
+                        'height_m': rgbd_scene.PHOTOS[a.photo].height_m,
+                        'faces_camera': rgbd_scene.PHOTOS[a.photo].faces_camera}
                        for a in video.actors],
             'frames': video_frames,
         }

@@ -54,6 +54,7 @@ class Photo:
     load: Callable[[], np.ndarray]  # RGB uint8
     crop: Tuple[int, int, int, int]  # rows y0:y1, columns x0:x1 of the portrait
     height_m: float  # physical height of the crop, estimated from the head's size in it
+    faces_camera: bool = False  # a frontal face: mutual gaze with the robot
 
 
 def _grace_hopper() -> np.ndarray:
@@ -76,8 +77,8 @@ def _camera_man() -> np.ndarray:
 
 
 PHOTOS: Dict[str, Photo] = {
-    'astronaut': Photo(_astronaut, (0, 512, 15, 375), 0.68),  # frontal face
-    'grace_hopper': Photo(_grace_hopper, (0, 600, 0, 512), 0.62),  # frontal face
+    'astronaut': Photo(_astronaut, (0, 512, 15, 375), 0.68, faces_camera=True),
+    'grace_hopper': Photo(_grace_hopper, (0, 600, 0, 512), 0.62, faces_camera=True),
     'camera': Photo(_camera_man, (40, 512, 0, 350), 0.80),  # profile, facing right
 }
 

@@ -1,0 +1,83 @@
+"""A replay's recorded outputs (an MCAP bag), read into plain per-frame records, for
+scoring (compare), rendering (the main job's video) and summaries."""
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Dict, List, Tuple
+
+from rosbags.highlevel import AnyReader
+
+from dec_bags.typestore import typestore
+
+
+def stamp_ns(header) -> int:
+    return header.stamp.sec * 1_000_000_000 + header.stamp.nanosec
+
+
+@dataclass(frozen=True)
+class Box:
+    label: str                       # track id
+    x0: float
+    y0: float
+    x1: float
+    y1: float
+    position: Tuple[float, float, float]
+    owner: str = ''                  # faces: the person's track id
+    gaze: bool = False               # faces: mutual gaze
+
+
+@dataclass
+class RunOutputs:
+    persons: Dict[int, List[Box]]    # by frame stamp
+    faces: Dict[int, List[Box]]
+    transcripts: List[Tuple[int, str]]           # (log time ns, text)
+    azimuths: List[Tuple[int, float, float]]     # (stamp ns, degrees, confidence)
+    diagnostics: List[Tuple[int, str, Dict[str, str]]]   # (log time ns, name, values)
+    counts: Dict[str, int]
+
+
+def _boxes(msg, labels, **extra) -> List[Box]:
+    return [Box(str(label), c.x - w / 2, c.y - h / 2, c.x + w / 2, c.y + h / 2,
+                (p.x, p.y, p.z), **{k: v[i] for k, v in extra.items()})
+            for i, (label, c, w, h, p) in enumerate(zip(labels, msg.centroids, msg.width,
+                                                        msg.height, msg.positions))]
+
+
+def read_outputs(bag: Path) -> RunOutputs:
+    run = RunOutputs({}, {}, [], [], [], {})
+    confidences: Dict[int, float] = {}
+    stamped_azimuths: Dict[int, float] = {}
+    with AnyReader([Path(bag)], default_typestore=typestore()) as reader:
+        for connection, log_ns, raw in reader.messages():
+            topic = connection.topic
+            run.counts[topic] = run.counts.get(topic, 0) + 1
+            if topic not in READ_TOPICS:
+                continue
+            msg = reader.deserialize(raw, connection.msgtype)
+            if topic == '/personDetection/data':
+                run.persons[stamp_ns(msg.header)] = _boxes(msg, msg.person_label_id)
+            elif topic == '/faceDetection/data':
+                run.faces[stamp_ns(msg.header)] = _boxes(
+                    msg, msg.face_label_id, owner=list(msg.person_label_id),
+                    gaze=[bool(g) for g in msg.mutual_gaze])
+            elif topic == '/speech_event/text':
+                run.transcripts.append((log_ns, msg.data))
+            elif topic == '/speech_localization/direction':
+                # the stamped twin of /speech_localization/azimuth
+                stamped_azimuths[stamp_ns(msg.header)] = math.degrees(
+                    math.atan2(msg.vector.y, msg.vector.x))
+            elif topic == '/speech_localization/confidence':
+                confidences[len(confidences)] = msg.data
+            elif topic == '/diagnostics':
+                for status in msg.status:
+                    run.diagnostics.append((log_ns, status.name,
+                                            {kv.key: kv.value for kv in status.values}))
+    run.azimuths = [(stamp, azimuth, confidences.get(i, float('nan')))
+                    for i, (stamp, azimuth) in enumerate(sorted(stamped_azimuths.items()))]
+    return run
+
+
+READ_TOPICS = ('/personDetection/data', '/faceDetection/data', '/speech_event/text',
+               '/speech_localization/direction', '/speech_localization/confidence',
+               '/diagnostics')
