@@ -66,7 +66,7 @@ def _sample() -> BagScenario:
 
 
 def _sample_short() -> BagScenario:
-    """The sample's first 2.5 s, with one request from the left: the regression case."""
+    """The sample's walk in 2 s, with one request from the left: the regression case."""
     audio = audio_scene.AudioScenario(2.5, [audio_scene.Utterance('please follow me', 0.5,
                                                                   90.0)])
     return BagScenario('sample_short', rgbd_scene.people_walk(n_frames=30), audio)
