@@ -1,10 +1,11 @@
 """A replay's recorded outputs (an MCAP bag), read into plain per-frame records, for
 scoring (compare), rendering (the main job's video) and summaries."""
 
+import bisect
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Dict, List, Tuple
+from typing import Dict, List, Optional, Tuple
 
 from rosbags.highlevel import AnyReader
 
@@ -35,6 +36,14 @@ class RunOutputs:
     azimuths: List[Tuple[int, float, float]]     # (stamp ns, degrees, confidence)
     diagnostics: List[Tuple[int, str, Dict[str, str]]]   # (log time ns, name, values)
     counts: Dict[str, int]
+    # (log time ns, frame stamp ns) of each person answer: the recorder's clock in bag time
+    frame_log: List[Tuple[int, int]] = field(default_factory=list)
+
+    def bag_stamp_at(self, log_ns: int) -> Optional[int]:
+        """The stamp of the last frame answered by `log_ns` (recorder clock), in bag time;
+        lock-step replay has no fixed offset between the two clocks."""
+        index = bisect.bisect_right(self.frame_log, (log_ns, float('inf'))) - 1
+        return self.frame_log[index][1] if index >= 0 else None
 
 
 def _boxes(msg, labels, **extra) -> List[Box]:
@@ -57,6 +66,7 @@ def read_outputs(bag: Path) -> RunOutputs:
             msg = reader.deserialize(raw, connection.msgtype)
             if topic == '/personDetection/data':
                 run.persons[stamp_ns(msg.header)] = _boxes(msg, msg.person_label_id)
+                run.frame_log.append((log_ns, stamp_ns(msg.header)))
             elif topic == '/faceDetection/data':
                 run.faces[stamp_ns(msg.header)] = _boxes(
                     msg, msg.face_label_id, owner=list(msg.person_label_id),
