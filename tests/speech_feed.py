@@ -4,22 +4,58 @@ started as a process with chosen parameters."""
 
 import array
 import collections
+import os
+import subprocess
 import threading
 import time
 from typing import Optional
 
 import numpy as np
+import pytest
 from naoqi_bridge_msgs.msg import AudioBuffer
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-from conftest import log_text, wait_for
+from conftest import RosHarness, log_text, wait_for
 from dec_bags import audio_scene
 from dec_bags.node_registry import NODES
 from dec_bags.processes import default_params_file, executable_path
 
 TOPIC = '/naoqi_driver/audio'
+# Functional tests speak at 20 dB SNR, where tiny.en gets the words reliably whatever the
+# segment's exact bounds; accuracy at 10 dB is the replayed set's (and the benchmark's).
+CLEAR_SNR_DB = 20.0
 MESSAGE_S = audio_scene.CHUNK_SAMPLES / audio_scene.FS
 SPEC = NODES['speech_recognition']
+
+
+@pytest.fixture(scope='module')
+def module_ros():
+    """conftest's `ros`, shared by a module's tests."""
+    harness = RosHarness('speech_recognition_test')
+    yield harness
+    harness.close()
+
+
+@pytest.fixture(scope='module')
+def module_processes(tmp_path_factory):
+    """process_runner (conftest) for a process shared by a module's tests."""
+    folder = tmp_path_factory.mktemp('processes')
+    started = []
+
+    def start(command, name='process', env=None):
+        with open(folder / f'{name}.log', 'wb') as log:
+            popen = subprocess.Popen([str(c) for c in command], stdout=log,
+                                     stderr=subprocess.STDOUT, start_new_session=True,
+                                     env=dict(os.environ, **(env or {})))
+        popen.log_path = folder / f'{name}.log'
+        started.append(popen)
+        return popen
+
+    yield start
+    for popen in started:
+        if popen.poll() is None:
+            popen.kill()
+            popen.wait(timeout=10)
 
 
 def start_node(process_runner, ros, *parameters: str, name='speech_recognition', env=None):

@@ -3,6 +3,7 @@ live stream of Pepper's fan noise into which sentences are spoken, as a behaviou
 controller would use it: timeouts, results, cancelling at every stage, a second goal, speech
 begun before the goal, pausing."""
 
+import signal
 import threading
 
 import pytest
@@ -11,11 +12,11 @@ from rclpy.action import ActionClient
 from std_msgs.msg import Float32
 from std_srvs.srv import SetBool
 
-from conftest import RosHarness, log_text, wait_for
+from conftest import log_text, wait_for
 from dec_bags.word_error_rate import word_error_rate
 from dec_interfaces.action import SpeechRecognition
-from speech_feed import AudioFeed, LiveMicrophone, scene, spoken_seconds, start_node
-from test_speech_recognition_node import CLEAR_SNR_DB, module_processes  # noqa: F401
+from speech_feed import (CLEAR_SNR_DB, AudioFeed, LiveMicrophone,  # noqa: F401
+                         module_processes, module_ros, scene, spoken_seconds, start_node)
 
 MAX_SPEECH_S = 3.0       # short, so that a cut (and its slow transcription) comes soon
 SENTENCE = 'please follow me to the kitchen'
@@ -23,24 +24,17 @@ LONG_SENTENCE = 'when you are finished please come back and wait next to the doo
 
 
 @pytest.fixture(scope='module')
-def ros():
-    harness = RosHarness('speech_action_test')
-    yield harness
-    harness.close()
-
-
-@pytest.fixture(scope='module')
-def server(ros, module_processes):  # noqa: F811
-    process = start_node(module_processes, ros, f'max_speech_duration_s:={MAX_SPEECH_S}')
-    client = ActionClient(ros.node, SpeechRecognition, '/speech_recognition_action')
+def server(module_ros, module_processes):  # noqa: F811 (fixtures)
+    process = start_node(module_processes, module_ros, f'max_speech_duration_s:={MAX_SPEECH_S}')
+    client = ActionClient(module_ros.node, SpeechRecognition, '/speech_recognition_action')
     assert client.wait_for_server(timeout_sec=30), log_text(process)
     probabilities = []
-    ros.node.create_subscription(Float32, '/speech_event/vad_speech_prob',
-                                 lambda m: probabilities.append(m.data), 100)
-    microphone = LiveMicrophone(AudioFeed(ros))
+    module_ros.node.create_subscription(Float32, '/speech_event/vad_speech_prob',
+                                        lambda m: probabilities.append(m.data), 100)
+    microphone = LiveMicrophone(AudioFeed(module_ros))
     yield process, client, microphone, probabilities
     microphone.close()
-    process.send_signal(2)
+    process.send_signal(signal.SIGINT)
     assert process.wait(timeout=20) == 0, log_text(process)
 
 
@@ -175,9 +169,9 @@ def test_speech_begun_before_the_goal_is_not_missed(server):
     microphone.wait_until_said()
 
 
-def test_while_paused_a_goal_hears_nothing_and_after_resuming_it_does(server, ros):
+def test_while_paused_a_goal_hears_nothing_and_after_resuming_it_does(server, module_ros):
     _process, client, microphone, _probabilities = server
-    switch = ros.node.create_client(SetBool, '/speech_event/set_enabled')
+    switch = module_ros.node.create_client(SetBool, '/speech_event/set_enabled')
     assert switch.wait_for_service(timeout_sec=10)
     assert _wait_future(switch.call_async(SetBool.Request(data=False))).success
     goal = Goal(client, wait=2.0)

@@ -1,54 +1,25 @@
 """speech_recognition as a process in continuous mode: generated speech in Pepper's fan noise
 replayed through it (scripts/replay) and sent to it as naoqi AudioBuffers, judged by word
-error rate; noise and silence, bad buffers, gaps, pausing; start-up failures."""
+error rate; noise and silence, bad buffers, gaps, pausing, an utterance over the longest."""
 
 import json
 import signal
-import subprocess
 import threading
 
 import numpy as np
 import pytest
 
-from conftest import WORKSPACE, RosHarness, log_text, wait_for
+from conftest import log_text, wait_for
 from dec_bags import audio_scene
 from dec_bags.generate import SCENARIOS, write_bag
+from dec_bags.node_registry import NODES
+from dec_bags.processes import default_params_file
 from dec_bags.word_error_rate import word_error_rate
-from speech_feed import AudioFeed, buffer, scene, spoken_seconds, start_node
+from speech_feed import (CLEAR_SNR_DB, AudioFeed, buffer, module_processes,  # noqa: F401
+                         module_ros, scene, spoken_seconds, start_node)
 from test_replay import read_bag, replay
 
 CONTINUOUS = 'action_server:=false'
-# Functional tests speak at 20 dB SNR, where tiny.en gets the words reliably whatever the
-# segment's exact bounds; accuracy at 10 dB is the replayed set's (and the benchmark's).
-CLEAR_SNR_DB = 20.0
-
-
-@pytest.fixture(scope='module')
-def module_ros():
-    harness = RosHarness('speech_recognition_test')
-    yield harness
-    harness.close()
-
-
-@pytest.fixture(scope='module')
-def module_processes(tmp_path_factory):
-    """process_runner for processes shared by a module's tests."""
-    folder = tmp_path_factory.mktemp('processes')
-    started = []
-
-    def start(command, name='process', env=None):
-        popen = subprocess.Popen([str(c) for c in command], stdout=open(folder / name, 'wb'),
-                                 stderr=subprocess.STDOUT, start_new_session=True,
-                                 env=dict(__import__('os').environ, **(env or {})))
-        popen.log_path = folder / name
-        started.append(popen)
-        return popen
-
-    yield start
-    for popen in started:
-        if popen.poll() is None:
-            popen.kill()
-            popen.wait(timeout=10)
 
 
 class Listener:
@@ -72,7 +43,7 @@ class Listener:
 
 
 @pytest.fixture(scope='module')
-def node(module_ros, module_processes):
+def node(module_ros, module_processes):  # noqa: F811 (fixtures)
     listener = Listener(module_ros)
     process = start_node(module_processes, module_ros, CONTINUOUS)
     feed = AudioFeed(module_ros)
@@ -105,7 +76,7 @@ def test_replayed_sentences_in_fan_noise_are_transcribed(tmp_path):
     params = tmp_path / 'continuous.yaml'
     params.write_text('speech_recognition:\n  ros__parameters:\n    action_server: false\n')
     result = replay('--bag', bag, '--out', tmp_path / 'out', '--nodes', 'speech_recognition',
-                    '--params-file', WORKSPACE / 'speech_event/config/speech_event_configuration.yaml',
+                    '--params-file', default_params_file(NODES['speech_recognition']),
                     '--params-file', params, '--rate', '3', timeout=240)
     assert result.returncode == 0, result.stdout + result.stderr
     truth = json.loads((tmp_path / 'asr_utterances.truth.json').read_text())

@@ -8,9 +8,9 @@ from conftest import WORKSPACE
 from dec_bags import audio_scene
 from speech_event.silero_vad import CHUNK_SAMPLES, SileroVad
 from speech_event.speech_front_end import SpeechFrontEnd
-from speech_event.speech_segmenter import (SegmentDiscarded, SegmentEnded, SegmenterConfig,
-                                           SpeechPaused, SpeechResumed, SpeechSegmenter,
-                                           SpeechStarted)
+from speech_event.speech_segmenter import (TRAILING_PAD_MS, SegmentDiscarded, SegmentEnded,
+                                           SegmenterConfig, SpeechPaused, SpeechResumed,
+                                           SpeechSegmenter, SpeechStarted)
 
 VAD_MODEL = WORKSPACE / 'speech_event' / 'models' / 'silero_vad_v6.onnx'
 RATE = 16000
@@ -49,9 +49,10 @@ def test_a_segment_spans_the_pre_speech_buffer_to_the_trailing_pad():
     segment = of_type(events, SegmentEnded)[0].segment
     first_chunk, last_chunk = segment.audio[0], segment.audio[-1]
     # 200 ms before the onset (chunk 20), i.e. from inside chunk 13
-    assert segment.audio.size == round(0.2 * RATE) + chunks(1.0) * CHUNK_SAMPLES + \
-        round(0.1 * RATE)
-    assert first_chunk == 13 and last_chunk == 20 + chunks(1.0) + 3
+    pad = round(TRAILING_PAD_MS * RATE / 1000)
+    assert segment.audio.size == round(0.2 * RATE) + chunks(1.0) * CHUNK_SAMPLES + pad
+    silence_start = (20 + chunks(1.0)) * CHUNK_SAMPLES
+    assert first_chunk == 13 and last_chunk == (silence_start + pad - 1) // CHUNK_SAMPLES
     assert segment.speech_s == pytest.approx(chunks(1.0) * CHUNK_S)
     # the announced segment is the final one, so its early transcription can be used
     assert of_type(events, SpeechPaused)[0].segment.key == segment.key

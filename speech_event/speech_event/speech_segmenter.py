@@ -21,7 +21,7 @@ import numpy as np
 
 # Silence kept after the last speech: Whisper does better with a little, and the early
 # transcription starts once it has been heard.
-TRAILING_PAD_MS = 100
+TRAILING_PAD_MS = 64
 
 
 @dataclass(frozen=True)

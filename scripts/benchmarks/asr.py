@@ -1,0 +1,233 @@
+"""Speech recognition latency, accuracy and cost: the node against faster-whisper's own VAD.
+
+    scripts/bench asr [--seeds 2] [--noise-cleaning] [--noise-s 20] [--log-dir DIR]
+
+The generated set (dec_bags.audio_scene.asr_utterances: 12 requests of 1.5-4.5 s, 2 s
+apart, Pepper's recorded fan noise at 10 dB SNR, one recording per seed) is sent as naoqi
+AudioBuffers in real time to the speech_recognition node, run as a process in continuous
+mode with its packaged configuration. For each sentence:
+
+  - latency: from the true end of the sentence (ground truth) to the arrival of its
+    transcript on /speech_event/text here; it includes the silence the node must hear
+    before it may end the utterance (min_silence_duration_ms), the VAD's lag, the 85 ms
+    audio messages and whatever Whisper still had to do;
+  - WER: all references joined against all transcripts joined, in order.
+
+Then fan noise alone (`--noise-s` seconds, sent 4x faster) must give no transcript. The
+node's /diagnostics give the VAD cost per chunk and Whisper's real-time factor.
+
+Baseline, in the same run: faster-whisper's `transcribe(vad_filter=True)` (its own Silero
+VAD with its defaults) on each whole recording (the same microphone, resampled whole), as
+an offline recogniser would do it: its latency is the time from each sentence's end to the
+end of the recording plus the processing time.
+
+Prints one JSON line. Timings come from this 2-core machine, shared with other work.
+"""
+
+import argparse
+import json
+import os
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from naoqi_bridge_msgs.msg import AudioBuffer
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from scipy.signal import resample_poly
+from std_msgs.msg import String
+
+from dec_bags import audio_scene
+from dec_bags.node_registry import NODES
+from dec_bags.processes import default_params_file, start_node, stop_node
+from dec_bags.replay import wait_until_ready
+from dec_bags.word_error_rate import word_error_rate
+
+SPEC = NODES['speech_recognition']
+MESSAGE_S = audio_scene.CHUNK_SAMPLES / audio_scene.FS
+WHISPER_DIR = audio_scene.WORKSPACE / 'speech_event' / 'models' / 'faster-whisper-tiny.en'
+FRONT_LEFT = list(audio_scene.MICROPHONES).index('FRONT_LEFT')   # the node's channel 0
+
+
+class NodeUnderTest:
+    """The node as a process, fed and listened to from here."""
+
+    def __init__(self, noise_cleaning: bool, log_dir: Path):
+        rclpy.init()
+        self.ros = rclpy.create_node('asr_benchmark')
+        self.texts = []                       # (arrival time, text)
+        self.diagnostics = None
+        self.ros.create_subscription(String, '/speech_event/text', self._on_text, 100)
+        self.ros.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics, 10)
+        self._publisher = self.ros.create_publisher(
+            AudioBuffer, '/naoqi_driver/audio',
+            QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
+        self._executor = SingleThreadedExecutor()
+        self._executor.add_node(self.ros)
+        self._spin = threading.Thread(target=self._executor.spin, daemon=True)
+        self._spin.start()
+        overrides = log_dir / 'benchmark.yaml'
+        overrides.write_text('speech_recognition:\n  ros__parameters:\n    action_server: false\n'
+                             f'    noise_cleaning_enabled: {str(noise_cleaning).lower()}\n')
+        self.process = start_node(SPEC, [default_params_file(SPEC), overrides], log_dir)
+        wait_until_ready(self.ros, [self.process], 60)
+        deadline = time.monotonic() + 30
+        while self._publisher.get_subscription_count() == 0 and time.monotonic() < deadline:
+            time.sleep(0.02)
+        self._stamp_ns = 1_700_000_000 * 10**9
+
+    def _on_text(self, msg):
+        self.texts.append((time.monotonic(), msg.data))
+
+    def _on_diagnostics(self, msg):
+        for status in msg.status:
+            if status.name.startswith('speech_recognition'):
+                self.diagnostics = {v.key: v.value for v in status.values}
+
+    def play(self, audio: np.ndarray, speed: float = 1.0) -> float:
+        """Send `audio` paced like the driver (each message once its last sample would have
+        been recorded); return the time its first sample was 'recorded'."""
+        started = time.monotonic()
+        for k, payload in enumerate(audio_scene.naoqi_chunks(audio)):
+            time.sleep(max(0.0, started + (k + 1) * MESSAGE_S / speed - time.monotonic()))
+            message = AudioBuffer(frequency=audio_scene.FS, channel_map=audio_scene.CHANNEL_MAP)
+            message.header.stamp.sec, message.header.stamp.nanosec = divmod(self._stamp_ns, 10**9)
+            message.data = payload.tolist()
+            self._publisher.publish(message)
+            self._stamp_ns += round(MESSAGE_S * 1e9)
+        return started
+
+    def wait_quiet(self, seconds: float) -> None:
+        """Until no transcript has come for `seconds`."""
+        last = len(self.texts)
+        quiet_since = time.monotonic()
+        while time.monotonic() - quiet_since < seconds:
+            time.sleep(0.1)
+            if len(self.texts) != last:
+                last, quiet_since = len(self.texts), time.monotonic()
+
+    def close(self) -> int:
+        code = stop_node(self.process)
+        self._executor.shutdown()
+        self._spin.join(timeout=5)
+        self.ros.destroy_node()
+        rclpy.shutdown()
+        return code
+
+
+def assign(texts, started: float, segments):
+    """Transcripts to sentences: each to the last sentence that had ended when it came."""
+    hypotheses = [[] for _ in segments]
+    latencies = [None] * len(segments)
+    for arrived, text in texts:
+        ended = [k for k, s in enumerate(segments) if started + s['end_s'] <= arrived]
+        if not ended:
+            continue
+        k = ended[-1]
+        hypotheses[k].append(text)
+        if latencies[k] is None:
+            latencies[k] = arrived - (started + segments[k]['end_s'])
+    return [' '.join(h) for h in hypotheses], latencies
+
+
+def baseline(recordings):
+    """faster-whisper's own pipeline on each whole recording."""
+    from faster_whisper import WhisperModel
+    model = WhisperModel(str(WHISPER_DIR), device='cpu', compute_type='int8',
+                         cpu_threads=os.cpu_count() or 0, local_files_only=True)
+    hypotheses, latencies, processing = [], [], []
+    for audio, truth in recordings:
+        mono = resample_poly(audio[FRONT_LEFT], 1, 3).astype(np.float32)
+        started = time.perf_counter()
+        segments, _ = model.transcribe(mono, language='en', vad_filter=True)
+        hypotheses.append(' '.join(s.text.strip() for s in segments))
+        seconds = time.perf_counter() - started
+        processing.append(seconds)
+        latencies += [truth['duration_s'] - s['end_s'] + seconds for s in truth['segments']]
+    return hypotheses, latencies, processing
+
+
+def percentiles(values):
+    values = np.array([v for v in values if v is not None])
+    return {'p50': round(float(np.percentile(values, 50)), 3),
+            'p95': round(float(np.percentile(values, 95)), 3)} if len(values) else None
+
+
+def isolate_dds() -> None:
+    """A private DDS domain, localhost only: no other graph on the machine can talk to the
+    node under test (or hear it)."""
+    os.environ['ROS_DOMAIN_ID'] = str(100 + os.getpid() % 100)
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'   # Kilted
+    os.environ['ROS_LOCALHOST_ONLY'] = '1'                      # Humble
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--seeds', type=int, default=2, help='recordings of the set (noise draws)')
+    parser.add_argument('--noise-cleaning', action='store_true', help='run the denoiser')
+    parser.add_argument('--noise-s', type=float, default=20.0, help='seconds of noise alone')
+    parser.add_argument('--log-dir', type=Path, help='keep the node log here')
+    args = parser.parse_args()
+    isolate_dds()
+    recordings = [audio_scene.synthesize(audio_scene.asr_utterances(), seed)
+                  for seed in range(args.seeds)]
+    references = [s['text'] for _, truth in recordings for s in truth['segments']]
+    load = round(os.getloadavg()[0], 2)
+    with tempfile.TemporaryDirectory() as temporary:
+        log_dir = args.log_dir or Path(temporary)
+        log_dir.mkdir(parents=True, exist_ok=True)
+        node = NodeUnderTest(args.noise_cleaning, log_dir)
+        try:
+            hypotheses, latencies = [], []
+            for audio, truth in recordings:
+                started = node.play(audio)
+                node.wait_quiet(3.0)
+                texts, node.texts = node.texts, []
+                said, waited = assign(texts, started, truth['segments'])
+                hypotheses += said
+                latencies += waited
+            noise, _ = audio_scene.synthesize(audio_scene.noise_only(args.noise_s), seed=99)
+            node.play(noise, speed=4.0)
+            node.wait_quiet(3.0)
+            noise_transcripts = [text for _, text in node.texts]
+            time.sleep(1.5)       # one more diagnostics period, with the last counts
+            diagnostics = node.diagnostics or {}
+        finally:
+            exit_code = node.close()
+    base_hypotheses, base_latencies, base_processing = baseline(recordings)
+    audio_s = sum(truth['duration_s'] for _, truth in recordings)
+    report = {
+        'benchmark': 'asr',
+        'set': f'{len(references)} sentences (asr_utterances x {args.seeds} seeds), fan noise '
+               '10 dB SNR, front-left microphone',
+        'node': {
+            'model': 'faster-whisper-tiny.en cpu int8',
+            'noise_cleaning': args.noise_cleaning,
+            'latency_s': percentiles(latencies),
+            'missed_sentences': sum(1 for h in hypotheses if not h),
+            'wer': round(word_error_rate([' '.join(references)], [' '.join(hypotheses)]), 3),
+            'vad_ms_per_chunk': float(diagnostics.get('vad ms per chunk', 'nan')),
+            'real_time_factor': float(diagnostics.get('transcription real-time factor', 'nan')),
+            'early_results_used': int(diagnostics.get('early results used', -1)),
+            'segments_transcribed': int(diagnostics.get('segments transcribed', -1)),
+            'noise_only_s': args.noise_s,
+            'noise_only_transcripts': len(noise_transcripts),
+            'exit_code': exit_code,
+        },
+        'baseline_faster_whisper_vad_filter': {
+            'latency_s': percentiles(base_latencies),
+            'wer': round(word_error_rate([' '.join(references)],
+                                         [' '.join(base_hypotheses)]), 3),
+            'real_time_factor': round(sum(base_processing) / audio_s, 3),
+        },
+        'machine': {'cpus': os.cpu_count(), 'load_1min': load, 'shared': True},
+    }
+    print(json.dumps(report))
+
+
+if __name__ == '__main__':
+    main()
