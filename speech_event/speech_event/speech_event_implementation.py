@@ -38,9 +38,9 @@ from speech_event.recognition_diagnostics import RecognitionStats, diagnostic_ar
 from speech_event.segment_transcriber import SegmentTranscriber
 from speech_event.speech_event_parameters import SPEECH_RECOGNITION_PARAMETERS
 from speech_event.speech_front_end import SpeechFrontEnd
-from speech_event.startup_signals import StopSignalsHeld
 from speech_event.speech_segmenter import (SegmentDiscarded, SegmentEnded, SpeechPaused,
                                            SpeechResumed, SpeechStarted)
+from speech_event.startup_signals import StopSignalsHeld
 
 # Sensor-data QoS (best effort), deep enough for a few seconds of audio should the callback
 # be held up (4096-sample messages come at 11.7 Hz).
@@ -301,10 +301,11 @@ class SpeechRecognitionNode(Node):
             goal.wait(GOAL_POLL_S)
 
     def _goal_result(self, goal_handle, goal: ListenGoal):
-        if goal.transcription.exception() is not None:   # logged by _on_transcribed
-            goal_handle.abort()
+        future = goal.transcription
+        if future.cancelled() or future.exception() is not None:
+            goal_handle.abort()        # a failure is logged by _on_transcribed
             return SpeechRecognition.Result(speech_detected=True)
-        transcription = goal.transcription.result()
+        transcription = future.result()
         goal_handle.succeed()
         return SpeechRecognition.Result(
             transcription=transcription.text, speech_detected=True,
