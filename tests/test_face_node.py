@@ -84,7 +84,11 @@ def read_truth(bag):
 def test_faces_gaze_and_owners_on_still_people_through_both_nodes(tmp_path):
     bag = write_bag(SCENARIOS['still_people'](), tmp_path)
     truth = read_truth(bag)
-    recorded = replay(bag, tmp_path / 'out', ['person_detection', 'face_detection'])
+    # Replay waits for its own topics to match, not for person_detection's answers to reach
+    # face_detection (DDS discovery took seconds under load here), and answers sent before
+    # that are lost: a first frame waits up to the timeout for them, later ones have them.
+    recorded = replay(bag, tmp_path / 'out', ['person_detection', 'face_detection'],
+                      overrides(tmp_path, objectDetectionTimeout=4.0))
     answers = assert_one_answer_per_frame(recorded, truth)
     persons = {stamp_ns(msg): msg for msg in recorded['/personDetection/data']}
     intrinsics = truth['video']['intrinsics']
@@ -105,12 +109,13 @@ def test_faces_gaze_and_owners_on_still_people_through_both_nodes(tmp_path):
             if actor['photo'] == 'camera':
                 assert face['yaw'] < -30
             owner = _containing_person(face, persons[stamp_ns(msg)])
-            if owner is None:
+            if owner is None or (frame['index'] == 0 and not face['person_id']):
                 assert int(face['face_id']) > OWN_ID_BASE and face['person_id'] == ''
             else:
                 assert face['face_id'] == face['person_id'] == owner
                 associated += 1
-    assert associated >= 2 * len(answers)   # the frontal two are found by person_detection
+    # person_detection finds the frontal two in every frame
+    assert associated >= 2 * (len(answers) - 1)
 
 
 def _containing_person(face, person_msg):
@@ -130,32 +135,36 @@ TRACK_IDS = {'left': '11', 'middle': '12', 'right': '13'}
 def test_faces_take_their_persons_ids_until_the_person_data_is_stale(tmp_path):
     actors = bags.still_actors([('left', 'grace_hopper', 120.0, 1.9),
                                 ('middle', 'astronaut', 330.0, 2.2),
-                                ('right', 'grace_hopper', 520.0, 2.6)], n_frames=8)
+                                ('right', 'grace_hopper', 520.0, 2.6)], n_frames=11)
     scene = bags.scene_bag(tmp_path, 'three', actors, compressed=True)
     truth = read_truth(scene)
-    # person answers for frames 0-2 only; frames 3 and 4 are within 0.15 s of frame 2
+    # person answers for frames 0-5 only: frames 6 and 7 are within 0.15 s of frame 5 and
+    # use its answer, frames 8-10 are not
     bag = bags.rewrite(scene, tmp_path / 'three_persons',
-                       bags.person_detections(truth, TRACK_IDS, frames=(0, 1, 2)))
+                       bags.person_detections(truth, TRACK_IDS, frames=range(6)))
     # from the compressed topics (JPEG colour, compressedDepth)
     recorded = replay(bag, tmp_path / 'out', ['face_detection'],
                       overrides(tmp_path, objectDetectionTimeout=0.15, useCompressed=True))
     answers = assert_one_answer_per_frame(recorded, truth)
-    own_ids = set()
+    associated, own_ids = [], set()
     for msg, frame in zip(answers, truth['video']['frames']):
         faces = faces_of(msg)
         assert len(faces) == 3
         for face in faces:
             actor = actor_of(face, frame['people'])
             assert face['depth'] == pytest.approx(actor['depth_m'], abs=0.002)
-            expected = TRACK_IDS[actor['id']]
-            if frame['index'] <= 4:
-                # the very first frame may come before the person topic is matched
-                if frame['index'] > 0 or face['person_id']:
-                    assert face['face_id'] == face['person_id'] == expected
+            if face['person_id']:
+                assert face['face_id'] == face['person_id'] == TRACK_IDS[actor['id']]
+                associated.append(frame['index'])
             else:
-                assert face['person_id'] == '' and int(face['face_id']) > OWN_ID_BASE
-                own_ids.add(face['face_id'])
-    assert len(own_ids) == 3   # own ids last while the faces stay
+                assert int(face['face_id']) > OWN_ID_BASE
+                if frame['index'] >= 8:
+                    own_ids.add(face['face_id'])
+    # Replay does not wait for the played person topic to match the node (it is no camera
+    # input), and answers sent before it has are lost: the first frames may miss theirs.
+    first = min(associated)
+    assert first <= 3 and sorted(set(associated)) == list(range(first, 8))
+    assert len(own_ids) == 3   # once stale, the faces keep their own ids from frame to frame
 
 
 def test_turned_views_and_the_debug_image_without_person_detection(tmp_path, monkeypatch):
