@@ -21,7 +21,6 @@ class ListenGoal:
         self._changed = threading.Condition()
         self.status = WAITING
         self.segment_number: Optional[int] = None
-        self.segment: Optional[Segment] = None
         self.transcription: Optional[Future] = None
 
     def speech_started(self, number: int) -> None:
@@ -39,8 +38,7 @@ class ListenGoal:
     def segment_ended(self, segment: Segment, transcription: Future) -> None:
         with self._changed:
             if self.status == SPEECH and segment.number == self.segment_number:
-                self.status, self.segment, self.transcription = TRANSCRIBING, segment, \
-                    transcription
+                self.status, self.transcription = TRANSCRIBING, transcription
                 transcription.add_done_callback(lambda _future: self.wake())
                 self._changed.notify_all()
 
