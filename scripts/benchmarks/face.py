@@ -14,7 +14,8 @@ packaged configuration, requirePersonDetection false (its own cost only). Per sc
     answer's arrival here;
   - `bare_p50_ms`: session.run of CenterFace on its pre-processed input plus session.run of
     the face mesh on each face's crop (the packaged models), same thread setting;
-  - `overhead_ratio`: node p50 / bare p50 (target <= 1.2);
+  - `overhead_ratio`: node p50 / bare p50 (target <= 1.2); `paired_ratio_p50`: the median
+    over frames of round trip / the bare run just before it, steadier when the load drifts;
   - `node_cpu_percent` (over the scene's wall time, bare runs included) and
     `node_cpu_ms_per_frame` (the node's CPU time per answered frame);
   - `frames_lost`: frames whose answer never came (lost on the way as best-effort images).
@@ -120,6 +121,7 @@ class Driver:
         self.sent, self.round_trips, self.health = {}, [], {}
         self.faces = 0   # in the last answer
         self._awaited = None
+        self.awaited_round_trip = float('nan')
         self._messages = ()
         self.answered = threading.Event()
         node.create_subscription(FaceDetection, '/faceDetection/data', self._on_answer, 10)
@@ -137,6 +139,7 @@ class Driver:
             self.round_trips.append(time.monotonic() - sent)
             self.faces = len(msg.face_label_id)
             if key == self._awaited:
+                self.awaited_round_trip = self.round_trips[-1]
                 self.answered.set()
 
     def _on_diagnostics(self, msg):
@@ -196,12 +199,13 @@ def run_node_on(bgr, depth, bare: BareInference, frames: int, fps: float, params
         driver.round_trips.clear()
         period = 1.0 / fps
         cpu_start, wall_start = cpu_seconds(process.popen.pid), time.monotonic()
-        node_cpu_s, lost = 0.0, 0
+        node_cpu_s, lost, paired_ratios = 0.0, 0, []
         for index in range(frames):
             bare.run()
             cpu_before = cpu_seconds(process.popen.pid)
             if driver.send():
                 node_cpu_s += cpu_seconds(process.popen.pid) - cpu_before
+                paired_ratios.append(driver.awaited_round_trip * 1000 / bare.times_ms[-1])
             else:
                 lost += 1
             time.sleep(max(0.0, wall_start + (index + 1) * period - time.monotonic()))
@@ -222,6 +226,7 @@ def run_node_on(bgr, depth, bare: BareInference, frames: int, fps: float, params
             'round_trip_p50_ms': statistics.median(driver.round_trips) * 1000,
             'round_trip_p95_ms': percentile(driver.round_trips, 0.95) * 1000,
             'faces_answered': driver.faces, 'frames_lost': lost, 'node_cpu_percent': cpu,
+            'paired_ratio_p50': statistics.median(paired_ratios),
             'node_cpu_ms_per_frame': node_cpu_s / max(frames - lost, 1) * 1000}
 
 
@@ -251,6 +256,7 @@ def main(argv=None):
             'round_trip_p95_ms': round(measured['round_trip_p95_ms'], 1),
             'bare_p50_ms': round(bare_ms, 1),
             'overhead_ratio': round(measured['node_p50_ms'] / bare_ms, 3),
+            'paired_ratio_p50': round(measured['paired_ratio_p50'], 3),
             'node_cpu_percent': round(measured['node_cpu_percent'], 1),
             'node_cpu_ms_per_frame': round(measured['node_cpu_ms_per_frame'], 1),
         }
