@@ -27,6 +27,10 @@ class Transcription:
     compute_s: float     # denoising and Whisper
 
 
+class UnsupportedLanguage(ValueError):
+    """The `language` asked for is not one the model knows."""
+
+
 class WhisperTranscriber:
     """A faster-whisper model: a local CTranslate2 directory or a Hugging Face model id."""
 
@@ -36,9 +40,12 @@ class WhisperTranscriber:
         self._model = WhisperModel(model, device=device, compute_type=compute_type,
                                    cpu_threads=os.cpu_count() or 0,
                                    local_files_only=local_files_only)
-        if not self._model.model.is_multilingual and language != 'en':
-            raise ValueError(f"the model is English-only; language '{language}' needs a "
-                             'multilingual model')
+        supported = self._model.supported_languages
+        if language not in supported:
+            raise UnsupportedLanguage(
+                f"the model is English-only; language '{language}' needs a multilingual model"
+                if supported == ['en'] else
+                f"'{language}' is not a Whisper language code (e.g. 'en', 'fr', 'sw', 'rw')")
         self.language = language
 
     def __call__(self, audio: np.ndarray) -> str:

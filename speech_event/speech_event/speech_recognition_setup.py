@@ -11,7 +11,7 @@ from ament_index_python.packages import get_package_share_directory
 
 from dec_common.node_runner import StartupError
 from speech_event.noise_profile import NoiseProfileError, load_noise_profile
-from speech_event.segment_transcriber import WhisperTranscriber
+from speech_event.segment_transcriber import UnsupportedLanguage, WhisperTranscriber
 from speech_event.silero_vad import SAMPLE_RATE, SileroVad
 from speech_event.speech_event_denoiser import SpeechDenoiser
 from speech_event.speech_segmenter import SegmenterConfig
@@ -39,10 +39,6 @@ def check_configuration(config) -> None:
         raise StartupError(
             f"parameter 'min_speech_duration' = {config.min_speech_duration} s is not below "
             f"'max_speech_duration_s' = {config.max_speech_duration_s} s: no segment could be kept")
-    from faster_whisper.tokenizer import _LANGUAGE_CODES
-    if config.language not in _LANGUAGE_CODES:
-        raise StartupError(f"parameter 'language' = {config.language!r} is not a Whisper "
-                           "language code (e.g. 'en', 'fr', 'sw', 'rw')")
 
 
 def segmenter_config(config) -> SegmenterConfig:
@@ -78,6 +74,8 @@ def load_whisper(config) -> WhisperTranscriber:
         return WhisperTranscriber(name if is_hub_id else str(path), config.device,
                                   config.compute_type, config.language,
                                   local_files_only=offline or not is_hub_id)
+    except UnsupportedLanguage as error:
+        raise StartupError(f"parameter 'language' = {config.language!r}: {error}") from None
     except Exception as error:  # noqa: BLE001 - CTranslate2 and the hub raise many kinds
         if is_hub_id:
             where = ('the hub is not reachable (HF_HUB_OFFLINE is set) and it is not in the '
@@ -85,8 +83,8 @@ def load_whisper(config) -> WhisperTranscriber:
             raise StartupError(f"parameter 'whisper_model_id': '{name}' is not a local model "
                                f'(looked at {path}) and {where}: {error}; '
                                f'{HOW_TO_GET_WHISPER}') from None
-        raise StartupError(f"parameters 'whisper_model_id', 'device', 'compute_type', "
-                           f"'language': faster-whisper cannot load {path} as "
+        raise StartupError(f"parameters 'whisper_model_id', 'device', 'compute_type': "
+                           f'faster-whisper cannot load {path} as '
                            f'{config.device}/{config.compute_type}: {error}') from None
 
 
