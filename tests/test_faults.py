@@ -43,14 +43,16 @@ class CameraFeed:
         self._info = CameraInfo(width=640, height=480,
                                 k=[v for row in intrinsics.K for v in row])
         depth_mm = frame.depth.astype(np.uint16)
-        color_topic, depth_topic = '/camera/color/image_raw', '/camera/aligned_depth_to_color/image_raw'
+        color_topic = '/camera/color/image_raw'
+        depth_topic = '/camera/aligned_depth_to_color/image_raw'
         if compressed:
             self._color = CompressedImage(format='rgb8; jpeg compressed bgr8')
             self._color.data = cv2.imencode('.jpg', frame.rgb[:, :, ::-1])[1].tobytes()
             self._depth = CompressedImage(format='16UC1; compressedDepth png')
             self._depth.data = COMPRESSED_DEPTH_HEADER.pack(0, 0.0, 0.0) + \
                 cv2.imencode('.png', depth_mm)[1].tobytes()
-            color_topic, depth_topic = color_topic + '/compressed', depth_topic + '/compressedDepth'
+            color_topic += '/compressed'
+            depth_topic += '/compressedDepth'
         else:
             self._color = Image(encoding='rgb8', height=480, width=640, step=1920)
             self._color.data = frame.rgb.tobytes()

@@ -82,3 +82,27 @@ def test_the_denoiser_starts_with_the_packaged_profile(process_runner):
     assert process.poll() is None, log_text(process)
     # the packaged profile is Pepper's fan: its harmonics are notched
     assert 'denoiser on, notches at' in log_text(process) and ' 547' in log_text(process)
+
+
+def test_a_stop_while_a_goal_waits_ends_the_goal_and_exits_cleanly(ros, process_runner):
+    import signal
+    import threading
+
+    from action_msgs.msg import GoalStatus
+    from rclpy.action import ActionClient
+
+    from dec_interfaces.action import SpeechRecognition
+    process = _start(process_runner)
+    client = ActionClient(ros.node, SpeechRecognition, '/speech_recognition_action')
+    assert client.wait_for_server(timeout_sec=60), log_text(process)
+    accepted = threading.Event()
+    sent = client.send_goal_async(SpeechRecognition.Goal(wait=600.0))
+    sent.add_done_callback(lambda _f: accepted.set())
+    assert accepted.wait(20) and sent.result().accepted
+    finished = threading.Event()
+    result = sent.result().get_result_async()
+    result.add_done_callback(lambda _f: finished.set())
+    process.send_signal(signal.SIGINT)
+    assert process.wait(timeout=15) == 0, log_text(process)
+    # the goal was ended (aborted) by the shutdown, not left hanging for 600 s
+    assert finished.wait(5) and result.result().status == GoalStatus.STATUS_ABORTED
