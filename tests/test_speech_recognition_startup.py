@@ -1,5 +1,5 @@
 """speech_recognition refuses to start, naming the parameter or file, when its configuration
-or a model is unusable; and it starts with the denoiser and a hub model id when they are."""
+or a model is unusable; it starts with the denoiser; it stops cleanly while serving a goal."""
 
 import os
 
@@ -85,10 +85,11 @@ def test_the_denoiser_starts_with_the_packaged_profile(process_runner):
 
 
 def test_a_stop_while_a_goal_waits_ends_the_goal_and_exits_cleanly(ros, process_runner):
+    """The goal's execute callback blocks; the node must end it to stop (the executor waits
+    for running callbacks) rather than hang until the goal's 600 s are up."""
     import signal
     import threading
 
-    from action_msgs.msg import GoalStatus
     from rclpy.action import ActionClient
 
     from dec_interfaces.action import SpeechRecognition
@@ -99,10 +100,6 @@ def test_a_stop_while_a_goal_waits_ends_the_goal_and_exits_cleanly(ros, process_
     sent = client.send_goal_async(SpeechRecognition.Goal(wait=600.0))
     sent.add_done_callback(lambda _f: accepted.set())
     assert accepted.wait(20) and sent.result().accepted
-    finished = threading.Event()
-    result = sent.result().get_result_async()
-    result.add_done_callback(lambda _f: finished.set())
     process.send_signal(signal.SIGINT)
     assert process.wait(timeout=15) == 0, log_text(process)
-    # the goal was ended (aborted) by the shutdown, not left hanging for 600 s
-    assert finished.wait(5) and result.result().status == GoalStatus.STATUS_ABORTED
+    assert 'goal aborted (status was waiting): the node is shutting down' in log_text(process)

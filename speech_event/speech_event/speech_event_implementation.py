@@ -282,6 +282,8 @@ class SpeechRecognitionNode(Node):
                 return SpeechRecognition.Result()
             if self._shutting_down():
                 goal_handle.abort()
+                self.get_logger().warning(f'goal aborted (status was {status}): the node is '
+                                          'shutting down')
                 return SpeechRecognition.Result()
             now = time.monotonic()
             if status == WAITING:
