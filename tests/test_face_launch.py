@@ -5,7 +5,7 @@ import ast
 import pytest
 
 from conftest import WORKSPACE
-from dec_common.camera_drivers import camera_driver
+from dec_common.launch_support import camera_driver
 from face_detection.launch_plan import configured_camera, launch_plan
 
 FACE_CONFIG = WORKSPACE / 'face_detection' / 'config' / 'face_detection_configuration.yaml'

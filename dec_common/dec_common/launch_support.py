@@ -1,67 +1,79 @@
-"""What the robot launch files decide, as plain functions that can be tested without ROS 2
-launch (which exists only on machines with a ROS install).
+"""What the robot launch files decide, as plain functions and data that can be tested
+without ROS 2 launch (which exists only on machines with a ROS install); a launch file only
+turns `NodeLaunch`es into launch_ros Nodes.
 
-Which camera driver to start for the `camera` parameter of a node's YAML file, with which
-settings, and the environment the nodes need.
+The camera driver for each `camera` value: realsense2_camera at 640x480, 15 fps, depth
+aligned to colour and synchronised, best-effort images (the topics /camera/...); naoqi_driver
+for pepper (the topics /naoqi_driver/...), whose robot address is the launch file's to give;
+none for any other value (the data come from a replayed bag). Parameters as params files
+set them, and the environment the nodes need.
 """
 
 import os
 from dataclasses import dataclass, field
-from typing import Dict, Optional
+from typing import Dict, Optional, Sequence, Tuple, Union
 
 import yaml
 
+NAOQI_PORT = 9559
+
 
 @dataclass(frozen=True)
-class DriverSpec:
-    """A camera driver node to launch."""
-
+class NodeLaunch:
     package: str
     executable: str
     name: str
     namespace: str = ''
-    parameters: Dict[str, object] = field(default_factory=dict)
+    # parameter files and dictionaries, later ones overriding earlier ones
+    parameters: Tuple[Union[str, Dict[str, object]], ...] = field(default_factory=tuple)
 
 
-def camera_from_params(params_file: str, node_name: str) -> str:
-    """The `camera` parameter of `node_name` in a --params-file YAML ('realsense' if unset)."""
-    with open(params_file) as stream:
-        content = yaml.safe_load(stream) or {}
-    for key in (node_name, f'/{node_name}', '/**'):
-        camera = (content.get(key) or {}).get('ros__parameters', {}).get('camera')
-        if camera is not None:
-            return str(camera)
-    return 'realsense'
+def parse_flag(name: str, text: str) -> bool:
+    """A launch argument's 'true' / 'false'; ValueError naming the argument otherwise."""
+    value = str(text).strip().lower()
+    if value not in ('true', 'false'):
+        raise ValueError(f"launch argument '{name}' must be true or false, not {text!r}")
+    return value == 'true'
 
 
-def camera_driver(camera: str, robot_ip: str = '', robot_port: int = 9559,
-                  network_interface: str = 'eth0') -> Optional[DriverSpec]:
-    """The driver for `camera`, or None for any other value (data replayed from a bag).
-
-    RealSense: 640x480 colour and depth at 15 fps, depth aligned to colour, synchronised
-    frames, best-effort (sensor-data) image QoS; node 'camera' in the root namespace, so the
-    topics are /camera/color/image_raw and /camera/aligned_depth_to_color/image_raw.
-    Pepper: naoqi_driver, connected to the robot given by the launch arguments (nothing
-    about the robot is baked in here).
-    """
+def camera_driver(camera: str, robot_ip: str = '', robot_port: int = NAOQI_PORT,
+                  network_interface: str = 'eth0') -> Optional[NodeLaunch]:
+    """The driver for `camera`, None when the data come from a bag."""
     if camera == 'realsense':
-        return DriverSpec('realsense2_camera', 'realsense2_camera_node', 'camera', parameters={
+        # topics private to the node: node 'camera' in the root namespace gives
+        # /camera/color/image_raw, /camera/aligned_depth_to_color/image_raw, ...
+        return NodeLaunch('realsense2_camera', 'realsense2_camera_node', 'camera', parameters=({
+            'enable_color': True, 'enable_depth': True,
             'rgb_camera.color_profile': '640x480x15',
             'depth_module.depth_profile': '640x480x15',
             'align_depth.enable': True,
             'enable_sync': True,
-            'rgb_camera.color_qos': 'SENSOR_DATA',
-            'depth_module.depth_qos': 'SENSOR_DATA',
-        })
+            'color_qos': 'SENSOR_DATA', 'depth_qos': 'SENSOR_DATA',
+        },))
     if camera == 'pepper':
         if not robot_ip:
-            raise ValueError("camera 'pepper' needs the robot's address: launch with "
-                             "robot_ip:=<address of Pepper>")
-        return DriverSpec('naoqi_driver', 'naoqi_driver_node', 'naoqi_driver', parameters={
-            'nao_ip': robot_ip, 'nao_port': int(robot_port),
-            'network_interface': network_interface,
-        })
+            raise ValueError("camera is pepper: give the robot's address with the launch "
+                             "argument robot_ip:=<address> (or launch_camera:=false)")
+        # topics relative to the namespace: /naoqi_driver/camera/front/image_raw, ...
+        return NodeLaunch('naoqi_driver', 'naoqi_driver_node', 'naoqi_driver',
+                          namespace='naoqi_driver', parameters=({
+                              'nao_ip': robot_ip, 'nao_port': int(robot_port),
+                              'network_interface': network_interface,
+                          },))
     return None
+
+
+def configured(params_files: Sequence[str], node_name: str, name: str) -> Optional[str]:
+    """Parameter `name` of `node_name` as its params files set it (later files win, the
+    node's own group over `/**`), None when unset."""
+    value = None
+    for params_file in params_files:
+        with open(params_file) as stream:
+            groups = yaml.safe_load(stream) or {}
+        for key in ('/**', node_name, f'/{node_name}'):
+            setting = (groups.get(key) or {}).get('ros__parameters', {}).get(name)
+            value = value if setting is None else str(setting)
+    return value
 
 
 def fastdds_profile(share_dir: str) -> str:

@@ -9,21 +9,16 @@ face_detection, which the launch file starts once person_detection's process is 
 from pathlib import Path
 from typing import List, Union
 
-import yaml
 
-from dec_common.camera_drivers import NAOQI_PORT, NodeLaunch, camera_driver, parse_flag
+from dec_common.launch_support import (NAOQI_PORT, NodeLaunch, camera_driver, configured,
+                                       parse_flag)
 
 DEFAULT_CAMERA = 'realsense'
 
 
 def configured_camera(face_config: Union[str, Path]) -> str:
     """The `camera` of the face_detection group (or the /** group) of a params file."""
-    groups = yaml.safe_load(Path(face_config).read_text()) or {}
-    for group in ('face_detection', '/**'):
-        camera = (groups.get(group) or {}).get('ros__parameters', {}).get('camera')
-        if camera is not None:
-            return str(camera)
-    return DEFAULT_CAMERA
+    return configured([str(face_config)], 'face_detection', 'camera') or DEFAULT_CAMERA
 
 
 def launch_plan(face_config: Union[str, Path], person_config: Union[str, Path],

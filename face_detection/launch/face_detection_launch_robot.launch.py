@@ -17,7 +17,7 @@ from launch.event_handlers import OnProcessStart
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from dec_common.camera_drivers import NAOQI_PORT
+from dec_common.launch_support import NAOQI_PORT
 from face_detection.launch_plan import launch_plan
 
 ARGUMENTS = (

@@ -20,7 +20,7 @@ from launch.event_handlers import OnProcessStart
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from dec_common.camera_drivers import NAOQI_PORT
+from dec_common.launch_support import NAOQI_PORT
 from dec_common.launch_support import fastdds_profile
 from launch_all.stack import CONFIG_FILES, NODES_BY_NAME, chosen_nodes, stack_plan
 

@@ -9,11 +9,11 @@ so they read the same topics.
 """
 
 from dataclasses import dataclass
-from typing import Dict, List, Mapping, Optional, Sequence
+from typing import Dict, List, Mapping, Sequence
 
-import yaml
 
-from dec_common.camera_drivers import NAOQI_PORT, NodeLaunch, camera_driver, parse_flag
+from dec_common.launch_support import (NAOQI_PORT, NodeLaunch, camera_driver, configured,
+                                       parse_flag)
 
 
 @dataclass(frozen=True)
@@ -54,19 +54,6 @@ def chosen_nodes(names: str) -> List[StackNode]:
         raise ValueError(f"unknown node(s) {', '.join(unknown) or '(none given)'}; "
                          f"choose from {', '.join(NODES_BY_NAME)} or all")
     return [node for node in STACK_NODES if node.name in wanted]
-
-
-def configured(params_files: Sequence[str], node_name: str, name: str) -> Optional[str]:
-    """Parameter `name` of `node_name` as its params files set it (later files win, the
-    node's own group over `/**`), None when unset."""
-    value = None
-    for params_file in params_files:
-        with open(params_file) as stream:
-            groups = yaml.safe_load(stream) or {}
-        for key in ('/**', node_name, f'/{node_name}'):
-            setting = (groups.get(key) or {}).get('ros__parameters', {}).get(name)
-            value = value if setting is None else str(setting)
-    return value
 
 
 def microphone_topic(speech_params: Sequence[str]) -> str:

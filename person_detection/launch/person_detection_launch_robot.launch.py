@@ -15,21 +15,22 @@ from launch.actions import DeclareLaunchArgument, OpaqueFunction, SetEnvironment
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from dec_common.launch_support import camera_driver, camera_from_params, fastdds_profile
+from dec_common.launch_support import NAOQI_PORT, camera_driver, configured, fastdds_profile
 
 
 def _nodes(context):
     params_file = LaunchConfiguration('params_file').perform(context)
     actions = []
     if LaunchConfiguration('launch_camera').perform(context).lower() == 'true':
-        driver = camera_driver(camera_from_params(params_file, 'person_detection'),
+        camera = configured([params_file], 'person_detection', 'camera') or 'realsense'
+        driver = camera_driver(camera,
                                LaunchConfiguration('robot_ip').perform(context),
                                int(LaunchConfiguration('robot_port').perform(context)),
                                LaunchConfiguration('network_interface').perform(context))
         if driver is not None:
             actions.append(Node(package=driver.package, executable=driver.executable,
                                 name=driver.name, namespace=driver.namespace,
-                                parameters=[driver.parameters], output='screen'))
+                                parameters=list(driver.parameters), output='screen'))
     actions.append(Node(package='person_detection', executable='person_detection',
                         name='person_detection', output='screen', parameters=[params_file],
                         respawn=True, respawn_delay=2.0))
@@ -45,7 +46,7 @@ def generate_launch_description():
                               description='start the camera driver (false for bag replay)'),
         DeclareLaunchArgument('robot_ip', default_value='',
                               description="Pepper's address (camera: pepper)"),
-        DeclareLaunchArgument('robot_port', default_value='9559'),
+        DeclareLaunchArgument('robot_port', default_value=str(NAOQI_PORT)),
         DeclareLaunchArgument('network_interface', default_value='eth0'),
         SetEnvironmentVariable('FASTDDS_DEFAULT_PROFILES_FILE', fastdds_profile(
             get_package_share_directory('dec_common'))),
