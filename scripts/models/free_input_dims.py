@@ -1,4 +1,6 @@
-"""Rewrite an ONNX model's input dimensions (and its outputs') as symbolic or fixed.
+"""Rewrite an ONNX model's input dimensions (and its outputs') as symbolic or fixed, and
+drop weights listed as graph inputs (an old exporter's habit that blocks ONNX Runtime's
+constant folding: measured on CenterFace, 2.2x slower).
 
     python free_input_dims.py IN.onnx OUT.onnx DIM [DIM ...]
 
@@ -12,6 +14,9 @@ import onnx
 
 def main(source, target, *dims):
     model = onnx.load(source)
+    weights = {initializer.name for initializer in model.graph.initializer}
+    for graph_input in [i for i in model.graph.input if i.name in weights]:
+        model.graph.input.remove(graph_input)
     graph_input = model.graph.input[0]
     for dimension, value in zip(graph_input.type.tensor_type.shape.dim, dims):
         if value.isdigit():

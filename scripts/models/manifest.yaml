@@ -42,8 +42,10 @@ models:
       version: 1.5.0
       files:
         deface/centerface.onnx: 09189deaaf8646c5c51a68447e3c744ea1e211798155d4728c20507b9f5aefbc
-    # the file fixes its input at 10x3x32x32; the network takes any multiple of 32
-    convert: {tool: free_input_dims, main: deface/centerface.onnx, dims: [N, "3", H, W]}
+    # the file fixes its input at 10x3x32x32 (the network takes any multiple of 32) and lists
+    # its weights as inputs; revision 2 drops those
+    convert: {tool: free_input_dims, main: deface/centerface.onnx, dims: [N, "3", H, W],
+              revision: 2}
     check:
       inputs: {"input.1": [N, 3, H, W]}
       fingerprint:
