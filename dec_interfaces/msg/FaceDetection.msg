@@ -20,12 +20,14 @@ float32[] width
 float32[] height
 # face detector confidence, 0.0 to 1.0.
 float32[] confidences
-# head pose in degrees relative to looking straight into the camera:
-# yaw (turn left/right), pitch (nod up/down), roll (in-plane tilt); 0 = facing the robot.
+# head pose in degrees relative to looking straight into the camera, 0 = facing the robot
+# (6DRepNet's convention, whichever model is used): yaw > 0 when the person turns to their
+# right, pitch > 0 when they look up, roll > 0 when the head tilts clockwise in the image;
+# NaN when the pose could not be estimated (e.g. a face too small).
 float32[] yaw
 float32[] pitch
 float32[] roll
-# true when |yaw|, |pitch| and |roll| are all within sixdrepnetHeadposeAngle.
+# true when |yaw|, |pitch| and |roll| are all within sixdrepnetHeadposeAngle (never for NaN).
 bool[] mutual_gaze
 # metric 3-D point of the face centre in metres, in the colour camera's optical frame
 # (header.frame_id), from depth and the colour CameraInfo; x, y, z are NaN when unknown.

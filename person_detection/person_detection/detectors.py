@@ -114,6 +114,8 @@ def load_session(path: Path, threads: int = 0) -> onnxruntime.InferenceSession:
     options = onnxruntime.SessionOptions()
     options.log_severity_level = 3
     options.intra_op_num_threads = threads
+    # idle worker threads sleep instead of spinning: on a small robot PC the nodes share cores
+    options.add_session_config_entry('session.intra_op.allow_spinning', '0')
     try:
         return onnxruntime.InferenceSession(str(path), options,
                                             providers=['CPUExecutionProvider'])
