@@ -36,6 +36,10 @@ def _interrupt_startup(_signum, _frame):
 def run_node(node_factory: Callable[[], Node], args: Optional[List[str]] = None) -> int:
     """Create the node, spin it until Ctrl-C or SIGTERM, then shut down cleanly.
 
+    A node whose callbacks can run for long (an action goal waiting for speech) may define
+    `on_stop_requested()`: it is called when the stop is requested, before the executor
+    shuts down (which waits for running callbacks), so that such work can end at once.
+
     Returns the process exit code: 0 after a clean shutdown (also when stopped while still
     starting, e.g. loading models), 1 when start-up failed (the reason is printed on stderr).
     """
@@ -89,6 +93,8 @@ def run_nodes(node_factories: Dict[str, Callable[[], Node]],
     finally:
         for node in nodes:
             node.get_logger().info('shutting down')
+            if hasattr(node, 'on_stop_requested'):
+                node.on_stop_requested()
         executor.shutdown()
         _destroy_and_shut_down(nodes)
     return 0

@@ -40,7 +40,6 @@ from speech_event.speech_event_parameters import SPEECH_RECOGNITION_PARAMETERS
 from speech_event.speech_front_end import SpeechFrontEnd
 from speech_event.speech_segmenter import (SegmentDiscarded, SegmentEnded, SpeechPaused,
                                            SpeechResumed, SpeechStarted)
-from speech_event.startup_signals import StopSignalsHeld
 
 # Sensor-data QoS (best effort), deep enough for a few seconds of audio should the callback
 # be held up (4096-sample messages come at 11.7 Hz).
@@ -58,15 +57,8 @@ DIAGNOSTICS_PERIOD_S = 1.0
 class SpeechRecognitionNode(Node):
 
     def __init__(self):
-        # Loading the models takes a second or two; a stop requested meanwhile is honoured
-        # as soon as the node spins (see startup_signals).
-        with StopSignalsHeld() as held_signals:
-            super().__init__('speech_recognition')
-            self._start_up()
-        if held_signals.received is not None:
-            self._resend_timer = self.create_timer(0.0, lambda: self._resend(held_signals))
-
-    def _start_up(self) -> None:
+        super().__init__('speech_recognition')
+        self._stop_requested = threading.Event()
         self.config = config = declare_parameters(self, SPEECH_RECOGNITION_PARAMETERS)
         setup.check_configuration(config)
         denoiser = setup.load_denoiser(config) if config.noise_cleaning_enabled else None
@@ -113,13 +105,16 @@ class SpeechRecognitionNode(Node):
             f'{config.whisper_model_id} on {config.device}/{config.compute_type}; denoiser '
             + (f'on, notches at {notches} Hz' if denoiser else 'off'))
 
-    def _resend(self, held_signals: StopSignalsHeld) -> None:
-        self.destroy_timer(self._resend_timer)
-        held_signals.resend()
+    def on_stop_requested(self) -> None:
+        """Called by the runner before the executor shuts down: a goal still waiting for
+        speech ends now (the executor's shutdown waits for running callbacks)."""
+        self._stop_requested.set()
 
     def destroy_node(self):
-        self._transcriber.shutdown()
-        if self._action_server is not None:
+        # also called by rclpy.shutdown() after a failed start-up, on a half-built node
+        if hasattr(self, '_transcriber'):
+            self._transcriber.shutdown()
+        if getattr(self, '_action_server', None) is not None:
             self._action_server.destroy()
         super().destroy_node()
 
@@ -314,10 +309,7 @@ class SpeechRecognitionNode(Node):
             audio_duration=transcription.audio_s, transcription_time=transcription.compute_s)
 
     def _shutting_down(self) -> bool:
-        # rclpy has no public "shutting down" flag, and Executor.shutdown() waits for running
-        # callbacks, so a goal must notice the flag it sets or the node could never stop.
-        executor = self.executor
-        return executor is None or getattr(executor, '_is_shutdown', False)
+        return self._stop_requested.is_set()
 
     # --- /diagnostics ----------------------------------------------------------------------
 
