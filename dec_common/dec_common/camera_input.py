@@ -23,8 +23,22 @@ from std_msgs.msg import Header
 from dec_common import image_codec
 from dec_common.depth_sampling import Intrinsics
 from dec_common.latest_worker import LatestWorker
+from dec_common.parameters import ParameterSpec
 from dec_common.problem_log import ProblemLog
 from dec_common.rgbd_pairing import RgbdPairer
+
+# The camera parameters of the vision nodes (spec Tables 2 and 5), declared by both.
+CAMERA_PARAMETER = ParameterSpec(
+    'camera', 'realsense',
+    'Camera source: realsense or pepper subscribe to that camera\'s topics; any other value '
+    'reads the RealSense topic names from a replayed bag.')
+USE_COMPRESSED_PARAMETER = ParameterSpec(
+    'useCompressed', False,
+    'Subscribe to the compressed colour topic (and compressedDepth on RealSense).')
+IMAGE_TIMEOUT_PARAMETER = ParameterSpec(
+    'imageTimeout', 5.0,
+    'Seconds without images after which a warning is logged (never a shutdown).',
+    minimum=0.1, maximum=3600.0)
 
 # The synchroniser slop of spec D4.2.1: Pepper's two cameras are not synchronised.
 SLOP_S = {'realsense': 0.1, 'pepper': 5.0}

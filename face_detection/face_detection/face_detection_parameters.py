@@ -3,20 +3,17 @@
 config/face_detection_configuration.yaml mirrors this table.
 """
 
+from dec_common.camera_input import (CAMERA_PARAMETER, IMAGE_TIMEOUT_PARAMETER,
+                                     USE_COMPRESSED_PARAMETER)
 from dec_common.parameters import ParameterSpec
 
 PARAMETERS = (
-    ParameterSpec('camera', 'realsense',
-                  'Camera source: realsense or pepper subscribe to that camera\'s topics; '
-                  'any other value reads the RealSense topic names from a replayed bag.'),
-    ParameterSpec('useCompressed', False,
-                  'Subscribe to the compressed colour topic (and compressedDepth on RealSense).'),
+    CAMERA_PARAMETER,
+    USE_COMPRESSED_PARAMETER,
     ParameterSpec('verboseMode', False,
                   'Log per-frame diagnostics and publish an annotated debug image on '
                   '/faceDetection/debug.'),
-    ParameterSpec('imageTimeout', 5.0,
-                  'Seconds without images after which a warning is logged (never a shutdown).',
-                  minimum=0.1, maximum=3600.0),
+    IMAGE_TIMEOUT_PARAMETER,
     ParameterSpec('sixdrepnetConfidence', 0.5,
                   'Minimum face detector confidence (0-1) for a face to be kept.',
                   minimum=0.0, maximum=1.0),

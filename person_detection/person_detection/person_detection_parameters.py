@@ -3,17 +3,14 @@
 config/person_detection_configuration.yaml mirrors this table.
 """
 
+from dec_common.camera_input import (CAMERA_PARAMETER, IMAGE_TIMEOUT_PARAMETER,
+                                     USE_COMPRESSED_PARAMETER)
 from dec_common.parameters import ParameterSpec
 
 PARAMETERS = (
-    ParameterSpec('camera', 'realsense',
-                  'Camera source: realsense or pepper subscribe to that camera\'s topics; '
-                  'any other value reads the RealSense topic names from a replayed bag.'),
-    ParameterSpec('useCompressed', False,
-                  'Subscribe to the compressed colour topic (and compressedDepth on RealSense).'),
-    ParameterSpec('imageTimeout', 5.0,
-                  'Seconds without images after which a warning is logged (never a shutdown).',
-                  minimum=0.1, maximum=3600.0),
+    CAMERA_PARAMETER,
+    USE_COMPRESSED_PARAMETER,
+    IMAGE_TIMEOUT_PARAMETER,
     ParameterSpec('verboseMode', False,
                   'Log per-frame diagnostics and publish /personDetection/debug and '
                   '/personDetection/depth_debug.'),
