@@ -29,6 +29,18 @@ def _isolate_dds() -> None:
 _isolate_dds()
 
 
+def _fan_recording_present() -> bool:
+    from dec_bags import audio_scene
+    return audio_scene.FAN_NOISE_PATH.is_file()
+
+
+# Tests whose acoustics are Pepper's recorded fan noise (shared/data, not in the repository):
+# without it the generator falls back to synthetic noise, which these thresholds are not for.
+needs_fan_recording = pytest.mark.skipif(
+    not _fan_recording_present(),
+    reason='shared/data/pepper_fan_noise_48k_1s.npy is absent beside the checkout')
+
+
 def wait_for(predicate, timeout: float, interval: float = 0.02, what: str = 'condition'):
     """Poll `predicate` until it returns a truthy value; fail the test after `timeout`."""
     deadline = time.monotonic() + timeout

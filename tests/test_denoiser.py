@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.signal import resample_poly
 
-from conftest import WORKSPACE
+from conftest import WORKSPACE, needs_fan_recording
 from dec_bags import audio_scene
 from dec_bags.generate import SCENARIOS, write_bag
 from speech_event.noise_profile import (NoiseProfileError, compute_noise_profile,
@@ -19,7 +19,6 @@ MAKE_PROFILE = WORKSPACE / 'scripts' / 'make_noise_profile'
 COMMITTED_PROFILE = WORKSPACE / 'speech_event' / 'data' / 'noise_profile.npy'
 FAN = audio_scene.FAN_NOISE_PATH
 RATE = 16000
-needs_fan_recording = pytest.mark.skipif(not FAN.is_file(), reason=f'{FAN} is absent')
 
 
 def fan_noise_16k(seconds, offset=0):

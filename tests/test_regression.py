@@ -7,7 +7,7 @@ import subprocess
 
 import pytest
 
-from conftest import WORKSPACE
+from conftest import WORKSPACE, needs_fan_recording
 from dec_bags.compare import score_against_truth, verdicts, TRUTH_BOUNDS
 from dec_bags.generate import SCENARIOS, write_bag
 from dec_bags.run_outputs import Box, RunOutputs
@@ -35,6 +35,7 @@ def golden_run(tmp_path_factory):
     return out / 'run', out / 'sample_short.truth.json'
 
 
+@needs_fan_recording
 def test_the_stack_scores_within_bounds_against_the_truth(golden_run):
     run, truth = golden_run
     result = script('compare', run, '--truth', truth, '--json')

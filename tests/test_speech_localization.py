@@ -12,7 +12,7 @@ import pytest
 from rosbags.highlevel import AnyReader
 
 from audio_signals import CHANNEL_MAP, CHUNK, FS, PEPPER, interleave, plane_wave, send_until
-from conftest import WORKSPACE, log_text, wait_for
+from conftest import WORKSPACE, log_text, needs_fan_recording, wait_for
 from dec_bags.generate import SCENARIOS, write_bag
 from dec_bags.node_registry import NODES
 from dec_bags.processes import default_params_file, executable_path
@@ -91,6 +91,7 @@ def _diagnostics(messages):
             for array in messages.get('/diagnostics', [])]
 
 
+@needs_fan_recording
 @pytest.mark.parametrize('room, tolerance_deg', [('anechoic', 8.0), ('reverberant', 15.0)])
 def test_speech_from_all_around_is_located(runs, room, tolerance_deg):
     messages, truth = runs[room]
@@ -167,6 +168,7 @@ def test_smoothing_is_the_circular_mean_of_the_current_sound_event(runs):
     assert smoothed_something
 
 
+@needs_fan_recording
 def test_noise_alone_publishes_no_estimate(bags, tmp_path):
     messages, _ = replay(bags['noise_only'], tmp_path / 'noise')
     assert not any(messages.get(topic) for topic in OUTPUTS)

@@ -9,7 +9,7 @@ import threading
 import numpy as np
 import pytest
 
-from conftest import log_text, wait_for
+from conftest import log_text, needs_fan_recording, wait_for
 from dec_bags import audio_scene
 from dec_bags.generate import SCENARIOS, write_bag
 from dec_bags.node_registry import NODES
@@ -71,6 +71,7 @@ def _prob_count_after(listener, audio, before):
     wait_for(lambda: len(listener.probabilities) >= expected, 30, what='the VAD to catch up')
 
 
+@needs_fan_recording
 def test_replayed_sentences_in_fan_noise_are_transcribed(tmp_path):
     bag = write_bag(SCENARIOS['asr_utterances'](), tmp_path)
     params = tmp_path / 'continuous.yaml'

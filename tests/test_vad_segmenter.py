@@ -4,7 +4,7 @@ probabilities, Silero VAD on a stream, and the front end on generated speech in 
 import numpy as np
 import pytest
 
-from conftest import WORKSPACE
+from conftest import WORKSPACE, needs_fan_recording
 from dec_bags import audio_scene
 from speech_event.silero_vad import CHUNK_SAMPLES, SileroVad
 from speech_event.speech_front_end import SpeechFrontEnd
@@ -124,6 +124,7 @@ def _chunked_probabilities(vad, signal):
                      for k in range(n)])
 
 
+@needs_fan_recording
 def test_silero_scores_speech_high_and_fan_noise_low(vad):
     fan = np.load(audio_scene.FAN_NOISE_PATH)[::3].astype(np.float32)
     noise = 0.01 * fan / fan.std()
