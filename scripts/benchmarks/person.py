@@ -1,7 +1,7 @@
 """Person detection cost: the node as a process on a 15 fps 640x480 RGB-D stream, against
 the bare ONNX Runtime inference of the same model on the same frames, in the same run.
 
-    scripts/bench person [--seconds 60] [--fps 15]
+    scripts/bench person [--seconds 60] [--fps 15] [--inference-threads N]
 
 Frames are the people_walk scene (three people), looped. Measured:
   - `node_latency_*`: receipt of the colour image to publication, as the node reports it on
@@ -51,8 +51,8 @@ def scene_frames():
     return [(frame.rgb[:, :, ::-1].copy(), frame.depth) for frame in rgbd_scene.render(scenario)]
 
 
-def bare_inference_ms(frames):
-    detector = load_detector(MODEL)
+def bare_inference_ms(frames, threads):
+    detector = load_detector(MODEL, threads)
     detector.warm_up()
     times = []
     for bgr, _depth in frames:
@@ -83,9 +83,12 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--seconds', type=float, default=60.0)
     parser.add_argument('--fps', type=float, default=15.0)
+    parser.add_argument('--inference-threads', type=int, default=0,
+                        help='ONNX Runtime threads for the node and the bare inference alike '
+                             '(0: its choice, the packaged configuration)')
     args = parser.parse_args(argv)
     frames = scene_frames()
-    inference_ms = bare_inference_ms(frames)
+    inference_ms = bare_inference_ms(frames, args.inference_threads)
 
     rclpy.init()
     node = rclpy.create_node('person_benchmark')
@@ -113,7 +116,8 @@ def main(argv=None):
 
     spec = NODES['person_detection']
     log_dir = Path('/tmp/person_benchmark_logs')
-    process = start_node(spec, [default_params_file(spec)], log_dir)
+    process = start_node(spec, [default_params_file(spec)], log_dir,
+                         ['-p', f'inferenceThreads:={args.inference_threads}'])
     try:
         deadline = time.monotonic() + 60
         while color_pub.get_subscription_count() == 0 or node.count_publishers(
@@ -154,7 +158,8 @@ def main(argv=None):
     node_p50 = float(reported.get('latency_p50_s', 'nan')) * 1000
     processing_p50 = float(reported.get('processing_p50_s', 'nan')) * 1000
     print(json.dumps({
-        'benchmark': 'person', 'frames_sent': count, 'fps_in': args.fps,
+        'benchmark': 'person', 'inference_threads': args.inference_threads,
+        'frames_sent': count, 'fps_in': args.fps,
         'frames_answered': len(answered), 'output_rate_hz': round(len(answered) / elapsed, 2),
         'dropped_by_node': int(reported.get('dropped', -1)),
         'node_latency_p50_ms': round(node_p50, 1),
