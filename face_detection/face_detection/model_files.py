@@ -35,8 +35,9 @@ def open_session(path: Union[str, Path], threads: int = 1) -> onnxruntime.Infere
     options = onnxruntime.SessionOptions()
     options.intra_op_num_threads = threads
     options.inter_op_num_threads = 1
-    # errors only: the converted CenterFace lists its weights as graph inputs, and
-    # onnxruntime warns once for each of them
+    # idle worker threads sleep instead of spinning: the detector's and the head-pose
+    # model's pools (and the other nodes') share the robot PC's few cores
+    options.add_session_config_entry('session.intra_op.allow_spinning', '0')
     options.log_severity_level = 3
     try:
         return onnxruntime.InferenceSession(str(path), sess_options=options,
