@@ -78,7 +78,9 @@ def test_replayed_sentences_in_fan_noise_are_transcribed(tmp_path):
     params.write_text('speech_recognition:\n  ros__parameters:\n    action_server: false\n')
     result = replay('--bag', bag, '--out', tmp_path / 'out', '--nodes', 'speech_recognition',
                     '--params-file', default_params_file(NODES['speech_recognition']),
-                    '--params-file', params, '--rate', '3', timeout=240)
+                    # recorded speed: faster, a busy 2-core machine loses best-effort audio
+                    # messages, and a lost message rightly ends the utterance in progress
+                    '--params-file', params, '--rate', '1', timeout=240)
     assert result.returncode == 0, result.stdout + result.stderr
     truth = json.loads((tmp_path / 'asr_utterances.truth.json').read_text())
     references = [segment['text'] for segment in truth['audio']['segments']]
