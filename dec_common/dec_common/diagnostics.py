@@ -1,6 +1,7 @@
 """A node's health on /diagnostics at 1 Hz (diagnostic_msgs), as ROS tools expect."""
 
-from typing import Callable, Dict, Tuple
+import statistics
+from typing import Callable, Dict, Iterable, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
@@ -33,3 +34,11 @@ class DiagnosticsPublisher:
 
 def _text(value: object) -> str:
     return f'{value:.3f}' if isinstance(value, float) else str(value)
+
+
+def percentiles(samples: Iterable[float]) -> Tuple[float, float]:
+    """(median, 95th percentile) of `samples`, zeros when there are none."""
+    ordered = sorted(samples)
+    if not ordered:
+        return 0.0, 0.0
+    return statistics.median(ordered), ordered[int(0.95 * (len(ordered) - 1))]

@@ -6,7 +6,6 @@ the camera input's worker thread (newest pair only), so receiving never waits; p
 answers arrive on their own callback group meanwhile.
 """
 
-import statistics
 import time
 from collections import deque
 from pathlib import Path
@@ -21,7 +20,7 @@ from sensor_msgs.msg import Image
 
 from dec_common import image_codec
 from dec_common.camera_input import WARNING_PERIOD_S, RgbdFrame, RgbdInput, camera_topics
-from dec_common.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher
+from dec_common.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, percentiles
 from dec_common.models import resolve_model
 from dec_common.node_runner import StartupError
 from dec_common.parameters import declare_parameters
@@ -126,9 +125,7 @@ class FaceDetectionNode(Node):
         self._debug.publish(msg)
 
     def _health(self):
-        latencies = sorted(self._latencies)
-        p50 = statistics.median(latencies) if latencies else 0.0
-        p95 = latencies[int(0.95 * (len(latencies) - 1))] if latencies else 0.0
+        p50, p95 = percentiles(self._latencies)
         values = dict(self._input.counts, **self.counts, dropped=self._input.dropped,
                       latency_p50_s=p50, latency_p95_s=p95)
         if p50 > STALLED_FRAME_S:

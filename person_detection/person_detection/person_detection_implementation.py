@@ -4,7 +4,6 @@ Wiring only; the work is in detectors, tracking, localization and debug_view. Fr
 processed on the camera input's worker thread (newest pair only), so receiving never waits.
 """
 
-import statistics
 import time
 from collections import deque
 from pathlib import Path
@@ -16,7 +15,7 @@ from sensor_msgs.msg import Image
 
 from dec_common import image_codec
 from dec_common.camera_input import RgbdFrame, RgbdInput, camera_topics
-from dec_common.diagnostics import OK, WARN, DiagnosticsPublisher
+from dec_common.diagnostics import OK, WARN, DiagnosticsPublisher, percentiles
 from dec_common.models import resolve_model
 from dec_common.node_runner import StartupError
 from dec_common.parameters import declare_parameters
@@ -98,8 +97,8 @@ class PersonDetectionNode(Node):
             publisher.publish(msg)
 
     def _health(self):
-        p50, p95 = _percentiles(self._latencies)
-        processing_p50, _ = _percentiles(self._processing)
+        p50, p95 = percentiles(self._latencies)
+        processing_p50, _ = percentiles(self._processing)
         values = dict(self._input.counts, published=self._published,
                       dropped=self._input.dropped, latency_p50_s=p50, latency_p95_s=p95,
                       processing_p50_s=processing_p50)
@@ -112,14 +111,6 @@ class PersonDetectionNode(Node):
         if hasattr(self, '_input'):
             self._input.close()
         super().destroy_node()
-
-
-def _percentiles(samples):
-    """(median, 95th percentile) of `samples`, zeros when there are none."""
-    ordered = sorted(samples)
-    if not ordered:
-        return 0.0, 0.0
-    return statistics.median(ordered), ordered[int(0.95 * (len(ordered) - 1))]
 
 
 def _point(xyz) -> Point:
