@@ -23,7 +23,6 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.node import Node
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float32, String
 from std_srvs.srv import SetBool
 
@@ -37,14 +36,14 @@ from speech_event.listen_goal import SPEECH, TRANSCRIBING, WAITING, ListenGoal
 from speech_event.recognition_diagnostics import RecognitionStats, diagnostic_array
 from speech_event.segment_transcriber import SegmentTranscriber
 from speech_event.speech_event_parameters import SPEECH_RECOGNITION_PARAMETERS
+from speech_event.audio_qos import audio_subscription_qos
 from speech_event.speech_front_end import SpeechFrontEnd
 from speech_event.speech_segmenter import (SegmentDiscarded, SegmentEnded, SpeechPaused,
                                            SpeechResumed, SpeechStarted)
 
-# Sensor-data QoS (best effort), deep enough for a few seconds of audio should the callback
-# be held up (4096-sample messages come at 11.7 Hz).
-AUDIO_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50,
-                       reliability=ReliabilityPolicy.BEST_EFFORT)
+# Sensor-data QoS, deep enough for a few seconds of audio should the callback be held up
+# (4096-sample messages come at 11.7 Hz).
+AUDIO_QOS = audio_subscription_qos(depth=50)
 # Driver stamps jitter; a jump larger than this is audio lost or repeated: the stream restarts.
 GAP_TOLERANCE_S = 0.1
 WARNING_THROTTLE_S = 5.0
