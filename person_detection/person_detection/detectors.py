@@ -141,7 +141,7 @@ class Detector:
 
     def detect(self, bgr: np.ndarray, confidence_threshold: float,
                class_filter: Optional[np.ndarray], iou_threshold: float) -> sv.Detections:
-        tensor, transform = self._prepare(bgr)
+        tensor, transform = self.prepare(bgr)
         outputs = self.session.run(None, {self.input_name: tensor})
         boxes, scores, class_ids = self._decode(outputs, confidence_threshold)
         if class_filter is not None:
@@ -153,7 +153,7 @@ class Detector:
                              confidence=scores[kept].astype(np.float32),
                              class_id=class_ids[kept].astype(int))
 
-    def _prepare(self, bgr: np.ndarray) -> Tuple[np.ndarray, InputTransform]:
+    def prepare(self, bgr: np.ndarray) -> Tuple[np.ndarray, InputTransform]:
         """The network input for `bgr`, and how to map boxes back."""
         raise NotImplementedError
 
@@ -166,7 +166,7 @@ class Detector:
 class YoloDetector(Detector):
     """Ultralytics YOLO11 / YOLOv8 ONNX export: [1, 4 + classes, N]."""
 
-    def _prepare(self, bgr):
+    def prepare(self, bgr):
         return letterbox(bgr, self.input_width, self.input_height)
 
     def _decode(self, outputs, threshold):
@@ -191,7 +191,7 @@ class NanoDetDetector(Detector):
             centres = (np.stack([xs.ravel(), ys.ravel()], axis=1) + 0.5) * stride
             self._grids[cells_x * cells_y] = (stride, centres.astype(np.float32))
 
-    def _prepare(self, bgr):
+    def prepare(self, bgr):
         return resize_normalised(bgr, self.input_width, self.input_height, NANODET_MEAN_BGR,
                                  NANODET_STD_BGR)
 

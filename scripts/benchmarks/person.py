@@ -56,7 +56,7 @@ def bare_inference_ms(frames, threads):
     detector.warm_up()
     times = []
     for bgr, _depth in frames:
-        tensor, _ = detector._prepare(bgr)
+        tensor, _ = detector.prepare(bgr)
         started = time.perf_counter()
         detector.session.run(None, {detector.input_name: tensor})
         times.append((time.perf_counter() - started) * 1000)
