@@ -1,5 +1,13 @@
 """Start, spin and stop nodes: the body of every `<pkg>_application.py` (one node) and of
-launch_all's in-one-process stack (several nodes on one executor)."""
+launch_all's in-one-process stack (several nodes, each on an executor thread of its own).
+
+A node's heavy work runs on its own worker threads, so its executor only receives and
+dispatches: a SingleThreadedExecutor. A node whose callbacks wait (an action goal waiting
+for speech) sets `CONCURRENT_CALLBACKS = True` and gets a MultiThreadedExecutor. Only those:
+rclpy's MultiThreadedExecutor re-dispatches callbacks still queued in its thread pool and
+then polls without waiting (ros2/rclpy#1452, fixed by #1547 after Humble); measured in
+person_detection at 15 fps, its spin thread took 40 % of a core and slowed inference.
+"""
 
 import signal
 import sys
@@ -7,7 +15,8 @@ import threading
 from typing import Callable, Dict, List, Optional
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import (Executor, ExternalShutdownException, MultiThreadedExecutor,
+                              SingleThreadedExecutor)
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
@@ -48,7 +57,7 @@ def run_node(node_factory: Callable[[], Node], args: Optional[List[str]] = None)
 
 def run_nodes(node_factories: Dict[str, Callable[[], Node]],
               args: Optional[List[str]] = None) -> int:
-    """run_node for several nodes, created in order and spun on one executor.
+    """run_node for several nodes, created in order, each spun on its own executor thread.
 
     A start-up failure names the node (its key) and destroys the nodes already created.
     """
@@ -80,24 +89,52 @@ def run_nodes(node_factories: Dict[str, Callable[[], Node]],
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, lambda _signum, _frame: stop_requested.set())
 
-    # Several threads, so that a node's heavy work in one callback group never delays the
-    # callbacks that receive messages in another.
-    executor = MultiThreadedExecutor()
-    for node in nodes:
-        executor.add_node(node)
+    executors = [_executor_for(node) for node in nodes]
+    failures: List[BaseException] = []
+    spinners = [threading.Thread(target=_spin, args=(executor, stop_requested, failures),
+                                 name=f'spin-{node.get_name()}', daemon=True)
+                for node, executor in zip(nodes, executors)]
+    for spinner in spinners:
+        spinner.start()
+    try:
+        while rclpy.ok() and not stop_requested.wait(_STOP_POLL_S):
+            pass
+    finally:
+        stop_requested.set()
+        for node in nodes:
+            node.get_logger().info('shutting down')
+            if hasattr(node, 'on_stop_requested'):
+                node.on_stop_requested()
+        for spinner in spinners:
+            spinner.join()
+        for executor in executors:
+            executor.shutdown()
+        _destroy_and_shut_down(nodes)
+    if failures:
+        raise failures[0]   # a callback's exception ends the process, as rclpy.spin would
+    return 0
+
+
+def _executor_for(node: Node) -> Executor:
+    if getattr(node, 'CONCURRENT_CALLBACKS', False):
+        executor: Executor = MultiThreadedExecutor()
+    else:
+        executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    return executor
+
+
+def _spin(executor: Executor, stop_requested: threading.Event,
+          failures: List[BaseException]) -> None:
     try:
         while rclpy.ok() and not stop_requested.is_set():
             executor.spin_once(timeout_sec=_STOP_POLL_S)
     except ExternalShutdownException:
         pass
+    except BaseException as error:  # noqa: BLE001 - handed to the main thread
+        failures.append(error)
     finally:
-        for node in nodes:
-            node.get_logger().info('shutting down')
-            if hasattr(node, 'on_stop_requested'):
-                node.on_stop_requested()
-        executor.shutdown()
-        _destroy_and_shut_down(nodes)
-    return 0
+        stop_requested.set()
 
 
 def _named(label: str) -> str:

@@ -1,5 +1,5 @@
-"""The whole stack in one process, on one MultiThreadedExecutor (an rclpy component
-container): where there is no `ros2 launch`, and on the robot to save memory.
+"""The whole stack in one process, each node on an executor thread of its own (like an rclpy
+component container): where there is no `ros2 launch`, and on the robot to save memory.
 
     launch_all [--nodes all|a,b,...] [--camera C] [--audio-topic T]
                [--person-params F] [--face-params F] [--speech-params F] [--ros-args ...]

@@ -55,6 +55,9 @@ DIAGNOSTICS_PERIOD_S = 1.0
 
 class SpeechRecognitionNode(Node):
 
+    # an action goal's callback waits for speech while audio keeps arriving (node_runner)
+    CONCURRENT_CALLBACKS = True
+
     def __init__(self):
         super().__init__('speech_recognition')
         self._stop_requested = threading.Event()
