@@ -33,7 +33,8 @@ class DiagnosticsPublisher:
 
 
 def _text(value: object) -> str:
-    return f'{value:.3f}' if isinstance(value, float) else str(value)
+    # six significant digits: latencies in seconds keep their microseconds
+    return f'{value:.6g}' if isinstance(value, float) else str(value)
 
 
 def percentiles(samples: Iterable[float]) -> Tuple[float, float]:

@@ -21,6 +21,7 @@ class ImageFormatError(ValueError):
 
 
 def _pixels(encoding, height, width, step, data, channels, dtype) -> np.ndarray:
+    """The pixels as [H, W, C], a read-only view of `data` where its rows are contiguous."""
     if height <= 0 or width <= 0:
         raise ImageFormatError(f'empty {encoding} image ({width}x{height})')
     itemsize = np.dtype(dtype).itemsize
@@ -31,6 +32,9 @@ def _pixels(encoding, height, width, step, data, channels, dtype) -> np.ndarray:
     if buffer.size < step * height:
         raise ImageFormatError(f'{encoding} image {width}x{height} needs {step * height} bytes, '
                                f'got {buffer.size} (truncated?)')
+    if step == row_bytes:
+        # no copy: every decoder below makes its output in one pass from this view
+        return buffer[:step * height].view(dtype).reshape(height, width, channels)
     rows = buffer[:step * height].reshape(height, step)[:, :row_bytes]
     return rows.copy().view(dtype).reshape(height, width, channels)
 
@@ -44,7 +48,7 @@ def decode_color(encoding: str, height: int, width: int, step: int, data) -> np.
     pixels = _pixels(encoding, height, width, step, data, channels, np.uint8)
     conversion = {'rgb8': cv2.COLOR_RGB2BGR, 'bgra8': cv2.COLOR_BGRA2BGR,
                   'rgba8': cv2.COLOR_RGBA2BGR, 'mono8': cv2.COLOR_GRAY2BGR}.get(encoding)
-    return cv2.cvtColor(pixels, conversion) if conversion is not None else pixels[:, :, :3]
+    return cv2.cvtColor(pixels, conversion) if conversion is not None else pixels.copy()
 
 
 def decode_depth(encoding: str, height: int, width: int, step: int, data,
@@ -62,8 +66,8 @@ def decode_depth(encoding: str, height: int, width: int, step: int, data,
 
 def _to_metres(pixels: np.ndarray) -> np.ndarray:
     if pixels.dtype == np.uint16:
-        return pixels.astype(np.float32) * 0.001
-    metres = pixels.astype(np.float32)
+        return np.multiply(pixels, np.float32(0.001), dtype=np.float32)
+    metres = pixels.astype(np.float32)   # a copy, also of a float32 view
     metres[~np.isfinite(metres) | (metres < 0)] = 0.0
     return metres
 

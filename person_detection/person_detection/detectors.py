@@ -14,6 +14,7 @@ NMS, and NMS runs per class with its own IoU threshold.
 """
 
 import ast
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional, Sequence, Tuple
@@ -78,8 +79,11 @@ def resize_normalised(bgr: np.ndarray, width: int, height: int, mean: Sequence[f
     """The network input [1, 3, height, width]: the image resized, (BGR - mean) / std."""
     image_h, image_w = bgr.shape[:2]
     resized = cv2.resize(bgr, (width, height), interpolation=cv2.INTER_LINEAR)
-    planes = cv2.dnn.blobFromImage(resized, 1.0, mean=tuple(mean))   # [1, 3, H, W], BGR
-    planes *= (1.0 / np.asarray(std, np.float32)).reshape(1, 3, 1, 1)
+    planes = np.empty((1, 3, height, width), np.float32)
+    for channel, plane in enumerate(cv2.split(resized)):
+        # x / std - mean / std in one pass per plane (half the time of blobFromImage + scale)
+        cv2.addWeighted(plane, 1.0 / std[channel], plane, 0.0, -mean[channel] / std[channel],
+                        dst=planes[0, channel], dtype=cv2.CV_32F)
     return planes, InputTransform(width / image_w, height / image_h)
 
 
@@ -106,6 +110,14 @@ def nms_per_class(boxes: np.ndarray, scores: np.ndarray, class_ids: np.ndarray,
     return np.array(kept, dtype=int).reshape(-1)
 
 
+def _rows_reaching(scores: np.ndarray, threshold: float) -> np.ndarray:
+    """Indices of the rows of `scores` [N, classes] with a score >= threshold, ascending.
+
+    One comparison over all scores, much faster than a per-row max (numpy reduces short
+    rows slowly: 0.27 ms against 0.04 ms for NanoDet's 2704 x 80)."""
+    return np.unique(np.flatnonzero(scores.ravel() >= threshold) // scores.shape[1])
+
+
 def load_session(path: Path, threads: int = 0) -> onnxruntime.InferenceSession:
     """An ONNX Runtime CPU session; a missing or broken file raises ModelError naming it."""
     path = Path(path)
@@ -130,6 +142,7 @@ class Detector:
     def __init__(self, session: onnxruntime.InferenceSession, class_names: Sequence[str]):
         self.session = session
         self.class_names = tuple(class_names)
+        self.last_inference_s = 0.0   # session.run of the last detect(), for /diagnostics
         model_input = session.get_inputs()[0]
         self.input_name = model_input.name
         self.input_height, self.input_width = int(model_input.shape[2]), int(model_input.shape[3])
@@ -142,7 +155,9 @@ class Detector:
     def detect(self, bgr: np.ndarray, confidence_threshold: float,
                class_filter: Optional[np.ndarray], iou_threshold: float) -> sv.Detections:
         tensor, transform = self.prepare(bgr)
+        started = time.perf_counter()
         outputs = self.session.run(None, {self.input_name: tensor})
+        self.last_inference_s = time.perf_counter() - started
         boxes, scores, class_ids = self._decode(outputs, confidence_threshold)
         if class_filter is not None:
             keep = np.isin(class_ids, class_filter)
@@ -171,12 +186,12 @@ class YoloDetector(Detector):
 
     def _decode(self, outputs, threshold):
         predictions = outputs[0][0]                       # [4 + classes, N]
-        class_ids = predictions[4:].argmax(axis=0)
-        scores = predictions[4:][class_ids, np.arange(predictions.shape[1])]
-        keep = scores >= threshold
-        centre, size = predictions[:2, keep].T, predictions[2:4, keep].T
-        return (np.hstack([centre - size / 2, centre + size / 2]), scores[keep],
-                class_ids[keep])
+        # along the contiguous axis: a fast reduction, unlike NanoDet's rows below
+        candidates = predictions[:, (predictions[4:] >= threshold).any(axis=0)]
+        class_ids = candidates[4:].argmax(axis=0)
+        centre, size = candidates[:2].T, candidates[2:4].T
+        return (np.hstack([centre - size / 2, centre + size / 2]),
+                candidates[4 + class_ids, np.arange(candidates.shape[1])], class_ids)
 
 
 class NanoDetDetector(Detector):
@@ -203,9 +218,9 @@ class NanoDetDetector(Detector):
         for cells, (stride, centres) in self._grids.items():
             score_map, distribution = sorted(by_shape[cells],
                                              key=lambda a: a.shape[1] != len(self.class_names))
-            ids = score_map.argmax(axis=1)
-            best = score_map[np.arange(cells), ids]
-            keep = best >= threshold     # the distance softmax only where it is needed
+            keep = _rows_reaching(score_map, threshold)  # the rest is decoded only here
+            ids = score_map[keep].argmax(axis=1)
+            best = score_map[keep, ids]
             bins = distribution[keep].reshape(-1, 4, distribution.shape[1] // 4)
             weights = np.exp(bins - bins.max(axis=2, keepdims=True))
             weights /= weights.sum(axis=2, keepdims=True)
@@ -213,8 +228,8 @@ class NanoDetDetector(Detector):
             kept_centres = centres[keep]
             boxes.append(np.hstack([kept_centres - distances[:, :2],
                                     kept_centres + distances[:, 2:]]))
-            class_ids.append(ids[keep])
-            scores.append(best[keep])
+            class_ids.append(ids)
+            scores.append(best)
         return np.vstack(boxes), np.concatenate(scores), np.concatenate(class_ids)
 
 

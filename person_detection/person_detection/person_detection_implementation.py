@@ -60,6 +60,7 @@ class PersonDetectionNode(Node):
             self._depth_debug = self.create_publisher(Image, '/personDetection/depth_debug', 1)
         self._latencies = deque(maxlen=300)   # receipt -> publish, seconds
         self._processing = deque(maxlen=300)  # decoding -> publish, seconds
+        self._inference = deque(maxlen=300)   # session.run alone, seconds
         self._published = 0
         self._diagnostics = DiagnosticsPublisher(self, self._health, hardware_id=model_path.name)
         topics = camera_topics(self.config.camera, self.config.useCompressed,
@@ -81,6 +82,7 @@ class PersonDetectionNode(Node):
         published = time.monotonic()
         self._latencies.append(published - frame.received)
         self._processing.append(published - frame.started)
+        self._inference.append(self._detector.last_inference_s)
         self._published += 1
         if self.config.verboseMode:
             self._publish_debug(frame, objects)
@@ -99,9 +101,10 @@ class PersonDetectionNode(Node):
     def _health(self):
         p50, p95 = percentiles(self._latencies)
         processing_p50, _ = percentiles(self._processing)
+        inference_p50, _ = percentiles(self._inference)
         values = dict(self._input.counts, published=self._published,
                       dropped=self._input.dropped, latency_p50_s=p50, latency_p95_s=p95,
-                      processing_p50_s=processing_p50)
+                      processing_p50_s=processing_p50, inference_p50_s=inference_p50)
         if p50 > SLOW_FRAME_S:
             return WARN, f'slow: median frame latency {p50 * 1000:.0f} ms', values
         return OK, 'ok', values

@@ -9,7 +9,9 @@ Frames are the people_walk scene (three people), looped. Measured:
   - `node_processing_p50_ms`: from the worker taking the frame up to publication (decoding,
     detection, tracking, depth, message);
   - `round_trip_*`: publication of the colour image here to arrival of the answer here;
-  - `inference_p50_ms`: session.run alone on the same frames, pre-processed;
+  - `node_inference_p50_ms`: session.run inside the node, as it reports it;
+  - `inference_p50_ms`: session.run alone on the same frames, pre-processed, before and
+    after the node's run (both medians shown too);
   - the ratio node processing p50 / inference p50 (target <= 1.15), the output rate, the frames
     dropped (newest-frame policy), the node's CPU use (per cent of one core), and whether
     latency grew over the run (p95 of the last third against the first third).
@@ -51,16 +53,18 @@ def scene_frames():
     return [(frame.rgb[:, :, ::-1].copy(), frame.depth) for frame in rgbd_scene.render(scenario)]
 
 
-def bare_inference_ms(frames, threads):
+def bare_inference_ms(frames, threads, passes=2):
+    """session.run alone on every frame, `passes` times: the times in ms."""
     detector = load_detector(MODEL, threads)
     detector.warm_up()
     times = []
-    for bgr, _depth in frames:
-        tensor, _ = detector.prepare(bgr)
-        started = time.perf_counter()
-        detector.session.run(None, {detector.input_name: tensor})
-        times.append((time.perf_counter() - started) * 1000)
-    return statistics.median(times)
+    for _ in range(passes):
+        for bgr, _depth in frames:
+            tensor, _ = detector.prepare(bgr)
+            started = time.perf_counter()
+            detector.session.run(None, {detector.input_name: tensor})
+            times.append((time.perf_counter() - started) * 1000)
+    return times
 
 
 def cpu_seconds(pid):
@@ -88,7 +92,8 @@ def main(argv=None):
                              '(0: its choice, the packaged configuration)')
     args = parser.parse_args(argv)
     frames = scene_frames()
-    inference_ms = bare_inference_ms(frames, args.inference_threads)
+    # before and after the node's run, so that a drift of the machine's speed shows
+    inference_before = bare_inference_ms(frames, args.inference_threads)
 
     rclpy.init()
     node = rclpy.create_node('person_benchmark')
@@ -153,6 +158,8 @@ def main(argv=None):
         node.destroy_node()
         rclpy.shutdown()
 
+    inference_after = bare_inference_ms(frames, args.inference_threads)
+    inference_ms = statistics.median(inference_before + inference_after)
     latencies = [latency for _, latency in answered]
     third = max(len(latencies) // 3, 1)
     node_p50 = float(reported.get('latency_p50_s', 'nan')) * 1000
@@ -165,9 +172,12 @@ def main(argv=None):
         'node_latency_p50_ms': round(node_p50, 1),
         'node_latency_p95_ms': round(float(reported.get('latency_p95_s', 'nan')) * 1000, 1),
         'node_processing_p50_ms': round(processing_p50, 1),
+        'node_inference_p50_ms': round(float(reported.get('inference_p50_s', 'nan')) * 1000, 1),
         'round_trip_p50_ms': round(statistics.median(latencies) * 1000, 1),
         'round_trip_p95_ms': round(percentile(latencies, 0.95) * 1000, 1),
         'inference_p50_ms': round(inference_ms, 1),
+        'inference_p50_before_after_ms': [round(statistics.median(inference_before), 1),
+                                          round(statistics.median(inference_after), 1)],
         'overhead_ratio': round(processing_p50 / inference_ms, 3),
         'p95_first_third_ms': round(percentile(latencies[:third], 0.95) * 1000, 1),
         'p95_last_third_ms': round(percentile(latencies[-third:], 0.95) * 1000, 1),
