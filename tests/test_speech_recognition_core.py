@@ -11,7 +11,7 @@ from conftest import WORKSPACE
 from dec_bags import audio_scene
 from dec_bags.word_error_rate import word_error_rate, word_errors, words
 from speech_event.listen_goal import SPEECH, TRANSCRIBING, WAITING, ListenGoal
-from speech_event.segment_transcriber import SegmentTranscriber, WhisperTranscriber
+from speech_event.segment_transcriber import Context, SegmentTranscriber, WhisperTranscriber
 from speech_event.speech_segmenter import (Segment, SegmentEnded, SpeechPaused,
                                            SpeechResumed)
 from speech_event.streaming_resampler import StreamingResampler
@@ -115,6 +115,76 @@ def test_the_denoiser_runs_before_whisper():
     transcriber.handle(SegmentEnded(_segment(1, 16000), 'silence')).result(10)
     assert whisper.calls == [100]
     transcriber.shutdown()
+
+
+class _ContextWhisper:
+    """Stands in for Whisper: records the context it was given with each utterance."""
+
+    def __init__(self):
+        self.contexts = []
+
+    def __call__(self, audio, context=None):
+        self.contexts.append(None if context is None else (context.text, len(context.audio)))
+        return f'utterance {len(self.contexts)}'
+
+
+def _after(segment, gap_s, seconds=1.0, number=None):
+    """A segment beginning `gap_s` after `segment` ended."""
+    return _segment(number or segment.number + 1,
+                    segment.end_sample + int((gap_s + seconds) * 16000), seconds)
+
+
+def test_an_utterance_soon_after_another_is_transcribed_with_it_as_context():
+    whisper = _ContextWhisper()
+    transcriber = SegmentTranscriber(whisper, context_window_s=5.0)
+    first = _segment(1, 16000)
+    transcriber.handle(SegmentEnded(first, 'silence')).result(10)
+    second = _after(first, gap_s=2.0, seconds=2.0)
+    transcriber.handle(SpeechPaused(second))            # the early job gets the context too
+    assert transcriber.handle(SegmentEnded(second, 'silence')).result(10).text == 'utterance 2'
+    late = _after(second, gap_s=6.0)                     # beyond the window: alone
+    transcriber.handle(SegmentEnded(late, 'silence')).result(10)
+    transcriber.shutdown()
+    assert whisper.contexts == [None, ('utterance 1', 16000), None]
+
+
+def test_no_context_after_a_stream_restart_or_when_disabled():
+    whisper = _ContextWhisper()
+    transcriber = SegmentTranscriber(whisper, context_window_s=5.0)
+    transcriber.handle(SegmentEnded(_segment(1, 5 * 16000), 'silence')).result(10)
+    # a reset (gap in the audio) starts stream positions again from 0
+    transcriber.handle(SegmentEnded(_segment(2, 16000), 'silence')).result(10)
+    transcriber.shutdown()
+    disabled = SegmentTranscriber(whisper)
+    first = _segment(1, 16000)
+    disabled.handle(SegmentEnded(first, 'silence')).result(10)
+    disabled.handle(SegmentEnded(_after(first, gap_s=0.5), 'silence')).result(10)
+    disabled.shutdown()
+    assert whisper.contexts == [None, None, None, None]
+
+
+def test_a_withdrawn_early_transcription_is_never_context():
+    whisper = _ContextWhisper()
+    transcriber = SegmentTranscriber(whisper, context_window_s=5.0)
+    first = _segment(1, 16000)
+    transcriber.handle(SpeechPaused(first))      # announced, then the speaker goes on
+    transcriber.handle(SpeechResumed(1))
+    later = _after(first, gap_s=1.0)
+    assert transcriber.handle(SegmentEnded(later, 'silence')).result(10).text
+    transcriber.shutdown()
+    # the early job may or may not have run before it was withdrawn; either way it gave none
+    assert whisper.contexts[-1] is None and set(whisper.contexts) == {None}
+
+
+def test_whisper_keeps_only_the_words_after_the_context():
+    whisper = WhisperTranscriber(str(WHISPER_TINY), 'cpu', 'int8', 'en', local_files_only=True)
+    first, second = 'please follow me', 'thank you very much'
+    speech = [resample_poly(audio_scene.speak(text), 1, 3).astype(np.float32) * 0.3
+              for text in (first, second)]
+    pause = np.zeros(8000, np.float32)
+    context = Context(np.concatenate([speech[0], pause]), whisper(speech[0]), 16000)
+    assert word_error_rate([first], [context.text]) == 0
+    assert word_error_rate([second], [whisper(speech[1], context)]) <= 0.25
 
 
 def test_a_goal_follows_its_own_segment_only():

@@ -1,6 +1,7 @@
 """Speech recognition latency, accuracy and cost: the node against faster-whisper's own VAD.
 
-    scripts/bench asr [--seeds 2] [--noise-cleaning] [--noise-s 20] [--log-dir DIR]
+    scripts/bench asr [--seeds 2] [--noise-cleaning] [--context-window-s S] [--noise-s 20]
+                      [--log-dir DIR]
 
 The generated set (dec_bags.audio_scene.asr_utterances: 12 requests of 1.5-4.5 s, 2 s
 apart, Pepper's recorded fan noise at 10 dB SNR, one recording per seed) is sent as naoqi
@@ -31,8 +32,10 @@ import tempfile
 import threading
 import time
 from pathlib import Path
+from typing import Optional
 
 import numpy as np
+import yaml
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from naoqi_bridge_msgs.msg import AudioBuffer
@@ -56,7 +59,7 @@ FRONT_LEFT = list(audio_scene.MICROPHONES).index('FRONT_LEFT')   # the node's ch
 class NodeUnderTest:
     """The node as a process, fed and listened to from here."""
 
-    def __init__(self, noise_cleaning: bool, log_dir: Path):
+    def __init__(self, noise_cleaning: bool, context_window_s: Optional[float], log_dir: Path):
         rclpy.init()
         self.ros = rclpy.create_node('asr_benchmark')
         self.texts = []                       # (arrival time, text)
@@ -71,8 +74,11 @@ class NodeUnderTest:
         self._spin = threading.Thread(target=self._executor.spin, daemon=True)
         self._spin.start()
         overrides = log_dir / 'benchmark.yaml'
+        context = '' if context_window_s is None else \
+            f'    context_window_s: {float(context_window_s)}\n'
         overrides.write_text('speech_recognition:\n  ros__parameters:\n    action_server: false\n'
-                             f'    noise_cleaning_enabled: {str(noise_cleaning).lower()}\n')
+                             f'    noise_cleaning_enabled: {str(noise_cleaning).lower()}\n'
+                             + context)
         self.process = start_node(SPEC, [default_params_file(SPEC), overrides], log_dir)
         wait_until_ready(self.ros, [self.process], 60)
         deadline = time.monotonic() + 30
@@ -151,6 +157,13 @@ def baseline(recordings):
     return hypotheses, latencies, processing
 
 
+def configured_context_window(override: Optional[float]) -> float:
+    if override is not None:
+        return override
+    configured = yaml.safe_load(Path(default_params_file(SPEC)).read_text())
+    return configured['speech_recognition']['ros__parameters']['context_window_s']
+
+
 def percentiles(values):
     values = np.array([v for v in values if v is not None])
     return {'p50': round(float(np.percentile(values, 50)), 3),
@@ -169,6 +182,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--seeds', type=int, default=2, help='recordings of the set (noise draws)')
     parser.add_argument('--noise-cleaning', action='store_true', help='run the denoiser')
+    parser.add_argument('--context-window-s', type=float,
+                        help='the node\'s context_window_s (default: its configuration\'s)')
     parser.add_argument('--noise-s', type=float, default=20.0, help='seconds of noise alone')
     parser.add_argument('--log-dir', type=Path, help='keep the node log here')
     args = parser.parse_args()
@@ -180,7 +195,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as temporary:
         log_dir = args.log_dir or Path(temporary)
         log_dir.mkdir(parents=True, exist_ok=True)
-        node = NodeUnderTest(args.noise_cleaning, log_dir)
+        node = NodeUnderTest(args.noise_cleaning, args.context_window_s, log_dir)
         try:
             hypotheses, latencies = [], []
             for audio, truth in recordings:
@@ -207,6 +222,7 @@ def main() -> None:
         'node': {
             'model': 'faster-whisper-tiny.en cpu int8',
             'noise_cleaning': args.noise_cleaning,
+            'context_window_s': configured_context_window(args.context_window_s),
             'latency_s': percentiles(latencies),
             'missed_sentences': sum(1 for h in hypotheses if not h),
             'wer': round(word_error_rate([' '.join(references)], [' '.join(hypotheses)]), 3),

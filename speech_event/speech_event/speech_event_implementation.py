@@ -69,7 +69,8 @@ class SpeechRecognitionNode(Node):
             config.intensity_threshold, on_noise=denoiser.observe_noise if denoiser else None)
         whisper = setup.load_whisper(config)
         whisper.warm_up()
-        self._transcriber = SegmentTranscriber(whisper, prepare=denoiser)
+        self._transcriber = SegmentTranscriber(whisper, prepare=denoiser,
+                                               context_window_s=config.context_window_s)
         self._continuity = ContinuityMonitor(GAP_TOLERANCE_S)
         self._stats = RecognitionStats()
         self._previous_counts = None
