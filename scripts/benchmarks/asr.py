@@ -52,14 +52,14 @@ from dec_bags.word_error_rate import word_error_rate
 
 SPEC = NODES['speech_recognition']
 MESSAGE_S = audio_scene.CHUNK_SAMPLES / audio_scene.FS
-WHISPER_DIR = audio_scene.WORKSPACE / 'speech_event' / 'models' / 'faster-whisper-tiny.en'
+MODELS_DIR = audio_scene.WORKSPACE / 'speech_event' / 'models'
 FRONT_LEFT = list(audio_scene.MICROPHONES).index('FRONT_LEFT')   # the node's channel 0
 
 
 class NodeUnderTest:
     """The node as a process, fed and listened to from here."""
 
-    def __init__(self, noise_cleaning: bool, context_window_s: Optional[float], log_dir: Path):
+    def __init__(self, noise_cleaning: bool, overrides: dict, log_dir: Path):
         rclpy.init()
         self.ros = rclpy.create_node('asr_benchmark')
         self.texts = []                       # (arrival time, text)
@@ -73,13 +73,11 @@ class NodeUnderTest:
         self._executor.add_node(self.ros)
         self._spin = threading.Thread(target=self._executor.spin, daemon=True)
         self._spin.start()
-        overrides = log_dir / 'benchmark.yaml'
-        context = '' if context_window_s is None else \
-            f'    context_window_s: {float(context_window_s)}\n'
-        overrides.write_text('speech_recognition:\n  ros__parameters:\n    action_server: false\n'
-                             f'    noise_cleaning_enabled: {str(noise_cleaning).lower()}\n'
-                             + context)
-        self.process = start_node(SPEC, [default_params_file(SPEC), overrides], log_dir)
+        parameters = dict(overrides, action_server=False, noise_cleaning_enabled=noise_cleaning)
+        overrides_file = log_dir / 'benchmark.yaml'
+        overrides_file.write_text(yaml.safe_dump(
+            {'speech_recognition': {'ros__parameters': parameters}}))
+        self.process = start_node(SPEC, [default_params_file(SPEC), overrides_file], log_dir)
         wait_until_ready(self.ros, [self.process], 60)
         deadline = time.monotonic() + 30
         while self._publisher.get_subscription_count() == 0 and time.monotonic() < deadline:
@@ -140,10 +138,10 @@ def assign(texts, started: float, segments):
     return [' '.join(h) for h in hypotheses], latencies
 
 
-def baseline(recordings):
+def baseline(recordings, model_name: str):
     """faster-whisper's own pipeline on each whole recording."""
     from faster_whisper import WhisperModel
-    model = WhisperModel(str(WHISPER_DIR), device='cpu', compute_type='int8',
+    model = WhisperModel(str(MODELS_DIR / model_name), device='cpu', compute_type='int8',
                          cpu_threads=os.cpu_count() or 0, local_files_only=True)
     hypotheses, latencies, processing = [], [], []
     for audio, truth in recordings:
@@ -157,11 +155,12 @@ def baseline(recordings):
     return hypotheses, latencies, processing
 
 
-def configured_context_window(override: Optional[float]) -> float:
+def configured(name: str, override):
+    """The node's parameter `name`: the override, else its packaged configuration's."""
     if override is not None:
         return override
-    configured = yaml.safe_load(Path(default_params_file(SPEC)).read_text())
-    return configured['speech_recognition']['ros__parameters']['context_window_s']
+    packaged = yaml.safe_load(Path(default_params_file(SPEC)).read_text())
+    return packaged['speech_recognition']['ros__parameters'][name]
 
 
 def percentiles(values):
@@ -184,6 +183,9 @@ def main() -> None:
     parser.add_argument('--noise-cleaning', action='store_true', help='run the denoiser')
     parser.add_argument('--context-window-s', type=float,
                         help='the node\'s context_window_s (default: its configuration\'s)')
+    parser.add_argument('--whisper-model-id',
+                        help='a model in speech_event/models/ (default: the configuration\'s); '
+                             'the baseline uses the same one')
     parser.add_argument('--noise-s', type=float, default=20.0, help='seconds of noise alone')
     parser.add_argument('--log-dir', type=Path, help='keep the node log here')
     args = parser.parse_args()
@@ -195,7 +197,10 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as temporary:
         log_dir = args.log_dir or Path(temporary)
         log_dir.mkdir(parents=True, exist_ok=True)
-        node = NodeUnderTest(args.noise_cleaning, args.context_window_s, log_dir)
+        overrides = {name: value for name, value in (
+            ('context_window_s', args.context_window_s),
+            ('whisper_model_id', args.whisper_model_id)) if value is not None}
+        node = NodeUnderTest(args.noise_cleaning, overrides, log_dir)
         try:
             hypotheses, latencies = [], []
             for audio, truth in recordings:
@@ -213,16 +218,17 @@ def main() -> None:
             diagnostics = node.diagnostics or {}
         finally:
             exit_code = node.close()
-    base_hypotheses, base_latencies, base_processing = baseline(recordings)
+    model_name = configured('whisper_model_id', args.whisper_model_id)
+    base_hypotheses, base_latencies, base_processing = baseline(recordings, model_name)
     audio_s = sum(truth['duration_s'] for _, truth in recordings)
     report = {
         'benchmark': 'asr',
         'set': f'{len(references)} sentences (asr_utterances x {args.seeds} seeds), fan noise '
                '10 dB SNR, front-left microphone',
         'node': {
-            'model': 'faster-whisper-tiny.en cpu int8',
+            'model': f'{model_name} cpu int8',
             'noise_cleaning': args.noise_cleaning,
-            'context_window_s': configured_context_window(args.context_window_s),
+            'context_window_s': configured('context_window_s', args.context_window_s),
             'latency_s': percentiles(latencies),
             'missed_sentences': sum(1 for h in hypotheses if not h),
             'wer': round(word_error_rate([' '.join(references)], [' '.join(hypotheses)]), 3),
