@@ -19,6 +19,9 @@ from dec_interfaces.msg import FaceDetection, PersonDetection
 
 class InterfacePeer(Node):
 
+    # the action's execute callback runs until cancelled; the cancel needs another thread
+    CONCURRENT_CALLBACKS = True
+
     def __init__(self):
         super().__init__('interface_peer')
         for kind, msg_type in (('person', PersonDetection), ('face', FaceDetection)):
