@@ -52,7 +52,8 @@ def soak(minutes: float, work: Path, scenario: str = 'sample') -> dict:
     node = rclpy.create_node('dec_soak')
     executor = SingleThreadedExecutor()
     executor.add_node(node)
-    threading.Thread(target=executor.spin, daemon=True).start()
+    spinner = threading.Thread(target=executor.spin, daemon=True)
+    spinner.start()
     process = start_stack(specs, params, work / 'logs')
     player = BagPlayer(node, bag, rate=1.0)
     try:
@@ -75,6 +76,8 @@ def soak(minutes: float, work: Path, scenario: str = 'sample') -> dict:
         exit_code = stop_node(process)
         player.close()
         executor.shutdown()
+        # a spin thread still waiting in rcl at interpreter exit aborts the process
+        spinner.join(5.0)
         node.destroy_node()
         rclpy.shutdown()
     log = process.log_path.read_text(errors='replace')
