@@ -19,9 +19,10 @@ from typing import List, Optional
 
 import numpy as np
 
-# Silence kept after the last speech: Whisper does better with a little, and the early
-# transcription starts once it has been heard.
-TRAILING_PAD_MS = 64
+# Silence kept after the last speech (one VAD chunk): Whisper does better with a little, and
+# the early transcription starts once it has been heard. On the benchmark set 32 ms and 64 ms
+# gave the same WER (15.8 / 16.2 %), none 23 %, 200 ms 25 %.
+TRAILING_PAD_MS = 32
 
 
 @dataclass(frozen=True)
