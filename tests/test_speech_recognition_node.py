@@ -5,6 +5,7 @@ error rate; noise and silence, bad buffers, gaps, pausing, an utterance over the
 import json
 import signal
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -66,9 +67,18 @@ def _set_enabled(ros, enabled):
 
 
 def _prob_count_after(listener, audio, before):
-    """Wait until the node has scored all of `audio` (one probability per 32 ms chunk)."""
+    """Wait until the node has scored all of `audio` (one probability per 32 ms chunk) and
+    no more probabilities come: a busy machine may still be delivering earlier audio's
+    when this test began, which would otherwise count as this audio's."""
     expected = before + audio.shape[1] // 3 // 512 - 1
     wait_for(lambda: len(listener.probabilities) >= expected, 30, what='the VAD to catch up')
+    seen = {'count': -1, 'since': time.monotonic()}
+
+    def quiet():
+        if len(listener.probabilities) != seen['count']:
+            seen.update(count=len(listener.probabilities), since=time.monotonic())
+        return time.monotonic() - seen['since'] >= 0.5
+    wait_for(quiet, 30, what='the VAD probabilities to stop coming')
 
 
 @needs_fan_recording
