@@ -155,12 +155,18 @@ def test_no_context_after_a_stream_restart_or_when_disabled():
     # a reset (gap in the audio) starts stream positions again from 0
     transcriber.handle(SegmentEnded(_segment(2, 16000), 'silence')).result(10)
     transcriber.shutdown()
+    restarted = SegmentTranscriber(whisper, context_window_s=5.0)
+    first = _segment(1, 16000)
+    restarted.handle(SegmentEnded(first, 'silence')).result(10)
+    restarted.forget_context()                 # positions after a restart can look recent
+    restarted.handle(SegmentEnded(_after(first, gap_s=0.5), 'silence')).result(10)
+    restarted.shutdown()
     disabled = SegmentTranscriber(whisper)
     first = _segment(1, 16000)
     disabled.handle(SegmentEnded(first, 'silence')).result(10)
     disabled.handle(SegmentEnded(_after(first, gap_s=0.5), 'silence')).result(10)
     disabled.shutdown()
-    assert whisper.contexts == [None, None, None, None]
+    assert whisper.contexts == [None] * 6
 
 
 def test_a_withdrawn_early_transcription_is_never_context():

@@ -130,6 +130,11 @@ class SegmentTranscriber:
             return final
         return None
 
+    def forget_context(self) -> None:
+        """The stream restarted (a gap, a pause): what came before is no one's context."""
+        with self._lock:
+            self._context = None
+
     def shutdown(self) -> None:
         self._worker.shutdown(wait=True, cancel_futures=True)
 
@@ -153,7 +158,8 @@ class SegmentTranscriber:
             return None
         gap = segment.end_sample - len(segment.audio) - context.end_sample
         fits = len(context.audio) + len(segment.audio) <= MAX_AUDIO_S * SAMPLE_RATE
-        # a negative gap: the stream restarted (a reset after a gap) since then
+        # positions restart with the stream, which forget_context() is told of; a negative
+        # gap is a restart it was not told of
         return context if 0 <= gap <= self._context_window and fits else None
 
     def _submit(self, segment: Segment) -> Future:

@@ -160,6 +160,7 @@ class SpeechRecognitionNode(Node):
 
     def _restart_stream(self) -> None:
         self._front_end.reset()
+        self._transcriber.forget_context()
         self._continuity = ContinuityMonitor(GAP_TOLERANCE_S)
 
     def _route(self, events) -> None:
