@@ -118,12 +118,16 @@ def test_the_denoiser_runs_before_whisper():
 
 
 class _ContextWhisper:
-    """Stands in for Whisper: records the context it was given with each utterance."""
+    """Stands in for Whisper: records the context it was given with each utterance; can be
+    held at a gate."""
 
     def __init__(self):
         self.contexts = []
+        self.gate = None
 
     def __call__(self, audio, context=None):
+        if self.gate is not None:
+            self.gate.wait(10)
         self.contexts.append(None if context is None else (context.text, len(context.audio)))
         return f'utterance {len(self.contexts)}'
 
@@ -159,8 +163,20 @@ def test_no_context_after_a_stream_restart_or_when_disabled():
     first = _segment(1, 16000)
     restarted.handle(SegmentEnded(first, 'silence')).result(10)
     restarted.forget_context()                 # positions after a restart can look recent
-    restarted.handle(SegmentEnded(_after(first, gap_s=0.5), 'silence')).result(10)
+    second = _after(first, gap_s=0.5)
+    restarted.handle(SegmentEnded(second, 'silence')).result(10)
     restarted.shutdown()
+    # a result that comes after a restart is not kept as context either
+    held = _ContextWhisper()
+    held.gate = threading.Event()
+    late = SegmentTranscriber(held, context_window_s=5.0)
+    pending = late.handle(SegmentEnded(first, 'silence'))
+    late.forget_context()
+    held.gate.set()
+    pending.result(10)
+    late.handle(SegmentEnded(second, 'silence')).result(10)
+    late.shutdown()
+    assert held.contexts == [None, None]
     disabled = SegmentTranscriber(whisper)
     first = _segment(1, 16000)
     disabled.handle(SegmentEnded(first, 'silence')).result(10)

@@ -10,8 +10,8 @@ the speaker goes on, the early result is thrown away.
 With a context window, an utterance that begins soon after the previous one ended is
 transcribed together with it: the previous audio first, its text forced as Whisper's prefix,
 and only what follows the prefix kept. The speaker's voice and the words before help the
-small models most (tiny.en on the benchmark set: 21.6 % -> 16.2 % WER), at the price of
-decoding the prefix again (0.44 -> 0.56 s per utterance on 2 cores).
+small models most (tiny.en on the benchmark set, in the node: 21.6 % -> 12.2 % WER), at the
+price of decoding the prefix again (0.44 -> 0.56 s per utterance on 2 cores).
 """
 
 import os
@@ -108,6 +108,7 @@ class SegmentTranscriber:
         self._early: Optional[tuple] = None          # (segment key, future)
         self._lock = threading.Lock()
         self._context: Optional[Context] = None      # the last final transcription
+        self._stream = 0                             # counts the stream restarts
         self.early_results_used = 0
 
     def handle(self, event) -> Optional[Future]:
@@ -126,7 +127,9 @@ class SegmentTranscriber:
                 if early is not None:
                     early[1].cancel()
                 final = self._submit(event.segment)
-            final.add_done_callback(self._remember)
+            with self._lock:
+                stream = self._stream
+            final.add_done_callback(lambda done: self._remember(done, stream))
             return final
         return None
 
@@ -134,6 +137,7 @@ class SegmentTranscriber:
         """The stream restarted (a gap, a pause): what came before is no one's context."""
         with self._lock:
             self._context = None
+            self._stream += 1     # a result still coming belongs to the old stream
 
     def shutdown(self) -> None:
         self._worker.shutdown(wait=True, cancel_futures=True)
@@ -143,12 +147,12 @@ class SegmentTranscriber:
             self._early[1].cancel()    # a job already running finishes and is ignored
             self._early = None
 
-    def _remember(self, future: Future) -> None:
+    def _remember(self, future: Future, stream: int) -> None:
         if future.cancelled() or future.exception() is not None:
             return
         context = future.result().as_context
-        if context.text:
-            with self._lock:
+        with self._lock:
+            if context.text and stream == self._stream:
                 self._context = context
 
     def _context_for(self, segment: Segment) -> Optional[Context]:
@@ -163,9 +167,11 @@ class SegmentTranscriber:
         return context if 0 <= gap <= self._context_window and fits else None
 
     def _submit(self, segment: Segment) -> Future:
-        return self._worker.submit(self._run, segment, self._context_for(segment))
+        return self._worker.submit(self._run, segment)
 
-    def _run(self, segment: Segment, context: Optional[Context]) -> Transcription:
+    def _run(self, segment: Segment) -> Transcription:
+        # chosen here, on the worker: the job before has finished and been remembered
+        context = self._context_for(segment)
         started = time.perf_counter()
         audio = segment.audio
         cleaned = self._prepare(audio) if self._prepare is not None else audio
