@@ -180,9 +180,12 @@ def test_no_context_after_a_stream_restart_or_when_disabled():
     disabled = SegmentTranscriber(whisper)
     first = _segment(1, 16000)
     disabled.handle(SegmentEnded(first, 'silence')).result(10)
-    disabled.handle(SegmentEnded(_after(first, gap_s=0.5), 'silence')).result(10)
+    soon = _after(first, gap_s=0.5)
+    disabled.handle(SegmentEnded(soon, 'silence')).result(10)
+    # the speech after a max_speech_duration_s cut follows with no gap at all
+    disabled.handle(SegmentEnded(_after(soon, gap_s=0.0), 'max_duration')).result(10)
     disabled.shutdown()
-    assert whisper.contexts == [None] * 6
+    assert whisper.contexts == [None] * 7
 
 
 def test_a_withdrawn_early_transcription_is_never_context():

@@ -158,7 +158,9 @@ class SegmentTranscriber:
     def _context_for(self, segment: Segment) -> Optional[Context]:
         with self._lock:
             context = self._context
-        if context is None:
+        # a window of 0 disables the context, also for a segment that follows with no gap
+        # (the speech after a max_speech_duration_s cut)
+        if context is None or self._context_window <= 0:
             return None
         gap = segment.end_sample - len(segment.audio) - context.end_sample
         fits = len(context.audio) + len(segment.audio) <= MAX_AUDIO_S * SAMPLE_RATE
