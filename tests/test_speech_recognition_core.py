@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.signal import resample_poly
 
-from conftest import WORKSPACE
+from conftest import WORKSPACE, wait_for
 from dec_bags import audio_scene
 from dec_bags.word_error_rate import word_error_rate, word_errors, words
 from speech_event.listen_goal import SPEECH, TRANSCRIBING, WAITING, ListenGoal
@@ -192,13 +192,14 @@ def test_a_withdrawn_early_transcription_is_never_context():
     whisper = _ContextWhisper()
     transcriber = SegmentTranscriber(whisper, context_window_s=5.0)
     first = _segment(1, 16000)
-    transcriber.handle(SpeechPaused(first))      # announced, then the speaker goes on
-    transcriber.handle(SpeechResumed(1))
+    transcriber.handle(SpeechPaused(first))      # announced ...
+    wait_for(lambda: whisper.contexts, 10, what='the early transcription')
+    transcriber.handle(SpeechResumed(1))         # ... done, then the speaker goes on
     later = _after(first, gap_s=1.0)
     assert transcriber.handle(SegmentEnded(later, 'silence')).result(10).text
     transcriber.shutdown()
-    # the early job may or may not have run before it was withdrawn; either way it gave none
-    assert whisper.contexts[-1] is None and set(whisper.contexts) == {None}
+    # the early job ran to the end, and still its text is not the later one's context
+    assert whisper.contexts == [None, None]
 
 
 def test_whisper_keeps_only_the_words_after_the_context():
