@@ -44,7 +44,7 @@ class Transcription:
     text: str
     audio_s: float       # duration of the audio transcribed
     compute_s: float     # denoising and Whisper
-    as_context: Optional[Context] = None
+    as_context: Context  # this utterance as the next one's context
 
 
 class UnsupportedLanguage(ValueError):
