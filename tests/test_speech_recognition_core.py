@@ -229,6 +229,9 @@ def test_a_goal_follows_its_own_segment_only():
     assert goal.status == SPEECH
     goal.segment_ended(_segment(5, 16000), future)
     assert goal.status == TRANSCRIBING and goal.transcription is future
+    # every status passed through is kept for the feedback, in order
+    assert goal.statuses == [WAITING, SPEECH, WAITING, SPEECH, TRANSCRIBING]
+    assert goal.statuses_after(3) == [SPEECH, TRANSCRIBING]
 
 
 def test_word_error_rate_counts_edits_after_normalising():

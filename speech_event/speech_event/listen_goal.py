@@ -3,7 +3,8 @@
 The goal's execute callback waits on it; the audio callback tells it about the segments:
 the first segment that opens while the goal waits (or the one in progress when the goal
 arrives) becomes the goal's segment; if that one is discarded as too short the goal waits
-again; when it ends, its transcription is on the way.
+again; when it ends, its transcription is on the way. Every status it passes through is kept,
+so the feedback reports each one even when the waiter wakes only after several changes.
 """
 
 import threading
@@ -20,6 +21,7 @@ class ListenGoal:
     def __init__(self):
         self._changed = threading.Condition()
         self.status = WAITING
+        self.statuses = [WAITING]      # every status taken, in order
         self.segment_number: Optional[int] = None
         self.transcription: Optional[Future] = None
 
@@ -27,20 +29,25 @@ class ListenGoal:
         with self._changed:
             if self.status == WAITING:
                 self.status, self.segment_number = SPEECH, number
-                self._changed.notify_all()
+                self._changed_to(SPEECH)
 
     def speech_discarded(self, number: int) -> None:
         with self._changed:
             if self.status == SPEECH and number == self.segment_number:
                 self.status, self.segment_number = WAITING, None
-                self._changed.notify_all()
+                self._changed_to(WAITING)
 
     def segment_ended(self, segment: Segment, transcription: Future) -> None:
         with self._changed:
             if self.status == SPEECH and segment.number == self.segment_number:
                 self.status, self.transcription = TRANSCRIBING, transcription
                 transcription.add_done_callback(lambda _future: self.wake())
-                self._changed.notify_all()
+                self._changed_to(TRANSCRIBING)
+
+    def statuses_after(self, count: int) -> list:
+        """The statuses taken after the first `count`."""
+        with self._changed:
+            return self.statuses[count:]
 
     def wants(self, number: int) -> bool:
         """Whether segment `number` is (or may become) this goal's."""
@@ -55,3 +62,7 @@ class ListenGoal:
     def wait(self, timeout: float) -> None:
         with self._changed:
             self._changed.wait(timeout)
+
+    def _changed_to(self, status: str) -> None:
+        self.statuses.append(status)
+        self._changed.notify_all()

@@ -269,12 +269,12 @@ class SpeechRecognitionNode(Node):
         deadline = time.monotonic() + wait_s
         longest_speech_s = self.config.max_speech_duration_s + \
             self.config.min_silence_duration_ms / 1000 + SPEECH_OVERRUN_S
-        reported = speech_since = None
+        reported, speech_since = 0, None
         while True:
             status = goal.status
-            if status != reported:
-                goal_handle.publish_feedback(SpeechRecognition.Feedback(status=status))
-                reported = status
+            for passed in goal.statuses_after(reported):
+                goal_handle.publish_feedback(SpeechRecognition.Feedback(status=passed))
+                reported += 1
             if goal_handle.is_cancel_requested:
                 goal_handle.canceled()
                 self.get_logger().info(f'goal canceled (status was {status})')
