@@ -11,10 +11,14 @@ Frames are the people_walk scene (three people), looped. Measured:
   - `round_trip_*`: publication of the colour image here to arrival of the answer here;
   - `node_inference_p50_ms`: session.run inside the node, as it reports it;
   - `inference_p50_ms`: session.run alone on the same frames, pre-processed, before and
-    after the node's run (both medians shown too);
-  - the ratio node processing p50 / inference p50 (target <= 1.15), the output rate, the frames
-    dropped (newest-frame policy), the node's CPU use (per cent of one core), and whether
-    latency grew over the run (p95 of the last third against the first third).
+    after the node's run (both medians shown too), one run each camera period (`--fps`), as
+    the node runs it: a model run once every 67 ms is slower than one run back to back
+    (caches and idle cores go cold; 19-20 against 17-18 ms for NanoDet-m here);
+  - `inference_back_to_back_p50_ms`: the same runs without a pause, the fastest it can be;
+  - the ratio node processing p50 / inference p50 (target <= 1.15), and against the
+    back-to-back inference; the output rate, the frames dropped (newest-frame policy), the
+    node's CPU use (per cent of one core), and whether latency grew over the run (p95 of the
+    last third against the first third).
 Prints one JSON line.
 """
 
@@ -53,18 +57,26 @@ def scene_frames():
     return [(frame.rgb[:, :, ::-1].copy(), frame.depth) for frame in rgbd_scene.render(scenario)]
 
 
-def bare_inference_ms(frames, threads, passes=2):
-    """session.run alone on every frame, `passes` times: the times in ms."""
+def bare_inference_ms(frames, threads, period_s=0.0, passes=2):
+    """session.run alone on every frame, `passes` times, one run per `period_s` (0: back to
+    back): the times in ms."""
     detector = load_detector(MODEL, threads)
     detector.warm_up()
+    tensors = [detector.prepare(bgr)[0] for bgr, _depth in frames]
     times = []
-    for _ in range(passes):
-        for bgr, _depth in frames:
-            tensor, _ = detector.prepare(bgr)
-            started = time.perf_counter()
-            detector.session.run(None, {detector.input_name: tensor})
-            times.append((time.perf_counter() - started) * 1000)
+    for tensor in tensors * passes:
+        started = time.perf_counter()
+        detector.session.run(None, {detector.input_name: tensor})
+        finished = time.perf_counter()
+        times.append((finished - started) * 1000)
+        time.sleep(max(0.0, started + period_s - finished))
     return times
+
+
+def bare_inference(frames, threads, period_s):
+    """Inference at the camera period and back to back: {name: times in ms}."""
+    return {'at_rate': bare_inference_ms(frames, threads, period_s),
+            'back_to_back': bare_inference_ms(frames, threads)}
 
 
 def cpu_seconds(pid):
@@ -92,8 +104,9 @@ def main(argv=None):
                              '(0: its choice, the packaged configuration)')
     args = parser.parse_args(argv)
     frames = scene_frames()
+    period = 1.0 / args.fps
     # before and after the node's run, so that a drift of the machine's speed shows
-    inference_before = bare_inference_ms(frames, args.inference_threads)
+    inference_before = bare_inference(frames, args.inference_threads, period)
 
     rclpy.init()
     node = rclpy.create_node('person_benchmark')
@@ -134,7 +147,6 @@ def main(argv=None):
         info = CameraInfo(width=640, height=480,
                           k=rgbd_scene.Intrinsics().K[0] + rgbd_scene.Intrinsics().K[1] +
                           rgbd_scene.Intrinsics().K[2])
-        period = 1.0 / args.fps
         count = int(args.seconds * args.fps)
         cpu_start, wall_start = cpu_seconds(process.popen.pid), time.monotonic()
         for index in range(count):
@@ -158,8 +170,10 @@ def main(argv=None):
         node.destroy_node()
         rclpy.shutdown()
 
-    inference_after = bare_inference_ms(frames, args.inference_threads)
-    inference_ms = statistics.median(inference_before + inference_after)
+    inference_after = bare_inference(frames, args.inference_threads, period)
+    inference_ms, back_to_back_ms = (
+        statistics.median(inference_before[kind] + inference_after[kind])
+        for kind in ('at_rate', 'back_to_back'))
     latencies = [latency for _, latency in answered]
     third = max(len(latencies) // 3, 1)
     node_p50 = float(reported.get('latency_p50_s', 'nan')) * 1000
@@ -176,9 +190,12 @@ def main(argv=None):
         'round_trip_p50_ms': round(statistics.median(latencies) * 1000, 1),
         'round_trip_p95_ms': round(percentile(latencies, 0.95) * 1000, 1),
         'inference_p50_ms': round(inference_ms, 1),
-        'inference_p50_before_after_ms': [round(statistics.median(inference_before), 1),
-                                          round(statistics.median(inference_after), 1)],
+        'inference_p50_before_after_ms': [
+            round(statistics.median(inference_before['at_rate']), 1),
+            round(statistics.median(inference_after['at_rate']), 1)],
+        'inference_back_to_back_p50_ms': round(back_to_back_ms, 1),
         'overhead_ratio': round(processing_p50 / inference_ms, 3),
+        'overhead_ratio_to_back_to_back': round(processing_p50 / back_to_back_ms, 3),
         'p95_first_third_ms': round(percentile(latencies[:third], 0.95) * 1000, 1),
         'p95_last_third_ms': round(percentile(latencies[-third:], 0.95) * 1000, 1),
         'node_cpu_percent': round(cpu, 1),
