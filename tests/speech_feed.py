@@ -148,6 +148,11 @@ class LiveMicrophone:
             self._idle.clear()
             self._queue.extend(audio_scene.naoqi_chunks(audio))
 
+    def clear(self) -> None:
+        """Drop what is still queued: the microphone hears only the noise again."""
+        with self._lock:
+            self._queue.clear()
+
     def wait_until_said(self, timeout: float = 60.0) -> None:
         assert self._idle.wait(timeout), 'the queued audio was not sent in time'
 

@@ -13,7 +13,7 @@ from std_msgs.msg import Float32
 from std_srvs.srv import SetBool
 
 from conftest import log_text, wait_for
-from dec_bags.word_error_rate import word_error_rate
+from dec_bags.word_error_rate import word_error_rate, words
 from dec_interfaces.action import SpeechRecognition
 from speech_feed import (CLEAR_SNR_DB, AudioFeed, LiveMicrophone,  # noqa: F401
                          module_processes, module_ros, scene, spoken_seconds, start_node)
@@ -36,6 +36,19 @@ def server(module_ros, module_processes):  # noqa: F811 (fixtures)
     microphone.close()
     process.send_signal(signal.SIGINT)
     assert process.wait(timeout=20) == 0, log_text(process)
+
+
+@pytest.fixture(autouse=True)
+def silence_between_tests(server):
+    """Each test starts on silence: nothing left queued (a failed test may leave speech
+    behind) and the node's segmenter idle, so no utterance carries over into the next goal."""
+    yield
+    _process, _client, microphone, probabilities = server
+    microphone.clear()
+    heard = len(probabilities)
+    quiet_chunks = 20     # 640 ms below neg_threshold: longer than min_silence_duration_ms
+    wait_for(lambda: len(probabilities) - heard >= quiet_chunks and
+             max(probabilities[-quiet_chunks:]) < 0.35, 15, what='the node to hear silence')
 
 
 def _wait_future(future, timeout=30):
@@ -165,7 +178,8 @@ def test_speech_begun_before_the_goal_is_not_missed(server):
     response = Goal(client, wait=1.0).result()
     assert response.result.speech_detected
     assert word_error_rate([SENTENCE], [response.result.transcription]) <= 0.35
-    assert response.result.transcription.lower().startswith('please')
+    # its first word was heard (Whisper sometimes puts a filler such as "so" before it)
+    assert 'please' in words(response.result.transcription)[:2], response.result.transcription
     microphone.wait_until_said()
 
 
