@@ -20,29 +20,32 @@ class ListenGoal:
 
     def __init__(self):
         self._changed = threading.Condition()
-        self.status = WAITING
-        self.statuses = [WAITING]      # every status taken, in order
+        self.statuses = [WAITING]      # every status taken, in order; the last is current
         self.segment_number: Optional[int] = None
         self.transcription: Optional[Future] = None
 
     def speech_started(self, number: int) -> None:
         with self._changed:
             if self.status == WAITING:
-                self.status, self.segment_number = SPEECH, number
+                self.segment_number = number
                 self._changed_to(SPEECH)
 
     def speech_discarded(self, number: int) -> None:
         with self._changed:
             if self.status == SPEECH and number == self.segment_number:
-                self.status, self.segment_number = WAITING, None
+                self.segment_number = None
                 self._changed_to(WAITING)
 
     def segment_ended(self, segment: Segment, transcription: Future) -> None:
         with self._changed:
             if self.status == SPEECH and segment.number == self.segment_number:
-                self.status, self.transcription = TRANSCRIBING, transcription
+                self.transcription = transcription
                 transcription.add_done_callback(lambda _future: self.wake())
                 self._changed_to(TRANSCRIBING)
+
+    @property
+    def status(self) -> str:
+        return self.statuses[-1]
 
     def statuses_after(self, count: int) -> list:
         """The statuses taken after the first `count`."""
