@@ -32,11 +32,11 @@ from dec_interfaces.action import SpeechRecognition
 from naoqi_bridge_msgs.msg import AudioBuffer
 from speech_event import speech_recognition_setup as setup
 from speech_event.audio_input import AudioFormatError, ContinuityMonitor, decode_buffer
+from speech_event.audio_qos import audio_subscription_qos
 from speech_event.listen_goal import SPEECH, TRANSCRIBING, WAITING, ListenGoal
 from speech_event.recognition_diagnostics import RecognitionStats, diagnostic_array
 from speech_event.segment_transcriber import SegmentTranscriber
 from speech_event.speech_event_parameters import SPEECH_RECOGNITION_PARAMETERS
-from speech_event.audio_qos import audio_subscription_qos
 from speech_event.speech_front_end import SpeechFrontEnd
 from speech_event.speech_segmenter import (SegmentDiscarded, SegmentEnded, SpeechPaused,
                                            SpeechResumed, SpeechStarted)
