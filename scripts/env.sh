@@ -19,6 +19,10 @@ if [ -f "$_dec_root/.underlay/install/setup.bash" ]; then
   source "$_dec_root/.underlay/install/setup.bash"
 fi
 source "$_dec_root/install/setup.bash"
+if [ -f "$_dec_root/.ros2-humble/local_setup.bash" ]; then
+  # Humble's ros2 CLI and launch, installed by setup.sh on machines without a ROS install
+  source "$_dec_root/.ros2-humble/local_setup.bash"
+fi
 # camera-rate images between processes need a large shared-memory segment (see the profile)
 export FASTDDS_DEFAULT_PROFILES_FILE="${FASTDDS_DEFAULT_PROFILES_FILE:-$_dec_root/dec_common/config/fastdds_profile.xml}"
 # the bag and test tooling under scripts/

@@ -160,5 +160,28 @@ else
   mark_done workspace "$workspace_hash"
 fi
 
+# --- ROS 2 Humble's user tools (ros2 CLI, launch, launch_ros) beside the checkout ------------
+# Machines without a ROS install get Humble's own tools from ../shared (CI has it), so the
+# launch files and ros2 commands run for real; a system install brings its own.
+HUMBLE_TOOLS="$ROOT/../shared/tools/ros2-humble"
+TOOLS_PREFIX="$ROOT/.ros2-humble"
+if [ -n "$ROS_SETUP" ]; then
+  log "ros2 tools come from $(dirname "$ROS_SETUP")"
+elif [ ! -d "$HUMBLE_TOOLS" ]; then
+  log "no $HUMBLE_TOOLS: no ros2 CLI or launch here (the tests that need them skip)"
+else
+  tools_hash=$(digest "$HUMBLE_TOOLS")
+  if up_to_date ros2-humble "$tools_hash" && [ -f "$TOOLS_PREFIX/local_setup.bash" ]; then
+    log "ros2 Humble tools up to date"
+  else
+    log "installing ROS 2 Humble's ros2 CLI and launch into the venv (prefix .ros2-humble)"
+    rm -rf "$TOOLS_PREFIX"
+    "$HUMBLE_TOOLS/install.sh" "$TOOLS_PREFIX" >"$ROOT/log/ros2-humble-install.log" 2>&1 \
+      || { tail -20 "$ROOT/log/ros2-humble-install.log" >&2; die "installing the ros2 Humble tools failed; log: log/ros2-humble-install.log"; }
+    touch "$TOOLS_PREFIX/COLCON_IGNORE"
+    mark_done ros2-humble "$tools_hash"
+  fi
+fi
+
 elapsed_ms=$(( ($(date +%s%N) - started_ns) / 1000000 ))
 log "done in $((elapsed_ms / 1000)).$(printf '%03d' $((elapsed_ms % 1000))) s; a shell for the nodes: source scripts/env.sh"
