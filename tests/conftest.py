@@ -41,6 +41,14 @@ needs_fan_recording = pytest.mark.skipif(
     reason='shared/data/pepper_fan_noise_48k_1s.npy is absent beside the checkout')
 
 
+# Humble's own ros2 CLI and launch, installed by scripts/setup.sh from beside the checkout;
+# CI always has them. Only their absence skips: present but not installed is a failure.
+ROS2_HUMBLE_TOOLS = WORKSPACE.parent / 'shared' / 'tools' / 'ros2-humble'
+needs_ros2_cli = pytest.mark.skipif(
+    not ROS2_HUMBLE_TOOLS.is_dir(),
+    reason=f'{ROS2_HUMBLE_TOOLS} (Humble\'s ros2 CLI and launch) is absent beside the checkout')
+
+
 def wait_for(predicate, timeout: float, interval: float = 0.02, what: str = 'condition'):
     """Poll `predicate` until it returns a truthy value; fail the test after `timeout`."""
     deadline = time.monotonic() + timeout

@@ -7,85 +7,22 @@ frontal faces) with the wall-clock stamp of each publication.
 """
 
 import signal
-import threading
 import time
 
-import cv2
-import numpy as np
 import pytest
-from rclpy.qos import qos_profile_sensor_data
-from sensor_msgs.msg import CameraInfo, CompressedImage, Image
 
+from camera_feed import CameraFeed
 from conftest import log_text, wait_for
-from dec_bags import rgbd_scene
 from dec_bags.node_registry import NODES
 from dec_bags.processes import default_params_file, executable_path
 from dec_bags.replay import is_ready
-from dec_common.image_codec import COMPRESSED_DEPTH_HEADER
 from dec_interfaces.msg import FaceDetection, PersonDetection
-
-PERIOD_S = 0.1
 
 
 def _command(name, *ros_args):
     spec = NODES[name]
     return [executable_path(spec), '--ros-args', '--params-file', default_params_file(spec),
             *ros_args]
-
-
-class CameraFeed:
-    """Publishes the scene's colour, depth and camera info, or corrupt JPEGs, on a thread."""
-
-    def __init__(self, node, compressed=False):
-        frame = next(rgbd_scene.render(rgbd_scene.still_people()))
-        self._node = node
-        intrinsics = rgbd_scene.Intrinsics()
-        self._info = CameraInfo(width=640, height=480,
-                                k=[v for row in intrinsics.K for v in row])
-        depth_mm = frame.depth.astype(np.uint16)
-        color_topic = '/camera/color/image_raw'
-        depth_topic = '/camera/aligned_depth_to_color/image_raw'
-        if compressed:
-            self._color = CompressedImage(format='rgb8; jpeg compressed bgr8')
-            self._color.data = cv2.imencode('.jpg', frame.rgb[:, :, ::-1])[1].tobytes()
-            self._depth = CompressedImage(format='16UC1; compressedDepth png')
-            self._depth.data = COMPRESSED_DEPTH_HEADER.pack(0, 0.0, 0.0) + \
-                cv2.imencode('.png', depth_mm)[1].tobytes()
-            color_topic += '/compressed'
-            depth_topic += '/compressedDepth'
-        else:
-            self._color = Image(encoding='rgb8', height=480, width=640, step=1920)
-            self._color.data = frame.rgb.tobytes()
-            self._depth = Image(encoding='16UC1', height=480, width=640, step=1280)
-            self._depth.data = depth_mm.tobytes()
-        self.color_pub = node.create_publisher(type(self._color), color_topic,
-                                               qos_profile_sensor_data)
-        self._depth_pub = node.create_publisher(type(self._depth), depth_topic,
-                                                qos_profile_sensor_data)
-        self._info_pub = node.create_publisher(CameraInfo, '/camera/color/camera_info', 10)
-        self.corrupt = False
-        self.paused = threading.Event()
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._run, daemon=True)
-        self._thread.start()
-
-    def _run(self):
-        good = bytes(self._color.data)
-        while not self._stop.wait(PERIOD_S):
-            if self.paused.is_set():
-                continue
-            stamp = self._node.get_clock().now().to_msg()
-            for msg in (self._info, self._depth, self._color):
-                msg.header.stamp = stamp
-                msg.header.frame_id = 'camera_color_optical_frame'
-            self._color.data = b'\xff\xd8 not a jpeg' * 10 if self.corrupt else good
-            self._info_pub.publish(self._info)
-            self._depth_pub.publish(self._depth)
-            self.color_pub.publish(self._color)
-
-    def close(self):
-        self._stop.set()
-        self._thread.join(5)
 
 
 @pytest.fixture

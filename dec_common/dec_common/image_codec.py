@@ -5,6 +5,7 @@ metres [H, W] (0 where the camera has no reading). Anything unusable raises Imag
 with a message that names the problem, for a throttled warning.
 """
 
+import array
 import struct
 
 import cv2
@@ -99,8 +100,22 @@ def decode_compressed_depth(fmt: str, data) -> np.ndarray:
     return _to_metres(pixels)
 
 
+def message_bytes(buffer) -> array.array:
+    """Bytes for a uint8[] message field (Image.data, CompressedImage.data).
+
+    Humble's generated code checks every element of a list or bytes assigned to such a field
+    (about 50 ms for a 640x480 colour image); an array.array('B') it takes as it is.
+    """
+    view = memoryview(buffer)
+    if not view.c_contiguous:
+        view = memoryview(view.tobytes())
+    data = array.array('B')
+    data.frombytes(view.cast('B'))   # one copy; array.array('B', view) would iterate
+    return data
+
+
 def bgr8_payload(image: np.ndarray):
-    """(encoding, height, width, step, bytes) of a BGR uint8 image, for a debug Image."""
+    """(encoding, height, width, step, data) of a BGR uint8 image, for a debug Image."""
     image = np.ascontiguousarray(image, dtype=np.uint8)
     height, width = image.shape[:2]
-    return 'bgr8', height, width, width * 3, image.tobytes()
+    return 'bgr8', height, width, width * 3, message_bytes(image)

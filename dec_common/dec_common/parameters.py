@@ -1,16 +1,21 @@
 """Declare a node's parameters from one table and read them back validated.
 
 Each node lists its parameters once as `ParameterSpec`s (name, default, description, range or
-choices). `declare_parameters` declares them with descriptors, so `ros2 param describe` shows
-the description and range, and returns their values; an invalid value raises `StartupError`
-naming the parameter.
+choices, and whether it may change at run time). `declare_parameters` declares them with
+descriptors, so `ros2 param describe` shows the description, range and read-only flag, and
+returns their values; an invalid value raises `StartupError` naming the parameter.
+
+A parameter is either live or read-only, never a silent no-op: `ros2 param set` on a read-only
+one is refused by rclpy; a live one is checked against the same range and choices as at
+start-up (and by the node's own check), then applied by `watch_live_parameters`.
 """
 
 from dataclasses import dataclass
 from types import SimpleNamespace
-from typing import Any, Iterable, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Tuple
 
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
 from rclpy.exceptions import (
     InvalidParameterTypeException,
     InvalidParameterValueException,
@@ -33,9 +38,12 @@ class ParameterSpec:
     choices: Tuple[Any, ...] = ()
     # list parameters: whether an empty list is allowed
     allow_empty: bool = False
+    # applied when set at run time; otherwise read-only after start-up
+    live: bool = False
 
     def descriptor(self) -> ParameterDescriptor:
-        descriptor = ParameterDescriptor(name=self.name, description=self._full_description())
+        descriptor = ParameterDescriptor(name=self.name, description=self._full_description(),
+                                         read_only=not self.live)
         if self.minimum is not None and self.maximum is not None:
             if isinstance(self.default, float):
                 descriptor.floating_point_range = [FloatingPointRange(
@@ -46,9 +54,11 @@ class ParameterSpec:
         return descriptor
 
     def _full_description(self) -> str:
+        description = self.description
         if self.choices:
-            return f'{self.description} One of: {", ".join(map(str, self.choices))}.'
-        return self.description
+            description += f' One of: {", ".join(map(str, self.choices))}.'
+        description += ' Can be set at run time.' if self.live else ' Read at start-up only.'
+        return description
 
     def check(self, value: Any) -> None:
         """Raise StartupError when `value` is out of range or not one of the choices."""
@@ -90,6 +100,49 @@ def declare_parameters(node: Node, specs: Iterable[ParameterSpec]) -> SimpleName
         spec.check(value)
         values[spec.name] = value
     return SimpleNamespace(**values)
+
+
+# A node's own part of a live change, given the proposed configuration (every parameter, with
+# the changes) and the changes: it checks them, raising ValueError with the reason to refuse
+# them (changing nothing), then updates what the node derives from them.
+LiveApply = Callable[[SimpleNamespace, Dict[str, Any]], None]
+
+
+def watch_live_parameters(node: Node, specs: Iterable[ParameterSpec], config: SimpleNamespace,
+                          apply: Optional[LiveApply] = None) -> None:
+    """Apply `ros2 param set` of the live parameters in `specs` to `config`.
+
+    A value outside the spec's range or choices, or refused by `apply`, is refused with the
+    reason, and `config` keeps its value. Called once the node is built, so a set request never
+    meets a half-built node. Readers see a whole new value: each is one attribute assignment.
+    """
+    live = {spec.name: spec for spec in specs if spec.live}
+
+    def on_set(parameters: List) -> SetParametersResult:
+        changes = {}
+        for parameter in parameters:
+            spec = live.get(parameter.name)
+            if spec is None:
+                continue   # rclpy's own (use_sim_time); read-only ones never get here
+            value = parameter.value
+            if isinstance(value, (list, tuple)):
+                value = list(value)
+            try:
+                spec.check(value)
+            except StartupError as error:
+                return SetParametersResult(successful=False, reason=str(error))
+            changes[spec.name] = value
+        if changes and apply is not None:
+            try:
+                apply(SimpleNamespace(**{**vars(config), **changes}), changes)
+            except ValueError as error:
+                return SetParametersResult(successful=False, reason=str(error))
+        for name, value in changes.items():
+            setattr(config, name, value)
+            node.get_logger().info(f'parameter {name} set to {value!r}')
+        return SetParametersResult(successful=True)
+
+    node.add_on_set_parameters_callback(on_set)
 
 
 def _type_name(default: Any) -> str:

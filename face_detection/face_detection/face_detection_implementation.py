@@ -23,7 +23,7 @@ from dec_common.camera_input import WARNING_PERIOD_S, RgbdFrame, RgbdInput, came
 from dec_common.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, percentiles
 from dec_common.models import resolve_model
 from dec_common.node_runner import StartupError
-from dec_common.parameters import declare_parameters
+from dec_common.parameters import declare_parameters, watch_live_parameters
 from dec_interfaces.msg import FaceDetection, PersonDetection
 from face_detection import face_debug_view
 from face_detection.face_detection_parameters import PARAMETERS
@@ -51,9 +51,11 @@ class FaceDetectionNode(Node):
             lambda path: load_face_detector(path, self.config.sixdrepnetConfidence, threads))
         head_pose = self._load_model(
             'headPoseModel', lambda path: load_head_pose_estimator(path, threads))
+        self._detector = detector
         self._pipeline = FacePipeline(detector, head_pose, self.config.sixdrepnetHeadposeAngle)
         self._pipeline.warm_up()
         self._publisher = self.create_publisher(FaceDetection, '/faceDetection/data', 10)
+        self._debug = None
         if self.config.verboseMode:
             self._debug = self.create_publisher(Image, '/faceDetection/debug', 1)
         self._latencies = deque(maxlen=300)   # receipt -> publish, seconds
@@ -73,6 +75,7 @@ class FaceDetectionNode(Node):
         topics = camera_topics(self.config.camera, self.config.useCompressed,
                                Path(get_package_share_directory(PACKAGE)) / 'data'
                                / 'pepper_topics.yaml')
+        watch_live_parameters(self, PARAMETERS, self.config, self._apply_parameters)
         self._input = RgbdInput(self, topics, self._process, self.config.imageTimeout)
         self.get_logger().info(
             f'ready: {detector.model_path.name} + {head_pose.model_path.name}, colour '
@@ -86,6 +89,14 @@ class FaceDetectionNode(Node):
             return load(path)
         except ModelFileError as error:
             raise StartupError(f"parameter '{parameter}': {error}") from None
+
+    def _apply_parameters(self, config, _changes) -> None:
+        self._detector.confidence_threshold = config.sixdrepnetConfidence
+        self._pipeline.gaze_angle_deg = config.sixdrepnetHeadposeAngle
+        if self._persons is not None:
+            self._persons.timeout_s = config.objectDetectionTimeout
+        if config.verboseMode and self._debug is None:
+            self._debug = self.create_publisher(Image, '/faceDetection/debug', 1)
 
     def _on_persons(self, msg: PersonDetection) -> None:
         try:

@@ -12,22 +12,22 @@ PARAMETERS = (
     USE_COMPRESSED_PARAMETER,
     ParameterSpec('verboseMode', False,
                   'Log per-frame diagnostics and publish an annotated debug image on '
-                  '/faceDetection/debug.'),
+                  '/faceDetection/debug.', live=True),
     IMAGE_TIMEOUT_PARAMETER,
     ParameterSpec('sixdrepnetConfidence', 0.5,
                   'Minimum face detector confidence (0-1) for a face to be kept.',
-                  minimum=0.0, maximum=1.0),
+                  minimum=0.0, maximum=1.0, live=True),
     ParameterSpec('sixdrepnetHeadposeAngle', 10.0,
                   'Largest |yaw|, |pitch| and |roll| in degrees for a face to count as '
                   'mutual gaze.',
-                  minimum=0.0, maximum=90.0),
+                  minimum=0.0, maximum=90.0, live=True),
     ParameterSpec('requirePersonDetection', True,
                   'Associate faces with the person tracks on /personDetection/data; when '
                   'false the node gives faces ids of its own.'),
     ParameterSpec('objectDetectionTimeout', 1.0,
                   'Seconds after which person detections are stale and no longer used; also '
                   'the longest a frame waits for the person answer of its own stamp.',
-                  minimum=0.0, maximum=3600.0),
+                  minimum=0.0, maximum=3600.0, live=True),
     # beyond Table 5
     ParameterSpec('faceDetectorModel', 'face_detection_centerface.onnx',
                   'Face detector: a file name in the package models/ folder or an absolute '

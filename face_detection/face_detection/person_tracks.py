@@ -33,7 +33,7 @@ class PersonTracks:
     """Filled from the subscription callback, read from the frame worker thread."""
 
     def __init__(self, timeout_s: float, source_present: Callable[[], bool] = lambda: False):
-        self._timeout_s = timeout_s
+        self.timeout_s = timeout_s
         self._source_present = source_present
         self._condition = threading.Condition()
         self._answers: Deque[PersonBoxes] = deque(maxlen=_HISTORY)
@@ -48,7 +48,7 @@ class PersonTracks:
     def for_frame(self, stamp_ns: int) -> Optional[PersonBoxes]:
         """The person answer for the frame stamped `stamp_ns`, waiting for it if it is due;
         None when there is none within objectDetectionTimeout of the frame."""
-        deadline = time.monotonic() + self._timeout_s
+        deadline = time.monotonic() + self.timeout_s
         with self._condition:
             while self._is_due(stamp_ns):
                 remaining = deadline - time.monotonic()
@@ -62,10 +62,10 @@ class PersonTracks:
             return False
         if not self._answers:
             return self._source_present()
-        return time.monotonic() - self._last_arrival <= self._timeout_s
+        return time.monotonic() - self._last_arrival <= self.timeout_s
 
     def _nearest(self, stamp_ns: int) -> Optional[PersonBoxes]:
-        timeout_ns = self._timeout_s * 1e9
+        timeout_ns = self.timeout_s * 1e9
         candidates = [answer for answer in self._answers
                       if abs(answer.stamp_ns - stamp_ns) <= timeout_ns]
         return min(candidates, key=lambda answer: abs(answer.stamp_ns - stamp_ns),

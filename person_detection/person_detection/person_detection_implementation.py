@@ -18,7 +18,7 @@ from dec_common.camera_input import RgbdFrame, RgbdInput, camera_topics
 from dec_common.diagnostics import OK, WARN, DiagnosticsPublisher, percentiles
 from dec_common.models import resolve_model
 from dec_common.node_runner import StartupError
-from dec_common.parameters import declare_parameters
+from dec_common.parameters import declare_parameters, watch_live_parameters
 from dec_interfaces.msg import PersonDetection
 from person_detection import debug_view
 from person_detection.detectors import ModelError, class_ids_for, load_detector
@@ -55,9 +55,9 @@ class PersonDetectionNode(Node):
         self._tracker = PersonTracker(self.config.trackThreshold, self.config.trackBuffer,
                                       self.config.matchThreshold, self.config.frameRate)
         self._publisher = self.create_publisher(PersonDetection, '/personDetection/data', 10)
+        self._debug_publishers = None
         if self.config.verboseMode:
-            self._debug = self.create_publisher(Image, '/personDetection/debug', 1)
-            self._depth_debug = self.create_publisher(Image, '/personDetection/depth_debug', 1)
+            self._create_debug_publishers()
         self._latencies = deque(maxlen=300)   # receipt -> publish, seconds
         self._processing = deque(maxlen=300)  # decoding -> publish, seconds
         self._inference = deque(maxlen=300)   # session.run alone, seconds
@@ -65,11 +65,26 @@ class PersonDetectionNode(Node):
         self._diagnostics = DiagnosticsPublisher(self, self._health, hardware_id=model_path.name)
         topics = camera_topics(self.config.camera, self.config.useCompressed,
                                share / 'data' / 'pepper_topics.yaml')
+        watch_live_parameters(self, PARAMETERS, self.config, self._apply_parameters)
         # subscriptions last: a subscribed node is a ready node
         self._input = RgbdInput(self, topics, self._process, self.config.imageTimeout)
         self.get_logger().info(
             f'ready: {model_path.name}, classes {self.config.targetClasses}, colour '
             f'{topics.color}, depth {topics.depth}')
+
+    def _apply_parameters(self, config, changes) -> None:
+        if 'targetClasses' in changes:
+            try:
+                self._class_filter = class_ids_for(self._detector.class_names,
+                                                   config.targetClasses)
+            except ValueError as error:
+                raise ValueError(f"parameter 'targetClasses': {error}") from None
+        if config.verboseMode and self._debug_publishers is None:
+            self._create_debug_publishers()
+
+    def _create_debug_publishers(self) -> None:
+        self._debug_publishers = (self.create_publisher(Image, '/personDetection/debug', 1),
+                                  self.create_publisher(Image, '/personDetection/depth_debug', 1))
 
     def _process(self, frame: RgbdFrame) -> None:
         detections = self._detector.detect(frame.color, self.config.confidenceThreshold,
@@ -91,8 +106,9 @@ class PersonDetectionNode(Node):
                     f'#{o.track_id} {o.class_name} z={o.centroid[2]:.2f}' for o in objects))
 
     def _publish_debug(self, frame: RgbdFrame, objects) -> None:
-        for publisher, image in ((self._debug, debug_view.annotate(frame.color, objects)),
-                                 (self._depth_debug, debug_view.colourise_depth(frame.depth))):
+        debug, depth_debug = self._debug_publishers
+        for publisher, image in ((debug, debug_view.annotate(frame.color, objects)),
+                                 (depth_debug, debug_view.colourise_depth(frame.depth))):
             msg = Image(header=frame.header)
             msg.encoding, msg.height, msg.width, msg.step, data = image_codec.bgr8_payload(image)
             msg.data = data

@@ -24,7 +24,7 @@ from std_msgs.msg import Float32, Header
 from visualization_msgs.msg import Marker
 
 from dec_common.node_runner import StartupError
-from dec_common.parameters import declare_parameters
+from dec_common.parameters import declare_parameters, watch_live_parameters
 from speech_event.audio_input import (AudioFormatError, AudioWindow, ContinuityMonitor,
                                       WindowScheduler, decode_buffer)
 from speech_event.audio_qos import audio_subscription_qos
@@ -79,6 +79,8 @@ class SpeechLocalizationNode(Node):
         self.create_timer(DIAGNOSTICS_PERIOD_S, self._publish_diagnostics)
         self._localize_request = self.create_guard_condition(
             self._localize_pending, callback_group=MutuallyExclusiveCallbackGroup())
+        watch_live_parameters(self, SPEECH_LOCALIZATION_PARAMETERS, config,
+                              self._apply_parameters)
         # Last, so that the node is ready once it subscribes (replay waits for this).
         self.create_subscription(
             AudioBuffer, config.microphone_topic, self._on_audio,
@@ -89,6 +91,10 @@ class SpeechLocalizationNode(Node):
             f'{config.angular_resolution} azimuths, {config.freq_range_min}-'
             f'{config.freq_range_max} Hz, {config.num_chunks_for_localization} messages per '
             f'estimate at {config.update_rate_hz:g} Hz')
+
+    def _apply_parameters(self, config, _changes) -> None:
+        self._localizer.intensity_threshold = config.intensity_threshold
+        self._localizer.confidence_threshold = config.confidence_threshold
 
     # -- receiving audio (default callback group) ----------------------------------------
 

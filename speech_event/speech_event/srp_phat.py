@@ -171,18 +171,18 @@ class Localizer:
     def __init__(self, srp: SrpPhat, intensity_threshold: float,
                  confidence_threshold: float, smoothing_window: Optional[int]):
         self._srp = srp
-        self._intensity_threshold = intensity_threshold
-        self._confidence_threshold = confidence_threshold
+        self.intensity_threshold = intensity_threshold
+        self.confidence_threshold = confidence_threshold
         self._smoother = CircularSmoother(smoothing_window) if smoothing_window else None
 
     def process(self, signals: np.ndarray, continues_previous: bool) -> LocalizationResult:
         if self._smoother and not continues_previous:
             self._smoother.reset()
         level = rms(signals)
-        if level < self._intensity_threshold:
+        if level < self.intensity_threshold:
             return self._rejected('quiet', level)
         estimate = self._srp.locate(signals)
-        if estimate.confidence < self._confidence_threshold:
+        if estimate.confidence < self.confidence_threshold:
             return self._rejected('low_confidence', level, estimate)
         azimuth = (self._smoother.add(estimate.azimuth_deg) if self._smoother
                    else estimate.azimuth_deg)

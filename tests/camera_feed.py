@@ -1,0 +1,71 @@
+"""A camera published from a test: the still_people scene (three people, two frontal faces)
+as colour, depth and camera info at about 10 fps, stamped with the wall clock at each
+publication; or corrupt JPEGs on demand."""
+
+import threading
+
+import cv2
+import numpy as np
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import CameraInfo, CompressedImage, Image
+
+from dec_bags import rgbd_scene
+from dec_common.image_codec import COMPRESSED_DEPTH_HEADER, message_bytes
+
+PERIOD_S = 0.1
+
+
+class CameraFeed:
+    """Publishes the scene's colour, depth and camera info, or corrupt JPEGs, on a thread."""
+
+    def __init__(self, node, compressed=False):
+        frame = next(rgbd_scene.render(rgbd_scene.still_people()))
+        self._node = node
+        intrinsics = rgbd_scene.Intrinsics()
+        self._info = CameraInfo(width=640, height=480,
+                                k=[v for row in intrinsics.K for v in row])
+        depth_mm = frame.depth.astype(np.uint16)
+        color_topic = '/camera/color/image_raw'
+        depth_topic = '/camera/aligned_depth_to_color/image_raw'
+        if compressed:
+            self._color = CompressedImage(format='rgb8; jpeg compressed bgr8')
+            self._color.data = message_bytes(cv2.imencode('.jpg', frame.rgb[:, :, ::-1])[1])
+            self._depth = CompressedImage(format='16UC1; compressedDepth png')
+            self._depth.data = message_bytes(COMPRESSED_DEPTH_HEADER.pack(0, 0.0, 0.0)
+                                             + cv2.imencode('.png', depth_mm)[1].tobytes())
+            color_topic += '/compressed'
+            depth_topic += '/compressedDepth'
+        else:
+            self._color = Image(encoding='rgb8', height=480, width=640, step=1920)
+            self._color.data = message_bytes(frame.rgb)
+            self._depth = Image(encoding='16UC1', height=480, width=640, step=1280)
+            self._depth.data = message_bytes(depth_mm)
+        self.color_pub = node.create_publisher(type(self._color), color_topic,
+                                               qos_profile_sensor_data)
+        self._depth_pub = node.create_publisher(type(self._depth), depth_topic,
+                                                qos_profile_sensor_data)
+        self._info_pub = node.create_publisher(CameraInfo, '/camera/color/camera_info', 10)
+        self.corrupt = False
+        self.paused = threading.Event()
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+        self._thread.start()
+
+    def _run(self):
+        good = self._color.data
+        corrupt = message_bytes(b'\xff\xd8 not a jpeg' * 10)
+        while not self._stop.wait(PERIOD_S):
+            if self.paused.is_set():
+                continue
+            stamp = self._node.get_clock().now().to_msg()
+            for msg in (self._info, self._depth, self._color):
+                msg.header.stamp = stamp
+                msg.header.frame_id = 'camera_color_optical_frame'
+            self._color.data = corrupt if self.corrupt else good
+            self._info_pub.publish(self._info)
+            self._depth_pub.publish(self._depth)
+            self.color_pub.publish(self._color)
+
+    def close(self):
+        self._stop.set()
+        self._thread.join(5)

@@ -1,0 +1,143 @@
+"""Parameters at run time: a live one is checked and applied, a read-only one is refused.
+
+First the mechanism on a node in this process (dec_common.parameters), then the vision node
+as a process driven by Humble's own `ros2 param` (../shared/tools/ros2-humble).
+"""
+
+import os
+import signal
+import subprocess
+import time
+
+import pytest
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import Image
+
+from camera_feed import CameraFeed
+from conftest import log_text, needs_ros2_cli, wait_for
+from dec_common.parameters import ParameterSpec, declare_parameters, watch_live_parameters
+from dec_interfaces.msg import PersonDetection
+
+TABLE = (
+    ParameterSpec('threshold', 0.5, 'A live threshold.', minimum=0.0, maximum=1.0, live=True),
+    ParameterSpec('mode', 'fast', 'A live choice.', choices=('fast', 'slow'), live=True),
+    ParameterSpec('model', 'a.onnx', 'Read once.'),
+)
+
+
+@pytest.fixture
+def watched(ros):
+    config = declare_parameters(ros.node, TABLE)
+    applied = []
+
+    def apply(proposed, changes):
+        if proposed.mode == 'slow' and proposed.threshold > 0.8:
+            raise ValueError('slow mode needs threshold <= 0.8')
+        applied.append(dict(changes))
+
+    watch_live_parameters(ros.node, TABLE, config, apply)
+    return ros.node, config, applied
+
+
+def _set(node, name, value):
+    return node.set_parameters([Parameter(name, value=value)])[0]
+
+
+def test_a_live_parameter_is_applied(watched):
+    node, config, applied = watched
+    assert _set(node, 'threshold', 0.7).successful
+    assert config.threshold == 0.7 and node.get_parameter('threshold').value == 0.7
+    assert applied == [{'threshold': 0.7}]
+
+
+def test_a_value_outside_the_choices_or_refused_by_the_node_changes_nothing(watched):
+    node, config, applied = watched
+    result = _set(node, 'mode', 'medium')
+    assert not result.successful and "'mode' = 'medium' is not one of" in result.reason
+    assert _set(node, 'threshold', 0.9).successful
+    result = _set(node, 'mode', 'slow')
+    assert not result.successful and 'slow mode needs threshold' in result.reason
+    assert config.mode == 'fast' and node.get_parameter('mode').value == 'fast'
+    assert applied == [{'threshold': 0.9}]
+
+
+def test_a_read_only_parameter_is_refused(watched):
+    node, config, applied = watched
+    result = _set(node, 'model', 'b.onnx')
+    assert not result.successful and 'read-only' in result.reason
+    assert config.model == 'a.onnx' and applied == []
+    assert node.describe_parameter('model').read_only
+    assert not node.describe_parameter('threshold').read_only
+
+
+def _ros2_param(*args, timeout=60.0):
+    """`ros2 param ...` without the daemon, again while discovery has not yet found the node
+    (each call is a new DDS participant: discovery takes 0.1 to 3 s here)."""
+    deadline = time.monotonic() + timeout
+    while True:
+        result = subprocess.run(['ros2', 'param', *args, '--no-daemon', '--spin-time', '1'],
+                                capture_output=True, text=True, timeout=timeout)
+        output = result.stdout + result.stderr
+        if 'Node not found' not in output or time.monotonic() > deadline:
+            return output
+
+
+@needs_ros2_cli
+def test_ros2_param_changes_person_detection_while_it_runs(ros, process_runner):
+    """`ros2 param set` as a user types it: the threshold and class list take effect on the
+    next frames, verboseMode starts the debug images, bad values and read-only parameters are
+    refused with the reason, and `describe` says which is which."""
+    answers, debug = [], []
+    ros.node.create_subscription(PersonDetection, '/personDetection/data',
+                                 lambda m: answers.append((time.monotonic(), m)), 50)
+    ros.node.create_subscription(Image, '/personDetection/debug', debug.append, 5)
+    node = process_runner(['ros2', 'run', 'person_detection', 'person_detection', '--ros-args',
+                           '-p', 'camera:=bag'], name='person_detection')
+    wait_for(lambda: node.poll() is not None or 'ready:' in log_text(node), 60,
+             what='person_detection to be ready')
+    feed = CameraFeed(ros.node)
+    try:
+        def people_since(moment):
+            return [len(m.class_names) for t, m in answers if t > moment]
+        wait_for(lambda: any(people_since(0)), 60, what='people detected')
+
+        assert 'successful' in _ros2_param('set', '/person_detection', 'targetClasses',
+                                           '[dog]')
+        changed = time.monotonic()
+        wait_for(lambda: len(people_since(changed)) >= 3, 30, what='answers after the change')
+        assert not any(people_since(changed)), 'people still reported with targetClasses [dog]'
+
+        assert 'successful' in _ros2_param('set', '/person_detection', 'targetClasses',
+                                           '[person]')
+        assert 'successful' in _ros2_param('set', '/person_detection', 'verboseMode', 'true')
+        restored = time.monotonic()
+        wait_for(lambda: any(people_since(restored)), 30, what='people detected again')
+        wait_for(lambda: debug, 30, what='a debug image once verboseMode is true')
+
+        assert 'successful' in _ros2_param('set', '/person_detection',
+                                           'confidenceThreshold', '0.99')
+        high = time.monotonic()
+        wait_for(lambda: len(people_since(high)) >= 3, 30, what='answers at threshold 0.99')
+        assert not any(people_since(high)), 'detections above a 0.99 threshold'
+        assert 'Double value is: 0.99' in _ros2_param('get', '/person_detection',
+                                                      'confidenceThreshold')
+
+        refused = _ros2_param('set', '/person_detection', 'confidenceThreshold', '7.0')
+        assert 'Setting parameter failed' in refused and 'Max: 1.0' in refused
+        unknown = _ros2_param('set', '/person_detection', 'targetClasses', '[unicorn]')
+        assert "parameter 'targetClasses': unknown class name(s) ['unicorn']" in unknown
+        read_only = _ros2_param('set', '/person_detection', 'modelFile', 'other.onnx')
+        assert 'read-only parameter: modelFile' in read_only
+        described = _ros2_param('describe', '/person_detection', 'modelFile',
+                                'confidenceThreshold')
+        model_part, threshold_part = described.split('Parameter name: confidenceThreshold')
+        assert 'Read only: true' in model_part and 'Read at start-up only.' in model_part
+        assert 'Read only' not in threshold_part and 'Max value: 1.0' in threshold_part
+        assert 'Can be set at run time.' in threshold_part
+    finally:
+        feed.close()
+    assert node.poll() is None, log_text(node)
+    os.killpg(node.pid, signal.SIGINT)   # as Ctrl-C does: ros2 run and the node both get it
+    assert node.wait(timeout=20) == 0, log_text(node)
+    assert 'parameter targetClasses set to' in log_text(node)
+
