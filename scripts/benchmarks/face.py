@@ -41,6 +41,7 @@ from sensor_msgs.msg import CameraInfo, Image
 from dec_bags import rgbd_scene
 from dec_bags.node_registry import NODES
 from dec_bags.processes import default_params_file, start_node, stop_node
+from dec_common.image_codec import message_bytes
 from dec_interfaces.msg import FaceDetection
 from face_detection import face_mesh_head_pose
 from face_detection.face_crops import square_crop
@@ -150,9 +151,9 @@ class Driver:
     def use_frame(self, bgr, depth) -> None:
         """The colour, depth and camera info messages that send() stamps and publishes."""
         color = Image(encoding='rgb8', height=480, width=640, step=1920)
-        color.data = bgr[:, :, ::-1].tobytes()
+        color.data = message_bytes(bgr[:, :, ::-1])
         depth_msg = Image(encoding='16UC1', height=480, width=640, step=1280)
-        depth_msg.data = depth.astype(np.uint16).tobytes()
+        depth_msg.data = message_bytes(depth.astype(np.uint16))
         intrinsics = rgbd_scene.Intrinsics()
         info = CameraInfo(width=640, height=480, k=[value for row in intrinsics.K
                                                     for value in row])

@@ -39,6 +39,7 @@ from sensor_msgs.msg import CameraInfo, Image
 from dec_bags import rgbd_scene
 from dec_bags.node_registry import NODES
 from dec_bags.processes import default_params_file, start_node, stop_node
+from dec_common.image_codec import message_bytes
 from dec_interfaces.msg import PersonDetection
 from diagnostic_msgs.msg import DiagnosticArray
 from person_detection.detectors import load_detector
@@ -88,9 +89,9 @@ def image_messages(frames):
     messages = []
     for bgr, depth in frames:
         color = Image(encoding='rgb8', height=480, width=640, step=1920)
-        color.data = bgr[:, :, ::-1].tobytes()
+        color.data = message_bytes(bgr[:, :, ::-1])
         depth_msg = Image(encoding='16UC1', height=480, width=640, step=1280)
-        depth_msg.data = depth.astype(np.uint16).tobytes()
+        depth_msg.data = message_bytes(depth.astype(np.uint16))
         messages.append((color, depth_msg))
     return messages
 
