@@ -2,6 +2,8 @@
 SIGTERM, and refuses bad configuration at start-up naming the parameter."""
 
 import signal
+import subprocess
+import sys
 
 import pytest
 
@@ -52,3 +54,30 @@ def test_a_stop_during_start_up_is_clean(ros, process_runner, signum):
              ros.node.get_node_names_and_namespaces(), 30, what='the node in the graph')
     process.send_signal(signum)
     assert process.wait(timeout=15) == 0, log_text(process)
+
+
+# A node whose model load fails because the stop interrupted it, as faster-whisper's did
+# ("initialization failed" when SIGTERM landed in CTranslate2's load), turned into a
+# StartupError by the node as any load failure is.
+_LOAD_INTERRUPTED = '''
+import os, signal, sys, time
+from dec_common.node_runner import StartupError, run_node
+
+def build():
+    try:
+        os.kill(os.getpid(), signal.{signal})
+        time.sleep(10)
+    except BaseException:
+        raise StartupError('faster-whisper cannot load the model: initialization failed')
+
+sys.exit(run_node(build))
+'''
+
+
+@pytest.mark.parametrize('signum', ['SIGINT', 'SIGTERM'])
+def test_a_stop_that_makes_start_up_fail_is_still_a_clean_stop(signum):
+    result = subprocess.run([sys.executable, '-c', _LOAD_INTERRUPTED.format(signal=signum)],
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert 'stopped during start-up' in result.stderr
+    assert 'start-up failed' not in result.stderr

@@ -38,10 +38,6 @@ class _StartupInterrupted(BaseException):
     `except Exception` in start-up code swallows it)."""
 
 
-def _interrupt_startup(_signum, _frame):
-    raise _StartupInterrupted
-
-
 def run_node(node_factory: Callable[[], Node], args: Optional[List[str]] = None) -> int:
     """Create the node, spin it until Ctrl-C or SIGTERM, then shut down cleanly.
 
@@ -64,30 +60,37 @@ def run_nodes(node_factories: Dict[str, Callable[[], Node]],
     # Our own handlers, so that Ctrl-C and SIGTERM both end the spin loop and the nodes are
     # destroyed while their context is still valid.
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop_requested = threading.Event()
+
+    def interrupt_startup(_signum, _frame):
+        stop_requested.set()
+        raise _StartupInterrupted
+
     for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, _interrupt_startup)
+        signal.signal(signum, interrupt_startup)
     nodes: List[Node] = []
     label = ''
     try:
         for label, node_factory in node_factories.items():
             nodes.append(node_factory())
-    except _StartupInterrupted:
-        print('stopped during start-up', file=sys.stderr, flush=True)
-        _destroy_and_shut_down(nodes)
-        return 0
-    except StartupError as error:
-        print(f'start-up failed: {_named(label)}{error}', file=sys.stderr, flush=True)
-        _destroy_and_shut_down(nodes)
-        return 1
-    except Exception as error:  # noqa: BLE001 - any start-up crash gets a clear exit code
+        # from here a stop request ends the spin loop below
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(signum, lambda _signum, _frame: stop_requested.set())
+    except BaseException as error:  # noqa: BLE001 - every end of start-up gets its exit code
+        if stop_requested.is_set():
+            # The stop may surface as another error: a system call it interrupted fails in a
+            # native library ("initialization failed"), or library code converts the exception.
+            print('stopped during start-up', file=sys.stderr, flush=True)
+            _destroy_and_shut_down(nodes)
+            return 0
+        if isinstance(error, StartupError):
+            print(f'start-up failed: {_named(label)}{error}', file=sys.stderr, flush=True)
+            _destroy_and_shut_down(nodes)
+            return 1
         print(f'start-up failed: {_named(label)}{type(error).__name__}: {error}',
               file=sys.stderr, flush=True)
         _destroy_and_shut_down(nodes)
         raise
-
-    stop_requested = threading.Event()
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, lambda _signum, _frame: stop_requested.set())
 
     executors = [_executor_for(node) for node in nodes]
     failures: List[BaseException] = []
