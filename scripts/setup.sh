@@ -72,8 +72,8 @@ touch "$VENV/COLCON_IGNORE"
 PIP=("$VENV/bin/python" -m pip install --quiet --disable-pip-version-check)
 
 if [ -n "$ROS_SETUP" ]; then
-  req_files=(scripts/requirements.txt)
-  pip_args=(-r scripts/requirements.txt)
+  req_files=(scripts/requirements.txt scripts/constraints-ros-install.txt)
+  pip_args=(-r scripts/requirements.txt -c scripts/constraints-ros-install.txt)
 else
   req_files=(scripts/requirements.txt scripts/requirements-ros-wheels.txt scripts/constraints-venv.txt)
   pip_args=(-r scripts/requirements.txt -r scripts/requirements-ros-wheels.txt)

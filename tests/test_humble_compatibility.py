@@ -1,11 +1,15 @@
 """The robot runs ROS 2 Humble on Python 3.10: no newer syntax, no API that Humble lacks.
 
-The list of missing APIs is the one measured in shared/research/ros2-on-pip.md.
+Python 3.10 is checked twice: every file parses with 3.10's grammar, and vermin (a tool that
+knows in which version each standard-library module, function and argument appeared) finds
+nothing that needs 3.11. The list of missing ROS APIs is the one measured in
+shared/research/ros2-on-pip.md.
 """
 
 import ast
 import re
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -76,3 +80,26 @@ def test_the_check_catches_newer_syntax():
         ast.parse('try:\n    pass\nexcept* ValueError:\n    pass\n', feature_version=(3, 10))
     with pytest.raises(SyntaxError):
         ast.parse('type Alias = int\n', feature_version=(3, 10))
+
+
+VERMIN = Path(sys.executable).parent / 'vermin'
+
+
+def _vermin(*paths):
+    return subprocess.run([str(VERMIN), '--target=3.10-', '--violations', '--no-tips',
+                           '--eval-annotations', *map(str, paths)],
+                          capture_output=True, text=True, timeout=120)
+
+
+def test_vermin_finds_nothing_newer_than_python_3_10():
+    result = _vermin(*FILES)
+    assert result.returncode == 0, result.stdout + result.stderr
+
+
+def test_vermin_catches_the_standard_library_of_3_11(tmp_path):
+    newer = tmp_path / 'newer.py'
+    newer.write_text('import tomllib\nimport datetime\nprint(datetime.UTC)\n')
+    result = _vermin(newer)
+    assert result.returncode != 0
+    assert "'tomllib' module requires" in result.stdout
+    assert "'datetime.UTC' member requires" in result.stdout
