@@ -152,7 +152,9 @@ def test_silero_refuses_a_model_of_another_layout(tmp_path):
         [helper.make_tensor_value_info('input', TensorProto.FLOAT, [1, 512])],
         [helper.make_tensor_value_info('output', TensorProto.FLOAT, [1, 512])])
     path = tmp_path / 'other.onnx'
-    onnx.save(helper.make_model(graph, opset_imports=[helper.make_opsetid('', 13)]), path)
+    model = helper.make_model(graph, opset_imports=[helper.make_opsetid('', 13)])
+    model.ir_version = 8   # readable by every ONNX Runtime in use (the robot's too)
+    onnx.save(model, path)
     with pytest.raises(ValueError, match='is not a Silero VAD v6 model'):
         SileroVad(path)
 
