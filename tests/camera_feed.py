@@ -1,12 +1,13 @@
 """A camera published from a test: the still_people scene (three people, two frontal faces)
 as colour, depth and camera info at about 10 fps, stamped with the wall clock at each
-publication; or corrupt JPEGs on demand."""
+publication; or corrupt JPEGs, no depth, or depth stamped apart from colour on demand."""
 
 import threading
 
 import cv2
 import numpy as np
 from rclpy.qos import qos_profile_sensor_data
+from rclpy.time import Time
 from sensor_msgs.msg import CameraInfo, CompressedImage, Image
 
 from dec_bags import rgbd_scene
@@ -18,7 +19,7 @@ PERIOD_S = 0.1
 class CameraFeed:
     """Publishes the scene's colour, depth and camera info, or corrupt JPEGs, on a thread."""
 
-    def __init__(self, node, compressed=False):
+    def __init__(self, node, compressed=False, with_depth=True):
         frame = next(rgbd_scene.render(rgbd_scene.still_people()))
         self._node = node
         intrinsics = rgbd_scene.Intrinsics()
@@ -43,10 +44,12 @@ class CameraFeed:
         self.color_pub = node.create_publisher(type(self._color), color_topic,
                                                qos_profile_sensor_data)
         self._depth_pub = node.create_publisher(type(self._depth), depth_topic,
-                                                qos_profile_sensor_data)
+                                                qos_profile_sensor_data) if with_depth else None
         self._info_pub = node.create_publisher(CameraInfo, '/camera/color/camera_info', 10)
         self.corrupt = False
+        self.depth_offset_ns = 0      # added to the depth stamps
         self.paused = threading.Event()
+        self.depth_paused = threading.Event()
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
         self._thread.start()
@@ -61,9 +64,12 @@ class CameraFeed:
             for msg in (self._info, self._depth, self._color):
                 msg.header.stamp = stamp
                 msg.header.frame_id = 'camera_color_optical_frame'
+            self._depth.header.stamp = Time(nanoseconds=Time.from_msg(stamp).nanoseconds
+                                            + self.depth_offset_ns).to_msg()
             self._color.data = corrupt if self.corrupt else good
             self._info_pub.publish(self._info)
-            self._depth_pub.publish(self._depth)
+            if self._depth_pub is not None and not self.depth_paused.is_set():
+                self._depth_pub.publish(self._depth)
             self.color_pub.publish(self._color)
 
     def close(self):

@@ -12,9 +12,9 @@ from dec_common.camera_input import check_sizes
 from dec_common.depth_sampling import Intrinsics, roi_depth
 from dec_common.image_codec import (COMPRESSED_DEPTH_HEADER, ImageFormatError,
                                     decode_color, decode_compressed_color,
-                                    decode_compressed_depth, decode_depth)
+                                    decode_compressed_depth, decode_depth, message_bytes)
 from dec_common.latest_worker import LatestWorker
-from dec_common.rgbd_pairing import RgbdPairer
+from dec_common.rgbd_pairing import DepthWatch, RgbdPairer
 
 RGB = np.random.default_rng(0).integers(0, 255, (4, 5, 3), dtype=np.uint8)
 
@@ -109,6 +109,41 @@ def test_pairer_matches_by_stamp_within_the_slop():
     assert pairer.add_color(2_520_000_000, 'c3') is None
     assert pairer.add_depth(2_600_000_000, 'd-next') == ('c3', 'd-late')
     assert pairer.unpaired_colors == 1                               # c2 never paired
+
+
+def test_depth_is_absent_without_a_publisher_or_after_long_silence():
+    watch = DepthWatch(now=0.0, silence_s=1.0, colors=10)
+    watch.color_arrived()
+    assert watch.absent(0.1, depth_publishers=0)         # a bag or camera with colour only
+    assert not watch.absent(0.1, depth_publishers=1)     # its depth may still come
+    for _ in range(9):
+        watch.color_arrived()
+    assert not watch.absent(0.9, depth_publishers=1)     # 10 frames but not yet 1 s
+    assert watch.absent(1.0, depth_publishers=1) and watch.silent_for(1.0) == 1.0
+    watch.depth_arrived(1.2)
+    assert not watch.absent(1.2, depth_publishers=0)     # depth is back
+
+
+def test_a_slow_depth_stream_or_a_slow_lock_step_node_is_not_absence():
+    slow_depth = DepthWatch(now=0.0)
+    for frame in range(60):                              # 15 fps colour, 3 fps depth
+        if frame % 5 == 0:
+            slow_depth.depth_arrived(frame / 15)
+        slow_depth.color_arrived()
+        assert not slow_depth.absent(frame / 15, depth_publishers=1)
+    lock_step = DepthWatch(now=0.0)
+    for frame in range(5):                               # one pair every 3 s
+        lock_step.color_arrived()
+        assert not lock_step.absent(3.0 * frame, depth_publishers=1)
+        lock_step.depth_arrived(3.0 * frame)
+
+
+def test_message_bytes_are_an_unsigned_byte_array_of_the_same_bytes():
+    pixels = np.arange(24, dtype=np.uint8).reshape(2, 4, 3)
+    data = message_bytes(pixels)
+    assert data.typecode == 'B' and data.tobytes() == pixels.tobytes()
+    assert message_bytes(pixels[:, ::2]).tobytes() == pixels[:, ::2].tobytes()  # strided
+    assert message_bytes(np.array([1, 256], np.uint16)).tobytes() == b'\x01\x00\x00\x01'
 
 
 def test_latest_worker_drops_what_it_cannot_keep_up_with():

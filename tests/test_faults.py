@@ -6,6 +6,7 @@ Frames are published from here at about 10 fps (the still_people scene: three pe
 frontal faces) with the wall-clock stamp of each publication.
 """
 
+import math
 import signal
 import time
 
@@ -116,3 +117,63 @@ def test_faces_keep_flowing_while_person_detection_is_down_and_ids_return(
     assert face.poll() is None, log_text(face)
     face.send_signal(signal.SIGINT)
     assert face.wait(timeout=15) == 0
+
+
+def _people(messages):
+    return [m for m in messages if 'person' in m.class_names]
+
+
+def _depth_known(msg):
+    return all(c.z > 0 and math.isfinite(p.z) for c, p in zip(msg.centroids, msg.positions))
+
+
+def _depth_unknown(msg):
+    return all(c.z == 0 and math.isnan(p.z) for c, p in zip(msg.centroids, msg.positions))
+
+
+@pytest.mark.parametrize('compressed', [False, True], ids=['raw', 'compressed'])
+def test_colour_without_any_depth_topic_is_still_detected(
+        ros, process_runner, received, compressed):
+    """A camera or bag with colour only (no depth publisher): detections at once, z 0 and
+    NaN positions, and a warning naming the missing depth topic."""
+    person = _start(process_runner, ros, 'person_detection', '-p',
+                    f'useCompressed:={str(compressed).lower()}')
+    feed = CameraFeed(ros.node, compressed=compressed, with_depth=False)
+    try:
+        wait_for(lambda: len(_people(_since(received['person'], 0))) >= 3, 30,
+                 what='detections without depth')
+    finally:
+        feed.close()
+    assert all(_depth_unknown(m) for m in _people(_since(received['person'], 0)))
+    depth_topic = '/camera/aligned_depth_to_color/image_raw' + (
+        '/compressedDepth' if compressed else '')
+    wait_for(lambda: f'no depth image on {depth_topic} for' in log_text(person), 10,
+             what='the warning naming the depth topic')
+    person.send_signal(signal.SIGINT)
+    assert person.wait(timeout=15) == 0
+
+
+def test_depth_that_stops_and_resumes_and_stamps_that_never_pair(
+        ros, process_runner, received):
+    person = _start(process_runner, ros, 'person_detection')
+    feed = CameraFeed(ros.node)
+    try:
+        wait_for(lambda: _people(_since(received['person'], 0)), 30, what='detections')
+        assert all(_depth_known(m) for m in _people(_since(received['person'], 0)))
+        feed.depth_paused.set()
+        stopped = time.monotonic()
+        wait_for(lambda: [m for m in _people(_since(received['person'], stopped))
+                          if _depth_unknown(m)], 30, what='detections once depth stopped')
+        assert 'no depth image on' in log_text(person)
+        feed.depth_paused.clear()
+        resumed = time.monotonic()
+        wait_for(lambda: [m for m in _people(_since(received['person'], resumed))
+                          if _depth_known(m)], 30, what='depth back in the detections')
+        feed.depth_offset_ns = 2 * 10**9     # 2 s apart: beyond RealSense's 0.1 s slop
+        wait_for(lambda: 'none pair: the newest are 2.000 s apart, more than the slop of '
+                 '0.1 s' in log_text(person), 20, what='the warning that nothing pairs')
+    finally:
+        feed.close()
+    assert person.poll() is None, log_text(person)
+    person.send_signal(signal.SIGINT)
+    assert person.wait(timeout=15) == 0

@@ -25,7 +25,7 @@ from dec_common.depth_sampling import Intrinsics
 from dec_common.latest_worker import LatestWorker
 from dec_common.parameters import ParameterSpec
 from dec_common.problem_log import ProblemLog
-from dec_common.rgbd_pairing import RgbdPairer
+from dec_common.rgbd_pairing import DepthWatch, RgbdPairer
 
 # The camera parameters of the vision nodes (spec Tables 2 and 5), declared by both.
 CAMERA_PARAMETER = ParameterSpec(
@@ -79,7 +79,8 @@ class RgbdFrame:
 
     header: Header              # the colour image's
     color: np.ndarray           # BGR uint8 [H, W, 3]
-    depth: np.ndarray           # float32 metres, 0 = no reading; may differ in size (Pepper)
+    depth: np.ndarray           # float32 metres, 0 = no reading (all 0 without a depth
+                                # stream); may differ in size (Pepper)
     intrinsics: Optional[Intrinsics]   # None until a valid colour CameraInfo arrived
     received: float             # time.monotonic() when the colour image arrived
     started: float              # time.monotonic() when the worker took the pair up
@@ -117,7 +118,9 @@ class RgbdInput:
 
     Only the newest pair is processed: pairs that arrive while the worker is busy replace
     the waiting one and are counted as dropped. Problems with the input are logged as
-    throttled warnings and the pair is skipped; the node keeps running.
+    throttled warnings and the pair is skipped; the node keeps running. Without depth (the
+    topic silent, or never published) colour frames are processed alone, with a depth of 0
+    everywhere, after a warning naming the depth topic.
     """
 
     def __init__(self, node: Node, topics: CameraTopics, on_frame: Callable[[RgbdFrame], None],
@@ -130,7 +133,10 @@ class RgbdInput:
         self._pairer = RgbdPairer(topics.slop_s)
         self._intrinsics: Optional[Intrinsics] = None
         self._last_image = time.monotonic()
-        self.counts = {'color': 0, 'depth': 0, 'pairs': 0, 'bad': 0}
+        self._depth_watch = DepthWatch(time.monotonic())
+        self._last_stamps = {'color': None, 'depth': None}
+        self.counts = {'color': 0, 'depth': 0, 'pairs': 0, 'color_only': 0, 'bad': 0}
+        self._counts_at_last_check = dict(self.counts)
         self._worker = LatestWorker(self._process, name=f'{node.get_name()}-frames')
         group = MutuallyExclusiveCallbackGroup()   # the pairer is used from one thread
         node.create_timer(1.0, self._check_timeout, callback_group=group)
@@ -150,12 +156,24 @@ class RgbdInput:
         self._intrinsics = Intrinsics.from_k(msg.k)
 
     def _on_color(self, msg) -> None:
+        now = self._last_image = time.monotonic()
         self.counts['color'] += 1
-        self._last_image = time.monotonic()
-        self._submit(self._pairer.add_color(_stamp_ns(msg.header), (msg, time.monotonic())))
+        self._last_stamps['color'] = _stamp_ns(msg.header)
+        self._depth_watch.color_arrived()
+        if self._depth_watch.absent(now, self._node.count_publishers(self._topics.depth)):
+            self.counts['color_only'] += 1
+            self._problems.warn(
+                f'no depth image on {self._topics.depth} for '
+                f'{self._depth_watch.silent_for(now):.0f} s: colour frames are processed '
+                'without depth (depth 0, positions NaN)')
+            self._worker.submit(((msg, now), None))
+            return
+        self._submit(self._pairer.add_color(_stamp_ns(msg.header), (msg, now)))
 
     def _on_depth(self, msg) -> None:
         self.counts['depth'] += 1
+        self._last_stamps['depth'] = _stamp_ns(msg.header)
+        self._depth_watch.depth_arrived(time.monotonic())
         self._submit(self._pairer.add_depth(_stamp_ns(msg.header), msg))
 
     def _submit(self, pair) -> None:
@@ -168,8 +186,11 @@ class RgbdInput:
         started = time.monotonic()
         try:
             color = _decode_color(color_msg)
-            depth = _decode_depth(depth_msg)
-            check_sizes(color, depth)
+            if depth_msg is None:
+                depth = np.zeros(color.shape[:2], np.float32)
+            else:
+                depth = _decode_depth(depth_msg)
+                check_sizes(color, depth)
         except image_codec.ImageFormatError as error:
             self.counts['bad'] += 1
             self._problems.warn(str(error))
@@ -191,6 +212,20 @@ class RgbdInput:
                 f'no colour image on {self._topics.color} for {silent_s:.0f} s '
                 f'(imageTimeout {self._image_timeout_s:g} s); still waiting',
                 throttle_duration_sec=max(self._image_timeout_s, WARNING_PERIOD_S))
+        self._check_pairing()
+
+    def _check_pairing(self) -> None:
+        """Both streams arrived since the last check but nothing paired: their stamps are
+        further apart than the slop (another clock, or a driver that stamps late)."""
+        last, self._counts_at_last_check = self._counts_at_last_check, dict(self.counts)
+        arrived = {kind: self.counts[kind] > last[kind] for kind in ('color', 'depth', 'pairs')}
+        if not arrived['color'] or not arrived['depth'] or arrived['pairs']:
+            return
+        apart_s = abs(self._last_stamps['color'] - self._last_stamps['depth']) / 1e9
+        self._problems.warn(
+            f'colour ({self._topics.color}) and depth ({self._topics.depth}) images arrive '
+            f'but none pair: the newest are {apart_s:.3f} s apart, more than the slop of '
+            f'{self._topics.slop_s:g} s')
 
     def close(self) -> None:
         self._worker.stop()

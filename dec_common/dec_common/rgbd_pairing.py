@@ -3,7 +3,8 @@ for two topics (message_filters does not exist where ROS comes from pip).
 
 A colour frame is paired with the depth frame nearest in time within `slop`; a colour frame
 for which a nearer depth may still come waits in a short queue. Frames that can no longer be
-paired are dropped and counted.
+paired are dropped and counted. When depth stops (or never comes), `DepthWatch` says so and
+colour frames go on alone.
 """
 
 from collections import deque
@@ -60,3 +61,35 @@ class RgbdPairer:
         # A later depth frame could only be nearer if the chosen one is older than the
         # colour frame and no depth frame after the colour frame has arrived yet.
         return depth_stamp >= stamp or any(s >= stamp for s, _ in self._depths)
+
+
+class DepthWatch:
+    """Tells when depth has stopped coming (or never came), so colour goes on alone.
+
+    Depth is absent when nobody publishes it, or once both `silence_s` seconds and `colors`
+    colour frames have passed without a depth frame: a depth stream slower than colour, or a
+    lock-step replay waiting long for a slow node, is not absence. Times are monotonic
+    seconds, given by the caller.
+    """
+
+    def __init__(self, now: float, silence_s: float = 1.0, colors: int = 10):
+        self._silence_s = silence_s
+        self._colors = colors
+        self._last_depth = now
+        self._colors_since_depth = 0
+
+    def depth_arrived(self, now: float) -> None:
+        self._last_depth = now
+        self._colors_since_depth = 0
+
+    def color_arrived(self) -> None:
+        self._colors_since_depth += 1
+
+    def absent(self, now: float, depth_publishers: int) -> bool:
+        if self._colors_since_depth == 0:
+            return False
+        return depth_publishers == 0 or (self._colors_since_depth >= self._colors
+                                         and now - self._last_depth >= self._silence_s)
+
+    def silent_for(self, now: float) -> float:
+        return now - self._last_depth
