@@ -124,7 +124,7 @@ def test_a_broken_model_file_is_named(tmp_path):
 
 
 def test_tracker_keeps_ids_and_is_updated_on_empty_frames():
-    tracker = PersonTracker(0.25, track_buffer=2, match_threshold=0.8, frame_rate=30)
+    tracker = PersonTracker(0.25, track_buffer=2, match_iou=0.2, frame_rate=30)
 
     def frame(*boxes):
         return sv.Detections(xyxy=np.array(boxes, np.float32).reshape(-1, 4),
@@ -137,6 +137,59 @@ def test_tracker_keeps_ids_and_is_updated_on_empty_frames():
         assert len(tracker.update(sv.Detections.empty())) == 0
     again = tracker.update(frame([12, 10, 52, 90]))
     assert len(again) == 0 or again.tracker_id[0] not in first.tracker_id
+
+
+def _detections(boxes, confidence):
+    return sv.Detections(xyxy=np.array(boxes, np.float32).reshape(-1, 4),
+                         confidence=np.full(len(boxes), confidence, np.float32),
+                         class_id=np.zeros(len(boxes), int))
+
+
+def _walk(frames, step=4):
+    """A person walking right, one box per frame."""
+    return [[100 + step * k, 50, 180 + step * k, 300] for k in range(frames)]
+
+
+@pytest.mark.parametrize('low_scores_reach_the_tracker', [True, False])
+def test_a_track_is_kept_and_reported_through_a_low_confidence_stretch(
+        low_scores_reach_the_tracker):
+    """BYTETrack's second association: detections between confidenceThreshold (0.1) and
+    trackThreshold (0.4) keep the track. Filtered out before it (the old 0.5 gate), the person
+    is not reported for the whole stretch."""
+    tracker = PersonTracker(0.4, track_buffer=30, match_iou=0.2, frame_rate=15)
+    boxes = _walk(20)
+    confidences = [0.8] * 5 + [0.25] * 10 + [0.8] * 5      # blurred or half hidden
+    reported = []
+    for box, confidence in zip(boxes, confidences):
+        gate = 0.1 if low_scores_reach_the_tracker else 0.5
+        detections = _detections([box] if confidence >= gate else [], confidence)
+        reported.append(list(tracker.update(detections).tracker_id))
+    ids = {i for frame in reported for i in frame}
+    assert len(ids) == 1                                  # one id before, during and after
+    stretch = reported[5:15]
+    if low_scores_reach_the_tracker:
+        assert all(frame == [next(iter(ids))] for frame in stretch)
+    else:
+        assert all(frame == [] for frame in stretch)
+
+
+def test_a_weak_detection_starts_no_track_of_its_own():
+    tracker = PersonTracker(0.4, track_buffer=30, match_iou=0.2, frame_rate=15)
+    for box in _walk(5):
+        assert len(tracker.update(_detections([box], 0.3))) == 0
+
+
+@pytest.mark.parametrize('match_iou, same_track', [(0.2, True), (0.6, False)])
+def test_match_threshold_is_the_smallest_overlap_that_matches(match_iou, same_track):
+    """A box that jumps to IoU 0.28 with its track matches at matchThreshold 0.2, not at 0.6."""
+    tracker = PersonTracker(0.4, track_buffer=30, match_iou=match_iou, frame_rate=15)
+    first = tracker.update(_detections([[100, 50, 180, 300]], 1.0))
+    jumped = tracker.update(_detections([[145, 50, 225, 300]], 1.0))   # IoU 35 / 125
+    assert len(first) == 1
+    if same_track:
+        assert list(jumped.tracker_id) == list(first.tracker_id)
+    else:
+        assert len(jumped) == 0 or list(jumped.tracker_id) != list(first.tracker_id)
 
 
 def test_locate_gives_exact_positions_for_known_boxes_and_nan_without_depth():

@@ -8,20 +8,23 @@ face_detection:
     # Subscribe to the compressed colour topic (and compressedDepth on RealSense).
     useCompressed: false
     # Log per-frame diagnostics and publish an annotated debug image on /faceDetection/debug.
+    # Can be set at run time.
     verboseMode: false
     # Seconds without images after which a warning is logged (never a shutdown). Range 0.1 to
     # 3600.0.
     imageTimeout: 5.0
     # Minimum face detector confidence (0-1) for a face to be kept. Range 0.0 to 1.0.
+    # Can be set at run time.
     sixdrepnetConfidence: 0.5
     # Largest |yaw|, |pitch| and |roll| in degrees for a face to count as mutual gaze. Range 0.0
-    # to 90.0.
+    # to 90.0. Can be set at run time.
     sixdrepnetHeadposeAngle: 10.0
     # Associate faces with the person tracks on /personDetection/data; when false the node gives
     # faces ids of its own.
     requirePersonDetection: true
     # Seconds after which person detections are stale and no longer used; also the longest a
     # frame waits for the person answer of its own stamp. Range 0.0 to 3600.0.
+    # Can be set at run time.
     objectDetectionTimeout: 1.0
     # Face detector: a file name in the package models/ folder or an absolute path.
     # face_detection_centerface.onnx (provisioned default) or the deliverable

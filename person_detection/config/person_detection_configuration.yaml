@@ -11,19 +11,23 @@ person_detection:
     # 3600.0.
     imageTimeout: 5.0
     # Log per-frame diagnostics and publish /personDetection/debug and
-    # /personDetection/depth_debug.
+    # /personDetection/depth_debug. Can be set at run time.
     verboseMode: false
-    # Minimum detector confidence (0-1) for a detection to reach the tracker. Range 0.0 to 1.0.
-    confidenceThreshold: 0.5
-    # COCO class names to detect and track, e.g. [person]; [all] for all 80.
+    # Minimum detector confidence (0-1) for a detection to reach the tracker; those below
+    # trackThreshold only keep existing tracks (BYTETrack's second association). Range 0.0 to
+    # 1.0. Can be set at run time.
+    confidenceThreshold: 0.1
+    # COCO class names to detect and track, e.g. [person]; [all] for all 80. Can be set at run
+    # time.
     targetClasses: [person]
-    # BYTETrack activation threshold: minimum confidence to start or update a track. Range 0.0
-    # to 1.0.
-    trackThreshold: 0.25
+    # BYTETrack activation threshold: minimum confidence for the first association (a new track
+    # needs 0.1 more). Range 0.0 to 1.0.
+    trackThreshold: 0.4
     # Frames a track may stay unmatched before it is removed. Range 1 to 10000.
     trackBuffer: 30
-    # BYTETrack IoU matching threshold between detections and tracks. Range 0.0 to 1.0.
-    matchThreshold: 0.8
+    # Minimum IoU between a track's predicted box and a detection for BYTETrack to match them
+    # (first association: IoU x confidence). Range 0.0 to 1.0.
+    matchThreshold: 0.2
     # Expected camera frame rate in fps; scales the track buffer. Range 1 to 240.
     frameRate: 15
     # Detector model: a file name in the package models/ folder or an absolute path.
@@ -31,6 +35,7 @@ person_detection:
     # person_detection_yolov11m.onnx (Ultralytics YOLO layout).
     modelFile: person_detection_nanodet_m.onnx
     # IoU above which non-maximum suppression merges two boxes of one class. Range 0.05 to 1.0.
+    # Can be set at run time.
     nmsThreshold: 0.45
     # ONNX Runtime intra-op threads; 0 lets ONNX Runtime choose. Range 0 to 64.
     inferenceThreads: 0

@@ -14,20 +14,24 @@ PARAMETERS = (
     ParameterSpec('verboseMode', False,
                   'Log per-frame diagnostics and publish /personDetection/debug and '
                   '/personDetection/depth_debug.', live=True),
-    ParameterSpec('confidenceThreshold', 0.5,
-                  'Minimum detector confidence (0-1) for a detection to reach the tracker.',
+    ParameterSpec('confidenceThreshold', 0.1,
+                  'Minimum detector confidence (0-1) for a detection to reach the tracker; '
+                  'those below trackThreshold only keep existing tracks (BYTETrack\'s second '
+                  'association).',
                   minimum=0.0, maximum=1.0, live=True),
     ParameterSpec('targetClasses', ['person'],
                   'COCO class names to detect and track, e.g. [person]; [all] for all 80.',
                   live=True),
-    ParameterSpec('trackThreshold', 0.25,
-                  'BYTETrack activation threshold: minimum confidence to start or update a track.',
+    ParameterSpec('trackThreshold', 0.4,
+                  'BYTETrack activation threshold: minimum confidence for the first association '
+                  '(a new track needs 0.1 more).',
                   minimum=0.0, maximum=1.0),
     ParameterSpec('trackBuffer', 30,
                   'Frames a track may stay unmatched before it is removed.',
                   minimum=1, maximum=10000),
-    ParameterSpec('matchThreshold', 0.8,
-                  'BYTETrack IoU matching threshold between detections and tracks.',
+    ParameterSpec('matchThreshold', 0.2,
+                  'Minimum IoU between a track\'s predicted box and a detection for BYTETrack to '
+                  'match them (first association: IoU x confidence).',
                   minimum=0.0, maximum=1.0),
     ParameterSpec('frameRate', 15,
                   'Expected camera frame rate in fps; scales the track buffer.',
