@@ -1,28 +1,29 @@
 """audio_input: AudioBuffer payloads to per-microphone signals, the checks that name what is
-wrong with a buffer, continuity, and the windows of audio the localizer analyses."""
+wrong with a buffer, and the windows of audio the localizer analyses."""
 
 import numpy as np
 import pytest
 
 from audio_signals import CHANNEL_MAP, CHUNK, FS, PEPPER, interleave, plane_wave
-from speech_event.audio_input import (AudioChunk, AudioFormatError, ContinuityMonitor,
-                                      WindowScheduler, decode_buffer, deinterleave, rms)
+from speech_event.audio_input import (AudioChunk, AudioFormatError, WindowScheduler,
+                                      decode_buffer, deinterleave, rms)
 
 START_NS = 1_700_000_000 * 10**9
 CHUNK_NS = CHUNK * 10**9 // FS
 
 
 def _decode(data, channel_map=CHANNEL_MAP, rate=FS):
-    return decode_buffer(data, channel_map, rate, START_NS, PEPPER.channels, FS)
+    return decode_buffer(data, channel_map, rate, PEPPER.channels, FS)
 
 
 def test_channels_come_out_in_the_order_asked_for_whatever_the_interleaving():
     signals = plane_wave(40.0, CHUNK)
     for channel_map in (CHANNEL_MAP, [0, 2, 3, 5], [5, 3, 2, 0]):
-        chunk = _decode(interleave(signals, channel_map), channel_map)
-        assert chunk.samples.dtype == np.float32 and chunk.samples.shape == (4, CHUNK)
-        assert np.allclose(chunk.samples, signals, atol=1 / 32768)
-    assert chunk.stamp_ns == START_NS and chunk.duration_s == pytest.approx(CHUNK / FS)
+        samples = _decode(interleave(signals, channel_map), channel_map)
+        assert samples.dtype == np.float32 and samples.shape == (4, CHUNK)
+        assert np.allclose(samples, signals, atol=1 / 32768)
+    chunk = AudioChunk(samples, FS, START_NS)
+    assert chunk.duration_s == pytest.approx(CHUNK / FS)
     assert chunk.end_ns == START_NS + round(CHUNK / FS * 1e9)
 
 
@@ -50,15 +51,6 @@ def test_unusable_buffers_are_refused_naming_the_problem(data, channel_map, rate
 def _chunk(index, stamp_ns=None, value=0.0):
     samples = np.full((4, CHUNK), value, np.float32)
     return AudioChunk(samples, FS, START_NS + index * CHUNK_NS if stamp_ns is None else stamp_ns)
-
-
-def test_continuity_monitor_reports_gaps_and_overlaps():
-    monitor = ContinuityMonitor(tolerance_s=0.02)
-    assert monitor.check(_chunk(0)) == 0.0
-    assert monitor.check(_chunk(1)) == 0.0
-    assert monitor.check(_chunk(4)) == pytest.approx(2 * CHUNK / FS, abs=1e-3)    # two lost
-    assert monitor.check(_chunk(3)) == pytest.approx(-2 * CHUNK / FS, abs=1e-3)   # went back
-    assert monitor.check_span(_chunk(4).stamp_ns, _chunk(5).stamp_ns) == 0.0
 
 
 def test_rms_is_full_scale_relative():
@@ -96,3 +88,15 @@ def test_a_reset_starts_the_accumulation_over():
 def test_an_update_period_shorter_than_a_message_gives_a_window_per_message():
     scheduler = WindowScheduler(n_chunks=2, period_s=0.01)
     assert [scheduler.add(_chunk(k)) is not None for k in range(6)] == [False] + [True] * 5
+
+
+def test_after_a_gap_only_the_chunks_after_it_are_kept_retimed():
+    scheduler = WindowScheduler(n_chunks=4, period_s=0.2)
+    for k in range(6):
+        scheduler.add(_chunk(k, value=k))
+    # chunks 4 and 5 came after 3 lost messages but were timed as if none were
+    scheduler.restart_after_gap(retimed_chunks=2, shift_ns=3 * CHUNK_NS)
+    windows = [scheduler.add(_chunk(k + 3, value=k)) for k in (6, 7)]
+    assert windows[0] is None and windows[1] is not None
+    assert windows[1].samples[0, ::CHUNK].tolist() == [4, 5, 6, 7]
+    assert windows[1].start_ns == _chunk(7).stamp_ns and not windows[1].continues_previous

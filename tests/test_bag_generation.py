@@ -220,7 +220,8 @@ def test_bag_topics_counts_and_encodings(tiny_bags):
         assert message.frequency == 48000 and list(message.channel_map) == [3, 5, 0, 2]
         assert message.data.size == 4 * 4096
         stamp = message.header.stamp.sec * 10**9 + message.header.stamp.nanosec
-        assert stamp == generate.START_NS + round(k * 4096 * 10**9 / 48000)
+        # as naoqi_driver stamps: on arrival, once the last sample is in
+        assert stamp == generate.START_NS + round((k + 1) * 4096 * 10**9 / 48000)
 
 
 def test_generation_is_deterministic(tiny_bags):

@@ -29,7 +29,8 @@ UPDATE_PERIOD_S = 0.5
 def bags(tmp_path_factory):
     out = tmp_path_factory.mktemp('bags')
     return {name: write_bag(SCENARIOS[name](), out)
-            for name in ('speech_azimuths', 'speech_azimuths_reverb', 'noise_only')}
+            for name in ('speech_azimuths', 'speech_azimuths_reverb',
+                         'speech_azimuths_reverb_naoqi', 'noise_only')}
 
 
 def replay(bag, out, rate=2.0, **overrides):
@@ -67,7 +68,14 @@ def runs(bags, tmp_path_factory):
                               enable_smoothing=False),
         'reverberant_smoothed': replay(bags['speech_azimuths_reverb'], out / 'smoothed',
                                        rate=1.0),
+        # the same audio stamped as naoqi_driver does, with jitter and late bursts
+        'reverberant_naoqi': replay(bags['speech_azimuths_reverb_naoqi'], out / 'naoqi',
+                                    rate=1.0, enable_smoothing=False),
     }
+
+
+def _ns(stamp):
+    return stamp.sec * 10**9 + stamp.nanosec
 
 
 def _seconds(stamp, truth):
@@ -168,6 +176,16 @@ def test_smoothing_is_the_circular_mean_of_the_current_sound_event(runs):
     assert smoothed_something
 
 
+def test_driver_stamps_with_jitter_and_bursts_lose_no_estimate_and_keep_the_sound_time(runs):
+    exact = _estimates(*runs['reverberant'])
+    jittered = _estimates(*runs['reverberant_naoqi'])
+    assert [a for _, a, _ in jittered] == [a for _, a, _ in exact]     # the same windows
+    errors_ms = [abs(t - u) * 1e3 for (t, _, _), (u, _, _) in zip(jittered, exact)]
+    assert max(errors_ms) < 10.0, errors_ms
+    assert all(d['audio discontinuities'] == '0'
+               for d in _diagnostics(runs['reverberant_naoqi'][0]))
+
+
 @needs_fan_recording
 def test_noise_alone_publishes_no_estimate(bags, tmp_path):
     messages, _ = replay(bags['noise_only'], tmp_path / 'noise')
@@ -191,7 +209,8 @@ def _buffer(stamp_ns, data, channel_map=CHANNEL_MAP, frequency=FS):
 
 
 class _Stream:
-    """Consecutive chunks of a plane wave from 60 degrees, stamped as naoqi_driver does."""
+    """Consecutive chunks of a plane wave from 60 degrees, stamped as naoqi_driver does: on
+    arrival, just after their last sample."""
 
     LOOP_CHUNKS = 12
 
@@ -203,7 +222,7 @@ class _Stream:
         self.index += skip
         k = self.index
         self.index += 1
-        stamp = START_NS + round(k * CHUNK * 1e9 / FS)
+        stamp = START_NS + round((k + 1) * CHUNK * 1e9 / FS)
         start = k % self.LOOP_CHUNKS * CHUNK
         return stamp, _buffer(stamp, interleave(self.signals[:, start:start + CHUNK]))
 
@@ -225,13 +244,14 @@ def test_bad_audio_is_reported_and_survived(ros, process_runner):
     assert process.poll() is None, log_text(process)
     stream = _Stream()
 
-    def send_window(skip=0):
-        """Six good messages (one estimate's worth); return the first one's stamp."""
+    def send_window(skip=0, n_messages=6):
+        """Good messages (six: one estimate's worth); return the first one's first sample's
+        time."""
         first, message = stream.next(skip)
         audio.publish(message)
-        for _ in range(5):
+        for _ in range(n_messages - 1):
             audio.publish(stream.next()[1])
-        return first
+        return first - round(CHUNK * 1e9 / FS)
 
     answered = send_until(send_window, lambda: directions)
     assert answered, f'no estimate from good audio:\n{log_text(process)}'
@@ -258,14 +278,19 @@ def test_bad_audio_is_reported_and_survived(ros, process_runner):
     assert sum('[WARN]' in line and 'skipped' in line
                for line in log_text(process).splitlines()) == 1
 
-    # A gap restarts the accumulation: the next estimate is of six messages after it.
-    estimates_before = len(directions)
-    first_after_gap = send_window(skip=10)
-    wait_for(lambda: len(directions) > estimates_before, 15, what='an estimate after the gap')
-    stamp = directions[-1].header.stamp
-    centre_ns = first_after_gap + 3 * CHUNK * 1e9 / FS
-    assert stamp.sec * 10**9 + stamp.nanosec == pytest.approx(centre_ns, abs=1000)
-    assert 'audio discontinuity of +' in log_text(process)
+    # Ten lost messages: once the stamps show it (the stream stays late), the accumulation
+    # restarts after the gap, and the estimates are of audio after it, timed as recorded.
+    first_after_gap = send_window(skip=10, n_messages=7)     # 0.5 s of stamps after it
+    wait_for(lambda: 'audio discontinuity of +853 ms' in log_text(process), 15,
+             what='the gap warning')
+    send_window()
+    wait_for(lambda: any(_ns(d.header.stamp) > first_after_gap for d in directions), 15,
+             what='an estimate after the gap')
+    last_ns = _ns(directions[-1].header.stamp)
+    window_start_ns = last_ns - 3 * CHUNK * 1e9 / FS
+    assert window_start_ns >= first_after_gap - 1000
+    assert (window_start_ns - first_after_gap) / (CHUNK * 1e9 / FS) == \
+        pytest.approx(round((window_start_ns - first_after_gap) / (CHUNK * 1e9 / FS)), abs=1e-4)
     assert process.poll() is None
     process.send_signal(signal.SIGINT)
     assert process.wait(timeout=15) == 0, log_text(process)

@@ -63,7 +63,8 @@ def test_reset_starts_a_new_stream():
 
 
 def _segment(number, end_sample, seconds=1.0):
-    return Segment(number, np.zeros(int(seconds * 16000), np.float32), seconds, end_sample)
+    return Segment(number, np.zeros(int(seconds * 16000), np.float32), seconds, end_sample,
+                   end_sample - 512)
 
 
 class _RecordingWhisper:

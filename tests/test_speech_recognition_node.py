@@ -83,7 +83,8 @@ def _prob_count_after(listener, audio, before):
 
 @needs_fan_recording
 def test_replayed_sentences_in_fan_noise_are_transcribed(tmp_path):
-    bag = write_bag(SCENARIOS['asr_utterances'](), tmp_path)
+    # stamped as naoqi_driver does: on arrival, with jitter and late bursts
+    bag = write_bag(SCENARIOS['asr_utterances_naoqi'](), tmp_path)
     params = tmp_path / 'continuous.yaml'
     params.write_text('speech_recognition:\n  ros__parameters:\n    action_server: false\n')
     result = replay('--bag', bag, '--out', tmp_path / 'out', '--nodes', 'speech_recognition',
@@ -92,9 +93,13 @@ def test_replayed_sentences_in_fan_noise_are_transcribed(tmp_path):
                     # messages, and a lost message rightly ends the utterance in progress
                     '--params-file', params, '--rate', '1', timeout=240)
     assert result.returncode == 0, result.stdout + result.stderr
-    truth = json.loads((tmp_path / 'asr_utterances.truth.json').read_text())
+    truth = json.loads((tmp_path / 'asr_utterances_naoqi.truth.json').read_text())
     references = [segment['text'] for segment in truth['audio']['segments']]
-    texts = [m.data for m in read_bag(tmp_path / 'out').get('/speech_event/text', [])]
+    outputs = read_bag(tmp_path / 'out')
+    texts = [m.data for m in outputs.get('/speech_event/text', [])]
+    # no utterance cut short by the driver's timing: its stamps never look like lost audio
+    last = {v.key: v.value for s in outputs['/diagnostics'][-1].status for v in s.values}
+    assert last['gaps'] == '0'
     # one transcript per sentence: none from the stretches of fan noise between them
     assert len(texts) == len(references), texts
     wer = word_error_rate(references, texts)
@@ -150,7 +155,7 @@ def test_a_gap_in_the_audio_is_noticed_and_ends_the_utterance(node):
     feed.play(audio[:, :half], speed=2.0)
     feed.skip(1.0)                                  # a second of messages lost
     feed.play(audio[:, half:], speed=2.0)
-    wait_for(lambda: 'audio stamps jump by +1000 ms' in log_text(process), 10,
+    wait_for(lambda: '+1000 ms of audio missing' in log_text(process), 10,
              what='the gap warning')
     # the first half was transcribed on its own, the rest as another segment
     wait_for(lambda: len(listener.texts) >= texts + 2, 20, what='both halves')

@@ -7,12 +7,15 @@ import pytest
 from conftest import WORKSPACE, needs_fan_recording
 from dec_bags import audio_scene
 from speech_event.silero_vad import CHUNK_SAMPLES, SileroVad
+from speech_event.speech_event_parameters import SPEECH_RECOGNITION_PARAMETERS
 from speech_event.speech_front_end import SpeechFrontEnd
 from speech_event.speech_segmenter import (TRAILING_PAD_MS, SegmentDiscarded, SegmentEnded,
                                            SegmenterConfig, SpeechPaused, SpeechResumed,
                                            SpeechSegmenter, SpeechStarted)
 
 VAD_MODEL = WORKSPACE / 'speech_event' / 'models' / 'silero_vad_v6.onnx'
+PACKAGED_UTTERANCE_PAUSE_MS = next(spec.default for spec in SPEECH_RECOGNITION_PARAMETERS
+                                   if spec.name == 'utterance_pause_ms')
 RATE = 16000
 CHUNK_S = CHUNK_SAMPLES / RATE
 
@@ -166,8 +169,10 @@ def noisy_scene():
     return audio[front_left], truth
 
 
-def _segments(vad, signal, **overrides):
-    front_end = SpeechFrontEnd(audio_scene.FS, vad, config(**overrides), 0.001)
+def _segments(vad, signal, utterance_pause_ms=PACKAGED_UTTERANCE_PAUSE_MS, **overrides):
+    """The utterances the front end finds in `signal` (48 kHz), and the front end."""
+    front_end = SpeechFrontEnd(audio_scene.FS, vad, config(**overrides), 0.001,
+                               utterance_pause_ms)
     events = []
     for start in range(0, len(signal), audio_scene.CHUNK_SAMPLES):   # message by message
         events += front_end.push(signal[start:start + audio_scene.CHUNK_SAMPLES]).events

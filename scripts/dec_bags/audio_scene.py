@@ -1,10 +1,12 @@
-"""Synthetic audio of Pepper's four head microphones: espeak-ng speech in a pyroomacoustics
-shoebox room, mixed with Pepper's recorded fan noise, with the speech segments as ground truth.
+"""Audio of Pepper's four head microphones: espeak-ng speech, or real recorded speech
+(../shared/data/speech_dev), in a pyroomacoustics shoebox room, mixed with Pepper's recorded
+fan noise, with the speech segments as ground truth.
 
 Signals are float arrays [4, n] whose rows follow MICROPHONES; azimuths are REP-103 degrees,
 counter-clockwise from the robot's forward x axis (90 = left, -90 = right).
 """
 
+import csv
 import functools
 import subprocess
 import tempfile
@@ -47,6 +49,10 @@ SPEECH_RMS_DBFS = -30.0
 FAN_NOISE_PATH = WORKSPACE.parent / 'shared/data/pepper_fan_noise_48k_1s.npy'
 FAN_HZ = 185.0
 SILENCE_THRESHOLD = 0.01  # of the peak: where espeak's waveform starts and ends
+# Real English speech by several speakers, with reference transcripts (see its README).
+SPEECH_DEV = WORKSPACE.parent / 'shared/data/speech_dev'
+# Where a recording's speech starts and ends: 10 ms frames within this of its loudest.
+RECORDED_SPEECH_RANGE_DB = 35.0
 
 
 @dataclass(frozen=True)
@@ -54,6 +60,7 @@ class Utterance:
     text: str
     onset_s: float  # when its first non-silent sample leaves the source
     azimuth_deg: float
+    recording: Optional[str] = None  # a clip in SPEECH_DEV saying `text`; None: espeak-ng
 
 
 @dataclass
@@ -80,6 +87,31 @@ def speak(text: str) -> np.ndarray:
     speech = resample_poly(pcm.astype(np.float64) / 32768.0, FS, rate)
     loud = np.flatnonzero(np.abs(speech) >= SILENCE_THRESHOLD * np.abs(speech).max())
     return speech[loud[0]:loud[-1] + 1]
+
+
+@functools.lru_cache(maxsize=None)
+def recorded(name: str) -> np.ndarray:
+    """The SPEECH_DEV clip `name` at FS, trimmed to its speech (RECORDED_SPEECH_RANGE_DB)."""
+    rate, pcm = wavfile.read(SPEECH_DEV / name)
+    speech = pcm.astype(np.float64)
+    speech /= 32768.0 if pcm.dtype == np.int16 else 1.0
+    frame = rate // 100
+    levels = np.sqrt(np.mean(speech[:len(speech) // frame * frame].reshape(-1, frame) ** 2,
+                             axis=1))
+    loud = np.flatnonzero(levels >= levels.max() * 10 ** (-RECORDED_SPEECH_RANGE_DB / 20))
+    speech = speech[loud[0] * frame:(loud[-1] + 1) * frame]
+    return resample_poly(speech, FS, rate)
+
+
+def recorded_transcripts() -> Dict[str, str]:
+    """SPEECH_DEV's reference transcripts by clip name."""
+    with open(SPEECH_DEV / 'transcripts.tsv', newline='') as table:
+        return {row['file']: row['reference_text']
+                for row in csv.DictReader(table, delimiter='\t')}
+
+
+def _source_signal(utterance: Utterance) -> np.ndarray:
+    return recorded(utterance.recording) if utterance.recording else speak(utterance.text)
 
 
 def microphone_positions() -> np.ndarray:
@@ -142,7 +174,7 @@ def synthesize(scenario: AudioScenario, seed: int = 0,
     segments = []
     speech_mask = np.zeros(n, bool)
     for u in scenario.utterances:
-        speech = speak(u.text)
+        speech = _source_signal(u)
         onset = round(u.onset_s * FS)
         position = source_position(scenario, u.azimuth_deg)
         # Half a sample, so that pyroomacoustics' floor() puts the onset on sample `onset`.
@@ -262,6 +294,38 @@ def _one_after_another(texts: Sequence[str], first_onset_s: float, pause_s: floa
         utterances.append(Utterance(text, onset, azimuths_deg[k % len(azimuths_deg)]))
         onset += len(speak(text)) / FS + pause_s
     return utterances, onset
+
+
+# SPEECH_DEV's clips as turns: the first two are one sentence of one reading ("He was not an
+# ill-disposed young man, unless to be rather cold-hearted ..."), said with a natural pause.
+REAL_SPEECH_TURNS = (
+    ('librivox_sense_and_sensibility_01_austen_64kb-0880.wav',
+     'librivox_sense_and_sensibility_01_austen_64kb-0890.wav'),
+    ('cmu_arctic_us_aew_a0001.wav',),
+    ('librivox_sense_and_sensibility_01_austen_64kb-0930.wav',),
+    ('cmu_arctic_us_axb_a0005.wav',),
+    ('cmu_arctic_us_aew_a0002.wav',),
+    ('cmu_arctic_unknown-speaker_a0010_from_pyroomacoustics_nb.wav',),
+)
+REAL_SPEECH_AZIMUTHS = (30.0, -60.0, 120.0, 0.0, -150.0, 75.0)
+# a comma's pause; as the VAD hears it, longer than min_silence_duration_ms
+PAUSE_IN_TURN_S = 0.3
+PAUSE_BETWEEN_TURNS_S = 2.0
+
+
+def real_speech(snr_db: float = 15.0, rt60_s: float = 0.3) -> AudioScenario:
+    """SPEECH_DEV's seven real clips by four speakers, one turn after another from all around
+    the robot, in a room with Pepper's fan noise: the conditions of issue 13's measurements.
+    Each clip is a ground-truth segment; one turn joins two clips with a natural pause."""
+    references = recorded_transcripts()
+    utterances, onset = [], 1.0
+    for turn, azimuth in zip(REAL_SPEECH_TURNS, REAL_SPEECH_AZIMUTHS):
+        for k, name in enumerate(turn):
+            onset += PAUSE_IN_TURN_S if k else 0.0
+            utterances.append(Utterance(references[name], onset, azimuth, recording=name))
+            onset += len(recorded(name)) / FS
+        onset += PAUSE_BETWEEN_TURNS_S
+    return AudioScenario(round(onset, 1), utterances, snr_db=snr_db, rt60_s=rt60_s)
 
 
 def asr_utterances(snr_db: Optional[float] = 10.0, pause_s: float = 2.0) -> AudioScenario:

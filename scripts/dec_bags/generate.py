@@ -19,7 +19,7 @@ import cv2
 import numpy as np
 from rosbags.rosbag2 import StoragePlugin, Writer
 
-from dec_bags import audio_scene, rgbd_scene
+from dec_bags import audio_scene, audio_stamps, rgbd_scene
 from dec_bags.typestore import typestore
 
 START_NS = 1_700_000_000 * 10**9
@@ -50,6 +50,7 @@ class BagScenario:
     name: str
     video: Optional[rgbd_scene.RgbdScenario] = None
     audio: Optional[audio_scene.AudioScenario] = None
+    audio_stamping: str = 'exact'   # audio_stamps.STAMPINGS
 
     @property
     def duration_s(self) -> float:
@@ -82,13 +83,23 @@ SCENARIOS: Dict[str, Callable[[], BagScenario]] = {
     'speech_around': lambda: BagScenario('speech_around', audio=audio_scene.speech_around()),
     'speech_around_reverb': lambda: BagScenario(
         'speech_around_reverb', audio=audio_scene.speech_around(rt60_s=0.4)),
+    'speech_azimuths_reverb_naoqi': lambda: BagScenario(
+        'speech_azimuths_reverb_naoqi', audio=audio_scene.speech_azimuths(rt60_s=0.4),
+        audio_stamping='naoqi'),
     'noise_only': lambda: BagScenario('noise_only', audio=audio_scene.noise_only()),
     'asr_utterances': lambda: BagScenario('asr_utterances', audio=audio_scene.asr_utterances()),
+    'asr_utterances_naoqi': lambda: BagScenario(
+        'asr_utterances_naoqi', audio=audio_scene.asr_utterances(), audio_stamping='naoqi'),
+    'real_speech': lambda: BagScenario('real_speech', audio=audio_scene.real_speech(),
+                                       audio_stamping='naoqi'),
     'long_utterance': lambda: BagScenario('long_utterance', audio=audio_scene.long_utterance()),
     'silence': lambda: BagScenario('silence', audio=audio_scene.silence()),
     'sample': _sample,
     'sample_short': _sample_short,
 }
+
+
+REAL_SPEECH_SCENARIOS = {'real_speech'}
 
 
 def _header(stamp_ns: int, frame_id: str):
@@ -150,16 +161,17 @@ def _video_messages(video: rgbd_scene.RgbdScenario, seed: int, compressed: bool,
             yield stamp + 1000 * offset, topic, message
 
 
-def _audio_messages(chunks: List[np.ndarray]) -> Iterator[Message]:
-    """Stamped with their first sample's time; logged when their last sample has arrived."""
+def _audio_messages(chunks: List[np.ndarray], stamping: str, seed: int) -> Iterator[Message]:
+    """Stamped, as naoqi_driver does, with the time they arrive (audio_stamps), and logged
+    then."""
     types = typestore().types
-    period_ns = audio_scene.CHUNK_SAMPLES * 10**9 / audio_scene.FS
-    for k, data in enumerate(chunks):
-        stamp = START_NS + round(k * period_ns)
+    stamps = audio_stamps.arrival_stamps(len(chunks), audio_scene.CHUNK_SAMPLES / audio_scene.FS,
+                                         START_NS, stamping, seed)
+    for stamp, data in zip(stamps, chunks):
         message = types['naoqi_bridge_msgs/msg/AudioBuffer'](
             header=_header(stamp, AUDIO_FRAME), frequency=audio_scene.FS,
             channel_map=np.array(audio_scene.CHANNEL_MAP, np.uint8), data=data)
-        yield START_NS + round((k + 1) * period_ns), AUDIO, message
+        yield stamp, AUDIO, message
 
 
 def _remove_old_bag(bag: Path) -> None:
@@ -207,8 +219,11 @@ def write_bag(scenario: BagScenario, out_dir: Path, seed: int = 0,
         truth['audio'] = dict(audio_truth, frame_id=AUDIO_FRAME,
                               channel_map=audio_scene.CHANNEL_MAP,
                               chunk_samples=audio_scene.CHUNK_SAMPLES, n_messages=len(chunks),
-                              last_message='padded with zeros')
-        streams.append(_audio_messages(chunks))
+                              last_message='padded with zeros',
+                              stamping=scenario.audio_stamping,
+                              stamps='arrival: message k starts at start_ns + k * '
+                                     'chunk_samples / fs')
+        streams.append(_audio_messages(chunks, scenario.audio_stamping, seed))
     truth['topics'] = {topic: MSGTYPES[topic] for topic in topics}
     store = typestore()
     with Writer(bag, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
@@ -219,6 +234,12 @@ def write_bag(scenario: BagScenario, out_dir: Path, seed: int = 0,
                          store.serialize_cdr(message, MSGTYPES[topic]))
     (out_dir / f'{scenario.name}.truth.json').write_text(json.dumps(truth, indent=1))
     return bag
+
+
+def _has_data(name: str) -> bool:
+    """Whether what the scenario is made of is here (real speech is loaded from ../shared)."""
+    return name not in REAL_SPEECH_SCENARIOS or \
+        (audio_scene.SPEECH_DEV / 'transcripts.tsv').is_file()
 
 
 def _size_mb(bag: Path) -> float:
@@ -237,11 +258,15 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     args = parser.parse_args(argv)
     if args.list:
         for name, factory in SCENARIOS.items():
-            print(f'{name}\t{factory().duration_s:g} s')
+            print(f'{name}\t' + (f'{factory().duration_s:g} s' if _has_data(name) else
+                                 f'needs {audio_scene.SPEECH_DEV}'))
         return 0
     if args.out is None:
         parser.error('--out is required')
     for name in args.scenario or SCENARIOS:
+        if not _has_data(name):
+            print(f'{name}: skipped, its speech clips are not at {audio_scene.SPEECH_DEV}')
+            continue
         started = time.monotonic()
         bag = write_bag(SCENARIOS[name](), args.out, args.seed, args.compressed)
         print(f'{bag}: {time.monotonic() - started:.1f} s, {_size_mb(bag):.1f} MB')

@@ -30,6 +30,11 @@ speech_recognition:
     neg_threshold: 0.35
     # Silence (ms) that closes a speech segment. Range 32 to 10000.
     min_silence_duration_ms: 400
+    # Longest pause (ms) inside one utterance: speech segments following each other with
+    # shorter pauses are joined and transcribed as one, published once the silence after the
+    # last reaches this; at most min_silence_duration_ms, every segment is an utterance. Range
+    # 32 to 10000.
+    utterance_pause_ms: 650
     # Shortest speech segment (s) kept; shorter ones are discarded. Range 0.0 to 60.0.
     min_speech_duration: 0.3
     # Longest speech segment (s); longer ones are cut there. Range 0.5 to 60.0.

@@ -1,5 +1,6 @@
 """Turn naoqi AudioBuffer contents into per-microphone signals, checking them, and join
-consecutive buffers into the windows an estimate analyses.
+consecutive buffers into the windows an estimate analyses (their sample times come from
+stream_clock).
 
 Pure numpy: the nodes pass the message fields in and get arrays or an AudioFormatError
 whose message says what was wrong, for a throttled warning. Nothing here assumes an order
@@ -7,7 +8,7 @@ of the channels: they are looked up by id in the message's channel_map.
 """
 
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Optional, Sequence
 
 import numpy as np
@@ -37,15 +38,16 @@ class AudioChunk:
         return self.stamp_ns + int(round(self.duration_s * 1e9))
 
 
-def decode_buffer(data, channel_map: Sequence[int], sample_rate: int, stamp_ns: int,
-                  wanted_channels: Sequence[int], expected_rate: int) -> AudioChunk:
-    """De-interleave `data` (int16, frame-major) and keep `wanted_channels` (channel ids)."""
+def decode_buffer(data, channel_map: Sequence[int], sample_rate: int,
+                  wanted_channels: Sequence[int], expected_rate: int) -> np.ndarray:
+    """De-interleave `data` (int16, frame-major) and keep `wanted_channels` (channel ids):
+    float32 [channels, n], full scale 1.0."""
     if sample_rate != expected_rate:
         raise AudioFormatError(
             f'audio at {sample_rate} Hz, expected {expected_rate} Hz (input sample rate '
             f'parameter); buffer skipped')
-    pcm = deinterleave(data, channel_map, wanted_channels)
-    return AudioChunk(pcm.astype(np.float32) / INT16_FULL_SCALE, sample_rate, stamp_ns)
+    return deinterleave(data, channel_map, wanted_channels).astype(np.float32) / \
+        INT16_FULL_SCALE
 
 
 def deinterleave(data, channel_map: Sequence[int], wanted_channels: Sequence[int]) -> np.ndarray:
@@ -67,29 +69,6 @@ def deinterleave(data, channel_map: Sequence[int], wanted_channels: Sequence[int
     frames = samples.reshape(-1, len(channel_map))
     rows = [channel_map.index(c) for c in wanted_channels]
     return frames[:, rows].T
-
-
-class ContinuityMonitor:
-    """Notices gaps and overlaps between consecutive buffers from their stamps.
-
-    A gap is a buffer whose first sample comes later than the previous buffer's end by more
-    than `tolerance_s` (dropped messages, a stalled driver); the caller decides whether to
-    reset its state.
-    """
-
-    def __init__(self, tolerance_s: float = 0.02):
-        self._tolerance_ns = int(tolerance_s * 1e9)
-        self._expected_ns: Optional[int] = None
-
-    def check(self, chunk: AudioChunk) -> float:
-        """Seconds of audio missing before `chunk` (negative: overlap; 0: continuous)."""
-        return self.check_span(chunk.stamp_ns, chunk.end_ns)
-
-    def check_span(self, stamp_ns: int, end_ns: int) -> float:
-        """As `check`, for a buffer from `stamp_ns` (first sample) to `end_ns`."""
-        gap_ns = 0 if self._expected_ns is None else stamp_ns - self._expected_ns
-        self._expected_ns = end_ns
-        return gap_ns / 1e9 if abs(gap_ns) > self._tolerance_ns else 0.0
 
 
 def rms(samples: np.ndarray) -> float:
@@ -126,6 +105,13 @@ class WindowScheduler:
         self._chunks.clear()
         self._next_due_ns = None
         self._continuous = False
+
+    def restart_after_gap(self, retimed_chunks: int, shift_ns: int) -> None:
+        """A gap came before the last `retimed_chunks` chunks, which were timed as if there
+        were none: keep only them, `shift_ns` later, and accumulate from there."""
+        kept = list(self._chunks)[-retimed_chunks:] if retimed_chunks else []
+        self.reset()
+        self._chunks.extend(replace(c, stamp_ns=c.stamp_ns + shift_ns) for c in kept)
 
     def add(self, chunk: AudioChunk) -> Optional[AudioWindow]:
         """Take `chunk`; return a window when one is due, else None."""

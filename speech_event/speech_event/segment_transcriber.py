@@ -75,8 +75,10 @@ class WhisperTranscriber:
         segments, _info = self._model.transcribe(
             np.asarray(audio, np.float32), language=self.language, prefix=prefix,
             # a segment is one utterance: no timestamps, nothing carried between segments,
-            # and no second VAD (ours has already cut the audio)
-            without_timestamps=True, condition_on_previous_text=False, vad_filter=False)
+            # and no second VAD (ours has already cut the audio); beam search only, never
+            # the fallback to sampling, so that the same audio always gives the same text
+            without_timestamps=True, condition_on_previous_text=False, vad_filter=False,
+            temperature=0.0)
         text = ' '.join(segment.text.strip() for segment in segments).strip()
         return _after_prefix(text, prefix) if prefix else text
 

@@ -31,7 +31,7 @@ from dec_common.problem_log import ProblemLog
 from dec_interfaces.action import SpeechRecognition
 from naoqi_bridge_msgs.msg import AudioBuffer
 from speech_event import speech_recognition_setup as setup
-from speech_event.audio_input import AudioFormatError, ContinuityMonitor, decode_buffer
+from speech_event.audio_input import AudioFormatError, decode_buffer
 from speech_event.audio_qos import audio_subscription_qos
 from speech_event.listen_goal import SPEECH, TRANSCRIBING, WAITING, ListenGoal
 from speech_event.recognition_diagnostics import RecognitionStats, diagnostic_array
@@ -40,12 +40,11 @@ from speech_event.speech_event_parameters import SPEECH_RECOGNITION_PARAMETERS
 from speech_event.speech_front_end import SpeechFrontEnd
 from speech_event.speech_segmenter import (SegmentDiscarded, SegmentEnded, SpeechPaused,
                                            SpeechResumed, SpeechStarted)
+from speech_event.stream_clock import StreamClock
 
 # Sensor-data QoS, deep enough for a few seconds of audio should the callback be held up
 # (4096-sample messages come at 11.7 Hz).
 AUDIO_QOS = audio_subscription_qos(depth=50)
-# Driver stamps jitter; a jump larger than this is audio lost or repeated: the stream restarts.
-GAP_TOLERANCE_S = 0.1
 WARNING_THROTTLE_S = 5.0
 GOAL_POLL_S = 0.05
 # A goal in 'speech' longer than the longest segment plus this has lost its audio.
@@ -66,12 +65,14 @@ class SpeechRecognitionNode(Node):
         denoiser = setup.load_denoiser(config) if config.noise_cleaning_enabled else None
         self._front_end = SpeechFrontEnd(
             config.input_sample_rate, setup.load_vad(), setup.segmenter_config(config),
-            config.intensity_threshold, on_noise=denoiser.observe_noise if denoiser else None)
+            config.intensity_threshold, config.utterance_pause_ms,
+            on_noise=denoiser.observe_noise if denoiser else None)
         whisper = setup.load_whisper(config)
         whisper.warm_up()
         self._transcriber = SegmentTranscriber(whisper, prepare=denoiser,
                                                context_window_s=config.context_window_s)
-        self._continuity = ContinuityMonitor(GAP_TOLERANCE_S)
+        # driver stamps are arrival times: gaps are judged by sample counts (stream_clock)
+        self._stream_clock = StreamClock(config.input_sample_rate)
         self._stats = RecognitionStats()
         self._previous_counts = None
         self._problems = ProblemLog(self.get_logger(), WARNING_THROTTLE_S)   # per kind
@@ -126,13 +127,13 @@ class SpeechRecognitionNode(Node):
     def _on_audio(self, msg: AudioBuffer) -> None:
         stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
         try:
-            chunk = decode_buffer(msg.data, msg.channel_map, msg.frequency, stamp_ns,
-                                  [self.config.channel], self.config.input_sample_rate)
+            samples = decode_buffer(msg.data, msg.channel_map, msg.frequency,
+                                    [self.config.channel], self.config.input_sample_rate)
         except AudioFormatError as error:
             self._stats.add(bad_buffers=1)
             self._problems.warn(str(error))
             return
-        self._stats.add(messages=1, audio_s=chunk.duration_s)
+        self._stats.add(messages=1, audio_s=samples.shape[1] / self.config.input_sample_rate)
         with self._lock:
             listening = self._listening()
             if listening and not self._was_listening:
@@ -140,15 +141,16 @@ class SpeechRecognitionNode(Node):
             self._was_listening = listening
             if not listening:
                 return
-            gap_s = self._continuity.check(chunk)
-            if gap_s:
+            gap = self._stream_clock.observe(stamp_ns, samples.shape[1]).gap
+            if gap:
                 self._stats.add(gaps=1)
-                self._problems.warn(f'audio stamps jump by {1e3 * gap_s:+.0f} ms (messages lost '
-                                    'or repeated); the utterance in progress ends there')
+                self._problems.warn(
+                    f'{1e3 * gap.missing_s:+.0f} ms of audio missing, {gap.retimed_buffers + 1} '
+                    'buffer(s) ago (messages lost, or a driver stall); the utterance in '
+                    'progress ends here')
                 self._route(self._front_end.finish())
-                self._restart_stream()
-                self._continuity.check(chunk)
-            output = self._front_end.push(chunk.samples[0])
+                self._restart_stream(keep_clock=True)
+            output = self._front_end.push(samples[0])
             self._route(output.events)
         for probability in output.probabilities:
             self._probability_pub.publish(Float32(data=probability))
@@ -158,10 +160,12 @@ class SpeechRecognitionNode(Node):
         return self._enabled and (not self.config.action_server or self.config.vad_always_active
                                   or self._goal is not None)
 
-    def _restart_stream(self) -> None:
+    def _restart_stream(self, keep_clock: bool = False) -> None:
+        """Forget the stream; its clock too unless it has just measured a gap in it."""
         self._front_end.reset()
         self._transcriber.forget_context()
-        self._continuity = ContinuityMonitor(GAP_TOLERANCE_S)
+        if not keep_clock:
+            self._stream_clock.reset()
 
     def _route(self, events) -> None:
         """Hand the segmenter's events on (called with the lock held)."""
@@ -220,7 +224,7 @@ class SpeechRecognitionNode(Node):
                 self._enabled = True
                 response.message = 'audio processing resumed'
             else:
-                in_progress = self._front_end.segmenter.open_segment is not None
+                in_progress = self._front_end.joiner.open_utterance is not None
                 self._route(self._front_end.finish())
                 self._enabled = False
                 response.message = 'audio processing paused' + (
@@ -246,7 +250,7 @@ class SpeechRecognitionNode(Node):
             # an utterance already under way when the goal comes is the goal's (the VAD runs
             # between goals only with vad_always_active)
             if self._listening() and self._was_listening:
-                number = self._front_end.segmenter.open_segment
+                number = self._front_end.joiner.open_utterance
                 if number is not None:
                     self._goal.speech_started(number)
         return GoalResponse.ACCEPT

@@ -4,7 +4,8 @@ A thin ROS shell around srp_phat.Localizer. Audio is received in the default cal
 and accumulated; every 1 / update_rate_hz seconds of audio the last
 num_chunks_for_localization messages go to SRP-PHAT in a callback group of their own, so a
 slow estimate never holds up the reception of audio. Outputs carry the time of the centre
-of the analysed window and the microphones' frame.
+of the analysed window (when the sound was: stream_clock turns the driver's arrival stamps
+into sample times) and the microphones' frame.
 """
 
 import math
@@ -25,13 +26,14 @@ from visualization_msgs.msg import Marker
 
 from dec_common.node_runner import StartupError
 from dec_common.parameters import declare_parameters, watch_live_parameters
-from speech_event.audio_input import (AudioFormatError, AudioWindow, ContinuityMonitor,
+from speech_event.audio_input import (AudioChunk, AudioFormatError, AudioWindow,
                                       WindowScheduler, decode_buffer)
 from speech_event.audio_qos import audio_subscription_qos
 from speech_event.microphone_array import GeometryError, load_pepper_microphone_array
 from speech_event.speech_event_parameters import SPEECH_LOCALIZATION_PARAMETERS
 from speech_event.srp_phat import (Localizer, LocalizationResult, SettingsError, SrpPhat,
                                    SrpPhatSettings)
+from speech_event.stream_clock import StreamClock
 
 # The array cannot measure range: source_pose and the marker put the source this far away.
 NOMINAL_SOURCE_DISTANCE_M = 1.0
@@ -58,7 +60,7 @@ class SpeechLocalizationNode(Node):
                                     config.smoothing_window if config.enable_smoothing else None)
         self._scheduler = WindowScheduler(config.num_chunks_for_localization,
                                           1.0 / config.update_rate_hz)
-        self._continuity = ContinuityMonitor()
+        self._stream_clock = StreamClock(config.sample_rate)
         self._stats = _Statistics()
         # The newest window waiting for the localizer; a newer one replaces it when the
         # localizer is still busy (that window is counted as dropped).
@@ -101,21 +103,23 @@ class SpeechLocalizationNode(Node):
     def _on_audio(self, message: AudioBuffer) -> None:
         self._stats.count('messages')
         try:
-            chunk = decode_buffer(message.data, message.channel_map, message.frequency,
-                                  Time.from_msg(message.header.stamp).nanoseconds,
-                                  self._array.channels, self.config.sample_rate)
+            samples = decode_buffer(message.data, message.channel_map, message.frequency,
+                                    self._array.channels, self.config.sample_rate)
         except AudioFormatError as error:
             self._stats.bad_buffer(str(error))
             self.get_logger().warning(str(error), throttle_duration_sec=WARNING_THROTTLE_S)
             return
-        gap_s = self._continuity.check(chunk)
-        if gap_s:
+        reading = self._stream_clock.observe(Time.from_msg(message.header.stamp).nanoseconds,
+                                      samples.shape[1])
+        chunk = AudioChunk(samples, self.config.sample_rate, reading.start_ns)
+        if reading.gap:
+            gap = reading.gap
             self._stats.count('gaps')
-            self._scheduler.reset()
+            self._scheduler.restart_after_gap(gap.retimed_buffers, round(gap.missing_s * 1e9))
             self.get_logger().warning(
-                f'audio discontinuity of {gap_s * 1e3:+.0f} ms before the buffer stamped '
-                f'{chunk.stamp_ns / 1e9:.3f} s; accumulation restarted',
-                throttle_duration_sec=WARNING_THROTTLE_S)
+                f'audio discontinuity of {gap.missing_s * 1e3:+.0f} ms, '
+                f'{gap.retimed_buffers + 1} buffer(s) ago (messages lost, or a driver stall); '
+                'accumulation restarted after it', throttle_duration_sec=WARNING_THROTTLE_S)
         window = self._scheduler.add(chunk)
         if window is None:
             return

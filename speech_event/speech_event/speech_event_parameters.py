@@ -40,6 +40,12 @@ SPEECH_RECOGNITION_PARAMETERS = (
                   minimum=0.0, maximum=1.0),
     ParameterSpec('min_silence_duration_ms', 400,
                   'Silence (ms) that closes a speech segment.', minimum=32, maximum=10000),
+    ParameterSpec('utterance_pause_ms', 650,
+                  'Longest pause (ms) inside one utterance: speech segments following each '
+                  'other with shorter pauses are joined and transcribed as one, published '
+                  'once the silence after the last reaches this; at most '
+                  'min_silence_duration_ms, every segment is an utterance.',
+                  minimum=32, maximum=10000),
     ParameterSpec('min_speech_duration', 0.3,
                   'Shortest speech segment (s) kept; shorter ones are discarded.',
                   minimum=0.0, maximum=60.0),

@@ -6,16 +6,19 @@ file (data/pepper_microphones.yaml), or with split_channels one mono
 path stops the node there) and finalised on reaching max_duration_s or on shutdown.
 """
 
+from typing import Optional
+
 from naoqi_bridge_msgs.msg import AudioBuffer
 from rclpy.node import Node
 from rclpy.time import Time
 
 from dec_common.node_runner import StartupError
 from dec_common.parameters import declare_parameters
-from speech_event.audio_input import AudioFormatError, ContinuityMonitor, deinterleave
+from speech_event.audio_input import AudioFormatError, deinterleave
 from speech_event.audio_qos import audio_subscription_qos
 from speech_event.microphone_array import GeometryError, load_pepper_microphone_array
 from speech_event.speech_event_parameters import AUDIO_RECORDER_PARAMETERS
+from speech_event.stream_clock import StreamClock
 from speech_event.wav_recording import WavRecording, recording_paths
 
 WARNING_THROTTLE_S = 5.0
@@ -37,7 +40,7 @@ class AudioRecorderNode(Node):
             self._recording = WavRecording(paths, len(self._array.names), config.max_duration_s)
         except OSError as error:
             raise StartupError(f"parameter 'output_prefix': {error}") from None
-        self._continuity = ContinuityMonitor()
+        self._stream_clock: Optional[StreamClock] = None     # at the recording's rate, once known
         # Last, so that the node is ready once it subscribes (replay waits for this).
         self.create_subscription(AudioBuffer, config.microphone_topic, self._on_audio,
                                  audio_subscription_qos(AUDIO_QUEUE_DEPTH))
@@ -58,13 +61,13 @@ class AudioRecorderNode(Node):
         if problem:
             self.get_logger().warning(problem, throttle_duration_sec=WARNING_THROTTLE_S)
             return
-        stamp_ns = Time.from_msg(message.header.stamp).nanoseconds
-        end_ns = stamp_ns + round(pcm.shape[1] * 1e9 / message.frequency)
-        gap_s = self._continuity.check_span(stamp_ns, end_ns)
-        if gap_s:
+        self._stream_clock = self._stream_clock or StreamClock(message.frequency)
+        gap = self._stream_clock.observe(Time.from_msg(message.header.stamp).nanoseconds,
+                                  pcm.shape[1]).gap
+        if gap:
             self.get_logger().warning(
-                f'audio discontinuity of {gap_s * 1e3:+.0f} ms; the recording joins the '
-                'audio on both sides without filling it',
+                f'audio discontinuity of {gap.missing_s * 1e3:+.0f} ms; the recording joins '
+                'the audio on both sides without filling it',
                 throttle_duration_sec=WARNING_THROTTLE_S)
         try:
             self._recording.write(pcm, message.frequency)

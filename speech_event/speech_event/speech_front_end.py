@@ -1,9 +1,10 @@
-"""Microphone samples in, VAD probabilities and speech segment events out.
+"""Microphone samples in, VAD probabilities and utterance events out.
 
 The stream is resampled to 16 kHz, cut into the VAD's 512-sample chunks, and each chunk is
 either let by the RMS gate (too quiet to be speech: probability 0, the model is not run)
-or scored by Silero VAD; the segmenter turns the probabilities into segments. Chunks that
-are clearly not speech are handed to `on_noise` (the denoiser's rolling noise estimate).
+or scored by Silero VAD; the segmenter turns the probabilities into segments, and the
+utterance joiner joins segments separated by short pauses. Chunks that are clearly not
+speech are handed to `on_noise` (the denoiser's rolling noise estimate).
 """
 
 import time
@@ -16,6 +17,7 @@ from speech_event.audio_input import rms
 from speech_event.silero_vad import CHUNK_SAMPLES, SAMPLE_RATE, SileroVad
 from speech_event.speech_segmenter import SegmenterConfig, SpeechSegmenter
 from speech_event.streaming_resampler import StreamingResampler
+from speech_event.utterance_joiner import UtteranceJoiner
 
 
 @dataclass
@@ -34,7 +36,7 @@ class VadCost:
 class SpeechFrontEnd:
 
     def __init__(self, input_rate: int, vad: SileroVad, segmenter_config: SegmenterConfig,
-                 intensity_threshold: float,
+                 intensity_threshold: float, utterance_pause_ms: int,
                  on_noise: Optional[Callable[[np.ndarray], None]] = None):
         if segmenter_config.sample_rate != SAMPLE_RATE:
             raise ValueError(f'the VAD runs at {SAMPLE_RATE} Hz, not '
@@ -43,6 +45,8 @@ class SpeechFrontEnd:
         self._vad = vad
         vad.reset()
         self.segmenter = SpeechSegmenter(segmenter_config)
+        self.joiner = UtteranceJoiner(SAMPLE_RATE, utterance_pause_ms,
+                                      segmenter_config.max_speech_s)
         self._intensity_threshold = intensity_threshold
         self._on_noise = on_noise
         self.cost = VadCost()
@@ -53,6 +57,7 @@ class SpeechFrontEnd:
         self._resampler.reset()
         self._vad.reset()
         self.segmenter.reset()
+        self.joiner.reset()
         self._pending = np.zeros(0, np.float32)
 
     def push(self, samples: np.ndarray) -> FrontEndOutput:
@@ -64,7 +69,7 @@ class SpeechFrontEnd:
             chunk = self._pending[k * CHUNK_SAMPLES:(k + 1) * CHUNK_SAMPLES]
             probability = self._score(chunk)
             output.probabilities.append(probability)
-            output.events += self.segmenter.push(chunk, probability)
+            output.events += self.joiner.push(chunk, self.segmenter.push(chunk, probability))
             if (self._on_noise is not None and self.segmenter.open_segment is None
                     and probability < self.segmenter.config.neg_threshold):
                 self._on_noise(chunk)
@@ -72,8 +77,8 @@ class SpeechFrontEnd:
         return output
 
     def finish(self) -> list:
-        """End the open segment now; its events."""
-        return self.segmenter.finish()
+        """End the utterance in progress now; its events."""
+        return self.joiner.finish(self.segmenter.finish())
 
     def _score(self, chunk: np.ndarray) -> float:
         if rms(chunk) < self._intensity_threshold:

@@ -42,6 +42,7 @@ class Segment:
     audio: np.ndarray      # float32, from the pre-speech buffer to the trailing pad
     speech_s: float        # from the onset to the start of the silence (or the cut)
     end_sample: int        # stream position just after the audio
+    speech_end_sample: int  # stream position where the silence began (or the cut)
 
     @property
     def key(self):
@@ -170,7 +171,7 @@ class SpeechSegmenter:
         audio = np.concatenate(self._chunks)[:end - self._audio_start]
         speech_end = self._position if self._silence_start is None else self._silence_start
         return Segment(self._segments_opened, audio,
-                       (speech_end - self._onset) / self.config.sample_rate, end)
+                       (speech_end - self._onset) / self.config.sample_rate, end, speech_end)
 
     def _close(self, cause: str):
         segment = self._segment()

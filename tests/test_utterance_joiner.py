@@ -1,0 +1,135 @@
+"""utterance_joiner: segments separated by short pauses become one utterance with the pause's
+audio between them, announced early at each pause; long pauses, blips, the longest
+utterance and a forced end; and the real-speech turn the joiner is for, through Silero VAD."""
+
+import numpy as np
+import pytest
+
+from conftest import needs_fan_recording
+from dec_bags import audio_scene
+from speech_event.silero_vad import CHUNK_SAMPLES
+from speech_event.speech_segmenter import (SegmentDiscarded, SegmentEnded, SpeechPaused,
+                                           SpeechResumed, SpeechSegmenter, SpeechStarted)
+from speech_event.utterance_joiner import UtteranceJoiner
+from test_vad_segmenter import RATE, _segments, chunks, config, of_type, vad  # noqa: F401
+
+needs_speech_dev = pytest.mark.skipif(
+    not (audio_scene.SPEECH_DEV / 'transcripts.tsv').is_file(),
+    reason=f'the real speech clips are not at {audio_scene.SPEECH_DEV}')
+
+
+def run(probabilities, pause_ms=700, finish=False, **overrides):
+    """Segmenter and joiner on chunks whose samples are their own index; all events."""
+    segmenter = SpeechSegmenter(config(**overrides))
+    joiner = UtteranceJoiner(RATE, pause_ms, segmenter.config.max_speech_s)
+    events = []
+    for index, probability in enumerate(probabilities):
+        chunk = np.full(CHUNK_SAMPLES, index, np.float32)
+        events += joiner.push(chunk, segmenter.push(chunk, probability))
+    if finish:
+        events += joiner.finish(segmenter.finish())
+    return events, joiner
+
+
+def speech(seconds):
+    return [0.9] * chunks(seconds)
+
+
+def quiet(seconds):
+    return [0.1] * chunks(seconds)
+
+
+def test_segments_with_a_short_pause_are_one_utterance_with_the_pause_audio():
+    probabilities = quiet(0.5) + speech(1.0) + quiet(0.5) + speech(0.8) + quiet(1.0)
+    events, joiner = run(probabilities)
+    assert [type(e) for e in events] == [SpeechStarted, SpeechPaused, SpeechResumed,
+                                         SpeechPaused, SegmentEnded]
+    utterance = of_type(events, SegmentEnded)[0].segment
+    assert utterance.number == 1 and utterance.speech_s == pytest.approx(1.8, abs=0.07)
+    # the audio runs unbroken from the first lead-in to the last pad: the pause as heard
+    traced = utterance.audio[::CHUNK_SAMPLES]
+    assert np.all(np.diff(utterance.audio) >= 0) and np.all(np.diff(traced) <= 1)
+    assert utterance.end_sample - len(utterance.audio) == chunks(0.5) * CHUNK_SAMPLES - 3200
+    # the last announcement is the utterance that ends: its early transcription is used
+    assert of_type(events, SpeechPaused)[-1].segment.key == utterance.key
+    assert joiner.open_utterance is None
+
+
+def test_the_utterance_ends_once_the_pause_reaches_pause_ms():
+    events, _ = run(quiet(0.5) + speech(1.0) + quiet(0.68))
+    assert not of_type(events, SegmentEnded)       # a segment ended, the utterance waits
+    events, _ = run(quiet(0.5) + speech(1.0) + quiet(0.72))
+    assert len(of_type(events, SegmentEnded)) == 1
+
+
+def test_a_pause_of_pause_ms_or_more_separates_utterances():
+    events, _ = run(quiet(0.5) + speech(1.0) + quiet(0.8) + speech(0.8) + quiet(1.0))
+    ended = of_type(events, SegmentEnded)
+    assert [e.segment.number for e in ended] == [1, 2]
+    assert [e.number for e in of_type(events, SpeechStarted)] == [1, 2]
+
+
+def test_pause_ms_at_most_min_silence_leaves_every_segment_an_utterance():
+    probabilities = quiet(0.5) + speech(1.0) + quiet(0.5) + speech(0.8) + quiet(1.0)
+    segmenter_only = SpeechSegmenter(config())
+    expected = []
+    for index, probability in enumerate(probabilities):
+        expected += segmenter_only.push(np.full(CHUNK_SAMPLES, index, np.float32), probability)
+    events, _ = run(probabilities, pause_ms=400)
+    assert [type(e) for e in events] == [type(e) for e in expected]
+    assert [e.segment.key for e in of_type(events, SegmentEnded)] == \
+        [e.segment.key for e in of_type(expected, SegmentEnded)]
+
+
+def test_a_blip_in_the_pause_is_ignored_and_the_early_result_stays_valid():
+    probabilities = quiet(0.5) + speech(1.0) + quiet(0.45) + speech(0.1) + quiet(1.0)
+    events, _ = run(probabilities)
+    assert not of_type(events, SegmentDiscarded)
+    ended = of_type(events, SegmentEnded)
+    assert len(ended) == 1 and ended[0].segment.speech_s == pytest.approx(1.0, abs=0.04)
+    assert of_type(events, SpeechPaused)[-1].segment.key == ended[0].segment.key
+
+
+def test_a_lone_blip_is_discarded_under_its_utterance_number():
+    events, _ = run(quiet(0.5) + speech(0.1) + quiet(1.0))
+    assert [type(e) for e in events] == [SpeechStarted, SegmentDiscarded]
+    assert events[1].number == 1
+
+
+def test_an_utterance_of_max_speech_takes_no_more_segments():
+    # the first utterance's audio (lead-in, speech, pad) is over 2 s when the next begins
+    probabilities = quiet(0.5) + speech(1.9) + quiet(0.5) + speech(1.0) + quiet(1.0)
+    events, _ = run(probabilities, max_speech_s=2.0)
+    assert [e.segment.number for e in of_type(events, SegmentEnded)] == [1, 2]
+    assert [e.number for e in of_type(events, SpeechStarted)] == [1, 2]
+
+
+def test_finish_ends_the_utterance_held_in_its_pause():
+    events, joiner = run(quiet(0.5) + speech(1.0) + quiet(0.5), finish=True)
+    ended = of_type(events, SegmentEnded)
+    assert len(ended) == 1 and joiner.open_utterance is None
+
+
+def test_reset_drops_the_held_utterance():
+    _, joiner = run(quiet(0.5) + speech(1.0) + quiet(0.5))
+    assert joiner.open_utterance == 1
+    joiner.reset()
+    assert joiner.open_utterance is None
+
+
+@needs_speech_dev
+@needs_fan_recording
+def test_a_real_sentence_said_with_a_pause_stays_one_utterance(vad):
+    """The first turn of the real-speech scenario: one sentence in two clips, 0.3 s apart,
+    in fan noise. The segmenter alone cuts it at the pause; the joiner keeps it whole."""
+    audio, truth = audio_scene.synthesize(audio_scene.real_speech(), seed=0)
+    front_left = list(audio_scene.MICROPHONES).index('FRONT_LEFT')
+    first_turn_end = truth['segments'][1]['end_s'] + 1.5
+    signal = audio[front_left, :round(first_turn_end * audio_scene.FS)]
+    pieces, _ = _segments(vad, signal, utterance_pause_ms=400)
+    whole, _ = _segments(vad, signal)
+    assert len(pieces) == 2 and len(whole) == 1
+    # from the first clip's onset to the second clip's end (their faint edges aside)
+    start_s = (whole[0].end_sample - len(whole[0].audio)) / RATE
+    assert start_s < truth['segments'][0]['start_s'] + 0.2
+    assert whole[0].end_sample / RATE > truth['segments'][1]['end_s'] - 0.2
