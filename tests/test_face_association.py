@@ -122,6 +122,26 @@ def test_the_first_frame_waits_for_a_person_detection_that_is_there():
         first.join()
 
 
+def test_at_start_up_a_frame_waits_for_a_person_detection_not_yet_discovered():
+    tracks = PersonTracks(TIMEOUT_S, source_present=lambda: False, startup_grace_s=3.0)
+    first = threading.Timer(1.5, tracks.add, args=(answer(0),))   # beyond the 1 s timeout
+    first.start()
+    try:
+        assert tracks.for_frame(0).stamp_ns == 0
+    finally:
+        first.join()
+
+
+def test_after_the_start_up_grace_a_frame_without_person_detection_does_not_wait():
+    tracks = PersonTracks(TIMEOUT_S, source_present=lambda: False, startup_grace_s=0.2)
+    started = time.monotonic()
+    assert tracks.for_frame(0) is None                   # waited, in the grace
+    assert time.monotonic() - started == pytest.approx(TIMEOUT_S, abs=0.3)
+    started = time.monotonic()
+    assert tracks.for_frame(FRAME_NS) is None
+    assert time.monotonic() - started < 0.1
+
+
 def test_a_wait_for_an_answer_that_never_comes_ends_at_the_timeout():
     tracks = PersonTracks(0.3)
     tracks.add(answer(0))

@@ -84,11 +84,10 @@ def read_truth(bag):
 def test_faces_gaze_and_owners_on_still_people_through_both_nodes(tmp_path):
     bag = write_bag(SCENARIOS['still_people'](), tmp_path)
     truth = read_truth(bag)
-    # Replay waits for its own topics to match, not for person_detection's answers to reach
-    # face_detection (DDS discovery took seconds under load here), and answers sent before
-    # that are lost: a first frame waits up to the timeout for them, later ones have them.
-    recorded = replay(bag, tmp_path / 'out', ['person_detection', 'face_detection'],
-                      overrides(tmp_path, objectDetectionTimeout=4.0))
+    # From the first frame on, with the default objectDetectionTimeout: answers that
+    # person_detection sends before DDS discovery has joined it to face_detection are kept
+    # for it (transient local), and the first frames wait for them (the start-up grace).
+    recorded = replay(bag, tmp_path / 'out', ['person_detection', 'face_detection'])
     answers = assert_one_answer_per_frame(recorded, truth)
     persons = {stamp_ns(msg): msg for msg in recorded['/personDetection/data']}
     intrinsics = truth['video']['intrinsics']
@@ -109,13 +108,13 @@ def test_faces_gaze_and_owners_on_still_people_through_both_nodes(tmp_path):
             if actor['photo'] == 'camera':
                 assert face['yaw'] < -30
             owner = _containing_person(face, persons[stamp_ns(msg)])
-            if owner is None or (frame['index'] == 0 and not face['person_id']):
+            if owner is None:
                 assert int(face['face_id']) > OWN_ID_BASE and face['person_id'] == ''
             else:
                 assert face['face_id'] == face['person_id'] == owner
                 associated += 1
-    # person_detection finds the frontal two in every frame
-    assert associated >= 2 * (len(answers) - 1)
+    # person_detection finds the frontal two in every frame, the first included
+    assert associated >= 2 * len(answers)
 
 
 def _containing_person(face, person_msg):
@@ -160,10 +159,8 @@ def test_faces_take_their_persons_ids_until_the_person_data_is_stale(tmp_path):
                 assert int(face['face_id']) > OWN_ID_BASE
                 if frame['index'] >= 8:
                     own_ids.add(face['face_id'])
-    # Replay does not wait for the played person topic to match the node (it is no camera
-    # input), and answers sent before it has are lost: the first frames may miss theirs.
-    first = min(associated)
-    assert first <= 3 and sorted(set(associated)) == list(range(first, 8))
+    # the first frame has its answer too: it is played as person_detection publishes it
+    assert sorted(set(associated)) == list(range(8))
     assert len(own_ids) == 3   # once stale, the faces keep their own ids from frame to frame
 
 

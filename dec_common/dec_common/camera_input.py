@@ -135,7 +135,8 @@ class RgbdInput:
         self._last_image = time.monotonic()
         self._depth_watch = DepthWatch(time.monotonic())
         self._last_stamps = {'color': None, 'depth': None}
-        self.counts = {'color': 0, 'depth': 0, 'pairs': 0, 'color_only': 0, 'bad': 0}
+        self.counts = {'color': 0, 'depth': 0, 'pairs': 0, 'color_only': 0, 'repeated': 0,
+                       'bad': 0}
         self._counts_at_last_check = dict(self.counts)
         self._worker = LatestWorker(self._process, name=f'{node.get_name()}-frames')
         group = MutuallyExclusiveCallbackGroup()   # the pairer is used from one thread
@@ -158,7 +159,13 @@ class RgbdInput:
     def _on_color(self, msg) -> None:
         now = self._last_image = time.monotonic()
         self.counts['color'] += 1
-        self._last_stamps['color'] = _stamp_ns(msg.header)
+        stamp = _stamp_ns(msg.header)
+        if stamp == self._last_stamps['color']:
+            # a camera repeating a frame, or a player sending its first frame again: one
+            # answer per frame, and the copy must not take the next frame's depth
+            self.counts['repeated'] += 1
+            return
+        self._last_stamps['color'] = stamp
         self._depth_watch.color_arrived()
         if self._depth_watch.absent(now, self._node.count_publishers(self._topics.depth)):
             self.counts['color_only'] += 1

@@ -20,6 +20,7 @@ from sensor_msgs.msg import Image
 
 from dec_common import image_codec
 from dec_common.camera_input import WARNING_PERIOD_S, RgbdFrame, RgbdInput, camera_topics
+from dec_common.detections_qos import DETECTIONS_QOS
 from dec_common.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, percentiles
 from dec_common.models import resolve_model
 from dec_common.node_runner import StartupError
@@ -35,6 +36,9 @@ from face_detection.person_tracks import PersonBoxes, PersonTracks
 
 PACKAGE = 'face_detection'
 PERSON_TOPIC = '/personDetection/data'
+# Until person_detection's first answer, and for at most this long after start-up, a frame
+# waits for its answer even before DDS discovery has found person_detection (0.1 to 3 s here).
+PERSON_STARTUP_GRACE_S = 5.0
 # /diagnostics levels by median frame latency, as hri_face_detect reports them
 SLOW_FRAME_S, STALLED_FRAME_S = 0.5, 2.0
 
@@ -69,8 +73,10 @@ class FaceDetectionNode(Node):
         if self.config.requirePersonDetection:
             self._persons = PersonTracks(
                 self.config.objectDetectionTimeout,
-                source_present=lambda: self.count_publishers(PERSON_TOPIC) > 0)
-            self.create_subscription(PersonDetection, PERSON_TOPIC, self._on_persons, 10,
+                source_present=lambda: self.count_publishers(PERSON_TOPIC) > 0,
+                startup_grace_s=PERSON_STARTUP_GRACE_S)
+            self.create_subscription(PersonDetection, PERSON_TOPIC, self._on_persons,
+                                     DETECTIONS_QOS,
                                      callback_group=MutuallyExclusiveCallbackGroup())
         topics = camera_topics(self.config.camera, self.config.useCompressed,
                                Path(get_package_share_directory(PACKAGE)) / 'data'

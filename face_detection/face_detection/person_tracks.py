@@ -5,9 +5,10 @@ stamp, so a face frame is best matched with the person answer of the same stamp.
 answer has not come yet and person detection is alive (it answered within the timeout), the
 face frame waits for it, up to objectDetectionTimeout; it stops waiting as soon as person
 detection answers that frame or a later one (it skipped this one). Before the first answer,
-person detection counts as alive while its publisher exists, so the first frames of a replay
-wait for their answers too. Then the answer nearest in stamp is used, if it is within
-objectDetectionTimeout of the frame; otherwise none is.
+person detection counts as alive while its publisher exists, or during a start-up grace
+(discovery may not have found it yet), and a frame then waits at least until the grace ends,
+so the first frames of a replay get their answers too. Then the answer nearest in stamp is
+used, if it is within objectDetectionTimeout of the frame; otherwise none is.
 """
 
 import threading
@@ -32,9 +33,11 @@ class PersonBoxes:
 class PersonTracks:
     """Filled from the subscription callback, read from the frame worker thread."""
 
-    def __init__(self, timeout_s: float, source_present: Callable[[], bool] = lambda: False):
+    def __init__(self, timeout_s: float, source_present: Callable[[], bool] = lambda: False,
+                 startup_grace_s: float = 0.0):
         self.timeout_s = timeout_s
         self._source_present = source_present
+        self._grace_end = time.monotonic() + startup_grace_s
         self._condition = threading.Condition()
         self._answers: Deque[PersonBoxes] = deque(maxlen=_HISTORY)
         self._last_arrival = -float('inf')
@@ -50,6 +53,8 @@ class PersonTracks:
         None when there is none within objectDetectionTimeout of the frame."""
         deadline = time.monotonic() + self.timeout_s
         with self._condition:
+            if not self._answers:
+                deadline = max(deadline, self._grace_end)
             while self._is_due(stamp_ns):
                 remaining = deadline - time.monotonic()
                 if remaining <= 0:
@@ -61,7 +66,7 @@ class PersonTracks:
         if any(answer.stamp_ns >= stamp_ns for answer in self._answers):
             return False
         if not self._answers:
-            return self._source_present()
+            return self._source_present() or time.monotonic() < self._grace_end
         return time.monotonic() - self._last_arrival <= self.timeout_s
 
     def _nearest(self, stamp_ns: int) -> Optional[PersonBoxes]:

@@ -15,6 +15,7 @@ from sensor_msgs.msg import Image
 
 from dec_common import image_codec
 from dec_common.camera_input import RgbdFrame, RgbdInput, camera_topics
+from dec_common.detections_qos import DETECTIONS_QOS
 from dec_common.diagnostics import OK, WARN, DiagnosticsPublisher, percentiles
 from dec_common.models import resolve_model
 from dec_common.node_runner import StartupError
@@ -54,7 +55,8 @@ class PersonDetectionNode(Node):
         self._detector.warm_up()
         self._tracker = PersonTracker(self.config.trackThreshold, self.config.trackBuffer,
                                       self.config.matchThreshold, self.config.frameRate)
-        self._publisher = self.create_publisher(PersonDetection, '/personDetection/data', 10)
+        self._publisher = self.create_publisher(PersonDetection, '/personDetection/data',
+                                                DETECTIONS_QOS)
         self._debug_publishers = None
         if self.config.verboseMode:
             self._create_debug_publishers()

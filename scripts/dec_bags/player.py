@@ -22,6 +22,10 @@ from rosbags.highlevel import AnyReader
 
 from dec_bags.ros_io import PLAYER_QOS, header_stamp_ns, message_class, stamp_text
 from dec_bags.typestore import typestore
+from dec_common.detections_qos import DETECTIONS_QOS
+
+# played as person_detection publishes it, so that face_detection gets the first answers
+PERSON_TOPIC = '/personDetection/data'
 
 # lock-step: how long to wait for the answer to a trigger topic's first message before
 # sending it again, and how often
@@ -91,7 +95,8 @@ class BagPlayer:
                              if wanted is None or c.topic in wanted]
         self.topics = {c.topic: c.msgtype for c in self._connections}
         self._publishers = {
-            topic: node.create_publisher(message_class(msgtype), topic, PLAYER_QOS)
+            topic: node.create_publisher(message_class(msgtype), topic,
+                                         DETECTIONS_QOS if topic == PERSON_TOPIC else PLAYER_QOS)
             for topic, msgtype in self.topics.items()}
 
     def wait_for_subscribers(self, timeout: float,
