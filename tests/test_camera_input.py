@@ -2,13 +2,15 @@
 
 import math
 import threading
+from pathlib import Path
 
 import cv2
 import numpy as np
 import pytest
 
+from camera_feed import CameraFeed
 from conftest import wait_for
-from dec_common.camera_input import check_sizes
+from dec_common.camera_input import RgbdInput, camera_topics, check_sizes
 from dec_common.depth_sampling import Intrinsics, roi_depth
 from dec_common.image_codec import (COMPRESSED_DEPTH_HEADER, ImageFormatError,
                                     decode_color, decode_compressed_color,
@@ -153,7 +155,7 @@ def test_latest_worker_drops_what_it_cannot_keep_up_with():
         seen.append(item)
         started.set()
         release.wait(5)
-    worker = LatestWorker(slow)
+    worker = LatestWorker(slow, on_error=pytest.fail)
     worker.submit(1)
     assert started.wait(5)
     for item in (2, 3, 4):          # while 1 is processed, only the newest waits
@@ -163,3 +165,43 @@ def test_latest_worker_drops_what_it_cannot_keep_up_with():
     worker.stop()
     assert seen[0] == 1 and seen[-1] == 4 and 2 not in seen and 3 not in seen
     assert worker.dropped == 2
+
+
+def test_latest_worker_reports_a_failing_item_and_goes_on():
+    seen, errors = [], []
+
+    def process(item):
+        if item == 'odd':
+            raise ValueError('an odd frame')
+        seen.append(item)
+    worker = LatestWorker(process, on_error=errors.append)
+    for item in ('first', 'odd', 'next'):
+        worker.submit(item)
+        wait_for(lambda: worker.processed + worker.failed + worker.dropped == worker.submitted,
+                 5, what=f'{item} processed')
+    worker.stop()
+    assert seen == ['first', 'next'] and worker.failed == 1
+    assert [str(error) for error in errors] == ['an odd frame']
+
+
+def test_a_frame_that_fails_in_processing_is_counted_and_the_next_ones_go_on(ros):
+    """An unexpected exception in a node's frame processing (injected here) neither ends
+    the worker nor goes unnoticed: it is counted (a /diagnostics value) and later frames
+    are processed."""
+    topics = camera_topics('realsense', False, Path(__file__).resolve().parents[1]
+                           / 'person_detection' / 'data' / 'pepper_topics.yaml')
+    processed = []
+
+    def on_frame(frame):
+        if not processed:
+            processed.append('failed')
+            raise RuntimeError('injected failure')
+        processed.append(frame.header.stamp)
+    camera = RgbdInput(ros.node, topics, on_frame, image_timeout_s=5.0)
+    feed = CameraFeed(ros.node)
+    try:
+        wait_for(lambda: len(processed) >= 3, 30, what='frames after the failure')
+    finally:
+        feed.close()
+        camera.close()
+    assert camera.counts['failed'] == 1 and processed[0] == 'failed'

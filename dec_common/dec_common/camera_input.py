@@ -136,9 +136,11 @@ class RgbdInput:
         self._depth_watch = DepthWatch(time.monotonic())
         self._last_stamps = {'color': None, 'depth': None}
         self.counts = {'color': 0, 'depth': 0, 'pairs': 0, 'color_only': 0, 'repeated': 0,
-                       'bad': 0}
+                       'bad': 0, 'failed': 0}
         self._counts_at_last_check = dict(self.counts)
-        self._worker = LatestWorker(self._process, name=f'{node.get_name()}-frames')
+        self._worker = LatestWorker(self._process, self._report_failure,
+                                    name=f'{node.get_name()}-frames')
+        self._failures_logged = set()   # (exception type, code place) whose traceback is out
         group = MutuallyExclusiveCallbackGroup()   # the pairer is used from one thread
         node.create_timer(1.0, self._check_timeout, callback_group=group)
         node.create_subscription(CameraInfo, topics.color_info, self._on_info,
@@ -202,15 +204,24 @@ class RgbdInput:
             self.counts['bad'] += 1
             self._problems.warn(str(error))
             return
-        try:
-            self._on_frame(RgbdFrame(color_msg.header, color, depth, self._intrinsics,
-                                     received, started))
-        except Exception:  # noqa: BLE001 - one bad frame must not stop the node
-            self.counts['bad'] += 1
-            self._node.get_logger().error(
-                f'processing the frame at {color_msg.header.stamp.sec}.'
-                f'{color_msg.header.stamp.nanosec:09d} failed:\n{traceback.format_exc(limit=6)}',
-                throttle_duration_sec=WARNING_PERIOD_S)
+        self._on_frame(RgbdFrame(color_msg.header, color, depth, self._intrinsics,
+                                 received, started))
+
+    def _report_failure(self, error: Exception) -> None:
+        """A frame whose processing raised: the traceback once per kind of failure, then a
+        throttled line; counted as failed in /diagnostics."""
+        self.counts['failed'] += 1
+        innermost = traceback.extract_tb(error.__traceback__)[-1]
+        kind = (type(error).__name__, innermost.filename, innermost.lineno)   # a code place
+        if kind not in self._failures_logged:
+            self._failures_logged.add(kind)
+            trace = ''.join(traceback.format_exception(type(error), error,
+                                                       error.__traceback__, limit=8))
+            self._node.get_logger().error(f'processing a frame failed; the node goes on with '
+                                          f'the next frame:\n{trace}')
+        else:
+            self._problems.warn(f'processing a frame failed again: {type(error).__name__}: '
+                                f'{error}')
 
     def _check_timeout(self) -> None:
         silent_s = time.monotonic() - self._last_image

@@ -2,7 +2,9 @@
 
 Receiving callbacks hand items over with `submit` and return at once, so the executor
 thread never waits for heavy work; an item not yet started when a newer one arrives is
-dropped (counted), so the output never lags behind a backlog.
+dropped (counted), so the output never lags behind a backlog. An item whose processing
+raises is handed with its exception to `on_error` (counted as failed) and the worker goes on
+with the next: one odd item must not silently end the node's output.
 """
 
 import threading
@@ -11,13 +13,15 @@ from typing import Any, Callable, Optional
 
 class LatestWorker:
 
-    def __init__(self, process: Callable[[Any], None], name: str = 'latest-worker'):
+    def __init__(self, process: Callable[[Any], None],
+                 on_error: Callable[[Exception], None], name: str = 'latest-worker'):
         self._process = process
+        self._on_error = on_error
         self._condition = threading.Condition()
         self._pending: Optional[Any] = None
         self._has_pending = False
         self._stopping = False
-        self.submitted = self.processed = self.dropped = 0
+        self.submitted = self.processed = self.dropped = self.failed = 0
         self._thread = threading.Thread(target=self._run, name=name, daemon=True)
         self._thread.start()
 
@@ -37,7 +41,13 @@ class LatestWorker:
                 if self._stopping:
                     return
                 item, self._pending, self._has_pending = self._pending, None, False
-            self._process(item)
+            try:
+                self._process(item)
+            except Exception as error:  # noqa: BLE001 - reported, and the next item goes on
+                with self._condition:
+                    self.failed += 1
+                self._on_error(error)
+                continue
             with self._condition:
                 self.processed += 1
 
