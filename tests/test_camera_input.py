@@ -8,8 +8,8 @@ import cv2
 import numpy as np
 import pytest
 
-from camera_feed import CameraFeed
 from conftest import wait_for
+from dec_bags.camera_feed import CameraFeed
 from dec_common.camera_input import RgbdInput, camera_topics, check_sizes
 from dec_common.depth_sampling import Intrinsics, roi_depth
 from dec_common.image_codec import (COMPRESSED_DEPTH_HEADER, ImageFormatError,

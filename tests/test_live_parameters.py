@@ -13,8 +13,8 @@ import pytest
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Image
 
-from camera_feed import CameraFeed
 from conftest import log_text, needs_ros2_cli, wait_for
+from dec_bags.camera_feed import CameraFeed
 from dec_common.parameters import ParameterSpec, declare_parameters, watch_live_parameters
 from dec_interfaces.msg import PersonDetection
 

@@ -113,6 +113,8 @@ class FaceDetectionNode(Node):
                                       throttle_duration_sec=WARNING_PERIOD_S)
 
     def _process(self, frame: RgbdFrame) -> None:
+        # the models first: person_detection works on the same frame meanwhile
+        found = self._pipeline.find(frame.color)
         persons = None
         if self._persons is not None:
             persons = self._persons.for_frame(_stamp_ns(frame.header))
@@ -122,7 +124,7 @@ class FaceDetectionNode(Node):
                     f'no person detections within objectDetectionTimeout '
                     f'({self.config.objectDetectionTimeout:g} s) of the frame; faces get ids '
                     'of their own', throttle_duration_sec=WARNING_PERIOD_S)
-        faces = self._pipeline.process(frame.color, frame.depth, frame.intrinsics, persons)
+        faces = self._pipeline.identify(found, frame.depth, frame.intrinsics, persons)
         self._publisher.publish(face_message(frame, faces))
         self._latencies.append(time.monotonic() - frame.received)
         self.counts['published'] += 1

@@ -1,5 +1,9 @@
 """One colour + depth frame in, the faces on it out: detect, head pose, mutual gaze, the
-person each face belongs to, depth and 3-D position. No ROS here; the node wires it up."""
+person each face belongs to, depth and 3-D position. No ROS here; the node wires it up.
+
+Two stages, so that the node can wait for person_detection's answer to a frame while it
+does the frame's own work: `find` (the models: faces and head poses, no persons needed),
+then `identify` (persons, ids, depth, positions)."""
 
 from dataclasses import dataclass
 from typing import List, Optional, Sequence, Tuple
@@ -20,6 +24,15 @@ from face_detection.person_tracks import PersonBoxes
 MIN_POSE_FACE_PX = 16
 # the cameras' frame size, for the warm-up pass
 WARM_UP_SHAPE = (480, 640, 3)
+
+
+@dataclass(frozen=True)
+class FoundFaces:
+    """The first stage's result: the faces and their head poses."""
+
+    boxes: FaceBoxes
+    poses: List[HeadPose]
+    color_size: Tuple[int, int]             # width, height
 
 
 @dataclass(frozen=True)
@@ -74,14 +87,21 @@ class FacePipeline:
 
     def process(self, bgr: np.ndarray, depth_m: np.ndarray, intrinsics: Optional[Intrinsics],
                 persons: Optional[PersonBoxes]) -> List[Face]:
+        """Both stages in one call."""
+        return self.identify(self.find(bgr), depth_m, intrinsics, persons)
+
+    def find(self, bgr: np.ndarray) -> FoundFaces:
         faces = self.detector.detect(bgr)
-        poses = self.head_poses(bgr, faces)
+        return FoundFaces(faces, self.head_poses(bgr, faces), (bgr.shape[1], bgr.shape[0]))
+
+    def identify(self, found: FoundFaces, depth_m: np.ndarray,
+                 intrinsics: Optional[Intrinsics], persons: Optional[PersonBoxes]) -> List[Face]:
+        faces, poses, color_size = found.boxes, found.poses, found.color_size
         person_ids = self._person_ids(faces.xyxy, persons)
         unclaimed = [index for index, person_id in enumerate(person_ids) if not person_id]
         face_ids = list(person_ids)
         for index, own_id in zip(unclaimed, self._own_ids.assign(faces.xyxy[unclaimed])):
             face_ids[index] = own_id
-        color_size = (bgr.shape[1], bgr.shape[0])
         result = []
         for index in range(len(faces)):
             xyxy = tuple(float(value) for value in faces.xyxy[index])
