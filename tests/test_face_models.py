@@ -292,7 +292,7 @@ def test_sixdrepnet_with_no_faces_runs_nothing(sixdrepnet):
 
 def test_a_missing_default_model_says_how_to_provision_it(tmp_path):
     missing = tmp_path / 'face_detection_centerface.onnx'
-    with pytest.raises(ModelFileError, match='does not exist') as error:
+    with pytest.raises(ModelFileError, match='not found') as error:
         load_face_detector(missing, CONFIDENCE)
     assert str(missing) in str(error.value)
     assert 'scripts/models/provision.py --only face_detection_centerface' in str(error.value)

@@ -54,7 +54,8 @@ def test_a_gpu_asked_for_without_one_falls_back_to_the_cpu_or_fails_when_told(
     opened = open_session(identity_model, device=device)
     assert opened.provider == CPU and 'onnxruntime-gpu' in opened.warning
     assert opened.session.run(None, {'x': [[1.0, 2.0, 3.0]]})[0].tolist() == [[1.0, 2.0, 3.0]]
-    with pytest.raises(DeviceError, match=f"inferenceDevice '{device}'.*allowDeviceFallback"):
+    with pytest.raises(DeviceError, match=f"parameter 'inferenceDevice' = '{device}': .* "
+                                          'allowDeviceFallback is false'):
         open_session(identity_model, device=device, allow_fallback=False)
 
 

@@ -10,7 +10,7 @@ read back from it, because onnxruntime itself falls back silently when a provide
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import List, Optional, Sequence, Union
+from typing import Iterable, List, Optional, Sequence, Tuple, Union
 
 import onnxruntime
 
@@ -78,6 +78,18 @@ def open_session(path: Union[str, Path], threads: int = 0, device: str = 'cpu',
     used = session.get_providers()[0]
     warning = fallback_warning(device, used, available)
     if warning is not None and not allow_fallback:
-        raise DeviceError(f'{warning.split("; running on")[0]}, and '
-                          "allowDeviceFallback is false")
+        raise DeviceError(
+            f"parameter 'inferenceDevice' = {device!r}: {_ASKED_FOR[device]} is not usable "
+            f"here (onnxruntime has {', '.join(available)}) and allowDeviceFallback is "
+            f"false; {GPU_HOW_TO}")
     return OpenedSession(session, used, warning)
+
+
+def used_providers(device: str, sessions: Iterable[onnxruntime.InferenceSession]
+                   ) -> Tuple[str, Optional[str]]:
+    """The providers a node's sessions run on, for its ready line and /diagnostics, and the
+    fallback warning to log once (None when each got what `device` asked for)."""
+    used = sorted({session.get_providers()[0] for session in sessions})
+    available = onnxruntime.get_available_providers()
+    warnings = [fallback_warning(device, provider, available) for provider in used]
+    return ', '.join(used), next((warning for warning in warnings if warning), None)

@@ -24,6 +24,7 @@ from dec_common.detections_qos import DETECTIONS_QOS
 from dec_common.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, percentiles
 from dec_common.models import resolve_model
 from dec_common.node_runner import StartupError
+from dec_common.onnx_sessions import DeviceError, used_providers
 from dec_common.parameters import declare_parameters, watch_live_parameters
 from dec_interfaces.msg import FaceDetection, PersonDetection
 from face_detection import face_debug_view
@@ -49,12 +50,17 @@ class FaceDetectionNode(Node):
         super().__init__(PACKAGE)
         self._input = None   # until the camera is subscribed, last
         self.config = declare_parameters(self, PARAMETERS)
-        threads = self.config.inferenceThreads
+        on_device = (self.config.inferenceThreads, self.config.inferenceDevice,
+                     self.config.allowDeviceFallback)
         detector = self._load_model(
             'faceDetectorModel',
-            lambda path: load_face_detector(path, self.config.sixdrepnetConfidence, threads))
+            lambda path: load_face_detector(path, self.config.sixdrepnetConfidence, *on_device))
         head_pose = self._load_model(
-            'headPoseModel', lambda path: load_head_pose_estimator(path, threads))
+            'headPoseModel', lambda path: load_head_pose_estimator(path, *on_device))
+        provider, device_warning = used_providers(self.config.inferenceDevice,
+                                                  (detector.session, head_pose.session))
+        if device_warning:
+            self.get_logger().warning(device_warning)
         self._detector = detector
         self._pipeline = FacePipeline(detector, head_pose, self.config.sixdrepnetHeadposeAngle)
         self._pipeline.warm_up()
@@ -67,7 +73,7 @@ class FaceDetectionNode(Node):
                        'bad_person_messages': 0}
         self._diagnostics = DiagnosticsPublisher(
             self, self._health, hardware_id=f'{detector.model_path.name}, '
-                                            f'{head_pose.model_path.name}')
+                                            f'{head_pose.model_path.name} on {provider}')
         # subscriptions last, the camera's very last: a subscribed node is a ready node
         self._persons = None
         if self.config.requirePersonDetection:
@@ -84,8 +90,8 @@ class FaceDetectionNode(Node):
         watch_live_parameters(self, PARAMETERS, self.config, self._apply_parameters)
         self._input = RgbdInput(self, topics, self._process, self.config.imageTimeout)
         self.get_logger().info(
-            f'ready: {detector.model_path.name} + {head_pose.model_path.name}, colour '
-            f'{topics.color}, depth {topics.depth}, persons '
+            f'ready: {detector.model_path.name} + {head_pose.model_path.name} on {provider}, '
+            f'colour {topics.color}, depth {topics.depth}, persons '
             f'{PERSON_TOPIC if self._persons else "not used"}')
 
     def _load_model(self, parameter: str, load):
@@ -95,6 +101,8 @@ class FaceDetectionNode(Node):
             return load(path)
         except ModelFileError as error:
             raise StartupError(f"parameter '{parameter}': {error}") from None
+        except DeviceError as error:
+            raise StartupError(str(error)) from None
 
     def _apply_parameters(self, config, _changes) -> None:
         self._detector.confidence_threshold = config.sixdrepnetConfidence

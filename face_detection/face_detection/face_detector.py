@@ -26,9 +26,10 @@ class FaceDetector(Protocol):
 
 
 def load_face_detector(path: Union[str, Path], confidence_threshold: float,
-                       threads: int = 1) -> FaceDetector:
-    """Open `path` and wrap it in the backend its layout belongs to."""
-    session = open_session(path, threads)
+                       threads: int = 1, device: str = 'cpu',
+                       allow_fallback: bool = True) -> FaceDetector:
+    """Open `path` on `device` and wrap it in the backend its layout belongs to."""
+    session = open_session(path, threads, device, allow_fallback)
     layout = signature(session)
     for backend in (CenterFaceDetector, GoldYoloDetector):
         if backend.accepts(layout):

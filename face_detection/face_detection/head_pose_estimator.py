@@ -26,9 +26,10 @@ class HeadPoseEstimator(Protocol):
         ...
 
 
-def load_head_pose_estimator(path: Union[str, Path], threads: int = 1) -> HeadPoseEstimator:
-    """Open `path` and wrap it in the backend its layout belongs to."""
-    session = open_session(path, threads)
+def load_head_pose_estimator(path: Union[str, Path], threads: int = 1, device: str = 'cpu',
+                             allow_fallback: bool = True) -> HeadPoseEstimator:
+    """Open `path` on `device` and wrap it in the backend its layout belongs to."""
+    session = open_session(path, threads, device, allow_fallback)
     layout = signature(session)
     for backend in (FaceMeshHeadPose, SixDRepNetHeadPose):
         if backend.accepts(layout):

@@ -9,6 +9,8 @@ from typing import Dict, List, Sequence, Tuple, Union
 
 import onnxruntime
 
+from dec_common import onnx_sessions
+
 # The robot's models: not obtainable from a package registry, so set-up cannot fetch them.
 DELIVERABLE_MODELS = ('face_detection_goldYOLO.onnx', 'face_detection_sixdrepnet360.onnx')
 
@@ -27,24 +29,17 @@ def how_to_get(path: Path) -> str:
             f'--only {path.stem}')
 
 
-def open_session(path: Union[str, Path], threads: int = 1) -> onnxruntime.InferenceSession:
-    """An onnxruntime CPU session on `path`; ModelFileError when the file is unusable."""
+def open_session(path: Union[str, Path], threads: int = 1, device: str = 'cpu',
+                 allow_fallback: bool = True) -> onnxruntime.InferenceSession:
+    """An onnxruntime session on `path` (see dec_common.onnx_sessions for `device`);
+    ModelFileError when the file is unusable, DeviceError when the device cannot be had."""
     path = Path(path)
-    if not path.is_file():
-        raise ModelFileError(f'model file {path} does not exist; {how_to_get(path)}')
-    options = onnxruntime.SessionOptions()
-    options.intra_op_num_threads = threads
-    options.inter_op_num_threads = 1
-    # idle worker threads sleep instead of spinning: the detector's and the head-pose
-    # model's pools (and the other nodes') share the robot PC's few cores
-    options.add_session_config_entry('session.intra_op.allow_spinning', '0')
-    options.log_severity_level = 3
     try:
-        return onnxruntime.InferenceSession(str(path), sess_options=options,
-                                            providers=['CPUExecutionProvider'])
-    except Exception as error:  # noqa: BLE001 - onnxruntime raises several unrelated types
-        raise ModelFileError(f'model file {path} is corrupt or truncated ({error}); '
-                             f'{how_to_get(path)}') from None
+        return onnx_sessions.open_session(path, threads, device, allow_fallback).session
+    except onnx_sessions.DeviceError:
+        raise   # names its own parameter
+    except onnx_sessions.ModelLoadError as error:
+        raise ModelFileError(f'{error}; {how_to_get(path)}') from None
 
 
 Signature = Tuple[Dict[str, List], Dict[str, List]]
