@@ -8,6 +8,9 @@
 #   scripts/setup.sh --force    redo every step
 #   scripts/setup.sh --relock   reinstall the no-ROS venv from the unpinned lists and rewrite
 #                               scripts/constraints-venv.txt
+#   scripts/setup.sh --gpu      an NVIDIA GPU machine: onnxruntime-gpu in place of onnxruntime,
+#                               kept by later runs (undo: rm .venv/.dec-gpu, pip uninstall -y
+#                               onnxruntime-gpu, scripts/setup.sh --force)
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -15,12 +18,13 @@ cd "$ROOT"
 VENV="$ROOT/.venv"
 UNDERLAY="$ROOT/.underlay"
 STAMPS="$VENV/.dec-stamps"
-FORCE=0 RELOCK=0
+FORCE=0 RELOCK=0 GPU=0
 for arg in "$@"; do
   case "$arg" in
     --force) FORCE=1 ;;
     --relock) RELOCK=1 FORCE=1 ;;
-    *) echo "setup.sh: unknown option '$arg' (use --force or --relock)" >&2; exit 2 ;;
+    --gpu) GPU=1 ;;
+    *) echo "setup.sh: unknown option '$arg' (use --force, --relock or --gpu)" >&2; exit 2 ;;
   esac
 done
 
@@ -93,6 +97,17 @@ else
     pip_hash=$(digest "${req_files[@]}")
   fi
   mark_done pip "$pip_hash"
+fi
+
+# --- onnxruntime-gpu on a GPU machine (--gpu, remembered) --------------------------------------
+[ "$GPU" = 1 ] && touch "$VENV/.dec-gpu"
+# (again after any pip step: faster-whisper asks for onnxruntime by name and brings it back)
+if [ -f "$VENV/.dec-gpu" ] && "$VENV/bin/python" -m pip show -q onnxruntime 2>/dev/null; then
+  log "installing onnxruntime-gpu in place of onnxruntime (scripts/requirements-gpu.txt)"
+  "$VENV/bin/python" -m pip uninstall -y -q onnxruntime
+  # both own the onnxruntime/ folder: reinstalled whole once the CPU one is gone
+  "${PIP[@]}" --no-deps --force-reinstall -r scripts/requirements-gpu.txt \
+    || die "installing onnxruntime-gpu failed"
 fi
 
 # --- the wheels' CMake exports name the wheel build machine's Python paths --------------------
