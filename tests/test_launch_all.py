@@ -1,7 +1,7 @@
 """The whole stack: launch_all.launch.py's decisions (launch_all.stack), and the launch_all
-executable running the nodes in one process with each node's own parameters."""
+executable running the nodes in one process with each node's own parameters. The launch file
+itself runs with ros2 launch in test_ros2_launch.py."""
 
-import ast
 import signal
 
 import pytest
@@ -18,7 +18,6 @@ CONFIGS = {argument: [str(WORKSPACE / package / 'config' / file_name)]
            for argument, (package, file_name) in CONFIG_FILES.items()}
 CONFIGS['speech_params'] = [str(WORKSPACE / 'speech_event' / 'config' /
                                 'speech_event_configuration.yaml')]
-LAUNCH_FILE = WORKSPACE / 'launch_all' / 'launch' / 'launch_all.launch.py'
 
 
 def yaml_file(tmp_path, name, text):
@@ -84,14 +83,6 @@ def test_each_node_gets_its_own_arguments():
     assert node_arguments(launch) == [
         '--ros-args', '-r', '__node:=person_detection',
         '--params-file', CONFIGS['person_params'][0], '-p', 'camera:="bag"']
-
-
-def test_the_launch_file_uses_the_tested_plan_and_respawns():
-    source = LAUNCH_FILE.read_text()
-    ast.parse(source)
-    for used in ('stack_plan(', 'chosen_nodes(', 'respawn=', 'handle_once=True',
-                 'FASTDDS_DEFAULT_PROFILES_FILE', "'robot_ip'"):
-        assert used in source, used
 
 
 def _launch_all(*options):

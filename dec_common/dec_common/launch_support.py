@@ -76,6 +76,30 @@ def configured(params_files: Sequence[str], node_name: str, name: str) -> Option
     return value
 
 
+# dec_common.node_runner's exit codes: 0 after a clean stop, 1 when start-up failed (bad
+# configuration, a missing model; the node printed why). Anything else -- killed by a signal
+# (negative), or another code -- is a crash at run time.
+CLEAN_EXIT_CODE = 0
+STARTUP_FAILED_EXIT_CODE = 1
+# Humble's launch has no respawn_max_retries: the respawns of one node in one launch, so that
+# a node crashing on every start is not restarted for ever.
+MAX_RESPAWNS = 5
+
+
+def respawn_decision(returncode: int, respawns_so_far: int,
+                     max_respawns: int = MAX_RESPAWNS) -> Tuple[bool, str]:
+    """Whether a node process that exited with `returncode` is started again, and why."""
+    if returncode == CLEAN_EXIT_CODE:
+        return False, 'stopped cleanly; not restarted'
+    if returncode == STARTUP_FAILED_EXIT_CODE:
+        return False, ('start-up failed (exit code 1, the reason is above); not restarted: '
+                       'fix the configuration or model and launch again')
+    cause = f'killed by signal {-returncode}' if returncode < 0 else f'exit code {returncode}'
+    if respawns_so_far >= max_respawns:
+        return False, f'crashed ({cause}) after {respawns_so_far} restarts; not restarted again'
+    return True, f'crashed ({cause}); restart {respawns_so_far + 1} of {max_respawns}'
+
+
 def fastdds_profile(share_dir: str) -> str:
     """FASTDDS_DEFAULT_PROFILES_FILE for the nodes: the user's, else the workspace's profile
     with shared-memory segments large enough for camera images."""

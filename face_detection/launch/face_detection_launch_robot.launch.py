@@ -5,7 +5,8 @@
 
 What starts is decided by face_detection.launch_plan (tested where launch cannot run); this
 file only turns its plan into launch actions. face_detection starts once person_detection's
-process has started, so that person tracks are there for its first frames.
+process has started, so that person tracks are there for its first frames. Both are
+restarted after a crash, not after a start-up failure (dec_common.launch_respawn).
 """
 
 import os
@@ -15,11 +16,12 @@ from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction, RegisterEventHandler
 from launch.event_handlers import OnProcessStart
 from launch.substitutions import LaunchConfiguration
-from launch_ros.actions import Node
 
+from dec_common.launch_respawn import node_action, respawning_node
 from dec_common.launch_support import NAOQI_PORT
 from face_detection.launch_plan import launch_plan
 
+RESPAWNED = ('person_detection', 'face_detection')   # not the camera driver
 ARGUMENTS = (
     ('launch_camera', 'true', 'start the camera driver (false when replaying a bag)'),
     ('launch_person_detection', 'true',
@@ -42,16 +44,15 @@ def _nodes(context):
                        argument['launch_camera'], argument['launch_person_detection'],
                        argument['robot_ip'], int(argument['robot_port']),
                        argument['network_interface'])
-    nodes = [Node(package=n.package, executable=n.executable, name=n.name,
-                  namespace=n.namespace, parameters=list(n.parameters), output='screen')
-             for n in plan]
-    *first, face = nodes
-    person = next((node for node, n in zip(nodes, plan) if n.name == 'person_detection'),
+    *first, face = [respawning_node(n) if n.name in RESPAWNED else [node_action(n)]
+                    for n in plan]
+    person = next((actions for actions, n in zip(first, plan) if n.name == 'person_detection'),
                   None)
     if person is None:
-        return nodes
-    return first + [RegisterEventHandler(OnProcessStart(target_action=person,
-                                                        on_start=[face]))]
+        return [action for actions in first for action in actions] + face
+    # once only, so that a respawn of person_detection does not start a second face_detection
+    return [action for actions in first for action in actions] + [RegisterEventHandler(
+        OnProcessStart(target_action=person[-1], on_start=face, handle_once=True))]
 
 
 def generate_launch_description():

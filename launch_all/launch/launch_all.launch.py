@@ -7,7 +7,9 @@
 What starts, in which order and with which parameters is decided by launch_all.stack
 (tested where launch cannot run): the camera driver, person_detection, then face_detection
 once person_detection's process has started, then both speech nodes on one audio stream.
-Every node but the driver is respawned after a crash.
+Every node but the driver is restarted after a crash at run time, at most
+launch_support.MAX_RESPAWNS times; a node that fails start-up (exit code 1, bad configuration
+or a missing model) is not, and the others keep running.
 """
 
 import os
@@ -18,13 +20,11 @@ from launch.actions import (DeclareLaunchArgument, OpaqueFunction, RegisterEvent
                             SetEnvironmentVariable)
 from launch.event_handlers import OnProcessStart
 from launch.substitutions import LaunchConfiguration
-from launch_ros.actions import Node
 
+from dec_common.launch_respawn import node_action, respawning_node
 from dec_common.launch_support import NAOQI_PORT
 from dec_common.launch_support import fastdds_profile
 from launch_all.stack import CONFIG_FILES, NODES_BY_NAME, chosen_nodes, stack_plan
-
-RESPAWN_DELAY_S = 2.0
 
 
 def _config(package, file_name):
@@ -51,19 +51,17 @@ def _nodes(context):
                       argument['launch_camera'], argument['audio_topic'],
                       argument['robot_ip'], int(argument['robot_port']),
                       argument['network_interface'])
-    actions = [Node(package=n.package, executable=n.executable, name=n.name,
-                    namespace=n.namespace, parameters=list(n.parameters), output='screen',
-                    respawn=n.name in NODES_BY_NAME, respawn_delay=RESPAWN_DELAY_S)
-               for n in plan]
-    names = [n.name for n in plan]
-    if 'person_detection' in names and 'face_detection' in names:
-        # face_detection waits for person_detection's process, so tracks are there early;
-        # once only, so that a respawn of person_detection does not start a second one
-        person = actions[names.index('person_detection')]
-        face = actions.pop(names.index('face_detection'))
-        actions.append(RegisterEventHandler(OnProcessStart(
-            target_action=person, on_start=[face], handle_once=True)))
-    return actions
+    # each node as its actions: the stack's nodes with their respawn handler, the driver alone
+    started = {n.name: respawning_node(n) if n.name in NODES_BY_NAME else [node_action(n)]
+               for n in plan}
+    if 'person_detection' in started and 'face_detection' in started:
+        # face_detection waits for person_detection's first process, so tracks are there
+        # early; once only, so that a respawn of person_detection does not start a second one
+        person = started['person_detection'][-1]
+        face = started.pop('face_detection')
+        started['face_detection'] = [RegisterEventHandler(OnProcessStart(
+            target_action=person, on_start=face, handle_once=True))]
+    return [action for actions in started.values() for action in actions]
 
 
 def generate_launch_description():

@@ -5,6 +5,8 @@
 
 The `camera` value of the params file picks the driver (dec_common.launch_support): the
 RealSense driver, naoqi_driver for Pepper, or none for any other value (bag replay).
+person_detection is restarted after a crash, not after a start-up failure
+(dec_common.launch_respawn).
 """
 
 import os
@@ -13,9 +15,10 @@ from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction, SetEnvironmentVariable
 from launch.substitutions import LaunchConfiguration
-from launch_ros.actions import Node
 
-from dec_common.launch_support import NAOQI_PORT, camera_driver, configured, fastdds_profile
+from dec_common.launch_respawn import node_action, respawning_node
+from dec_common.launch_support import (NAOQI_PORT, NodeLaunch, camera_driver, configured,
+                                       fastdds_profile)
 
 
 def _nodes(context):
@@ -28,13 +31,9 @@ def _nodes(context):
                                int(LaunchConfiguration('robot_port').perform(context)),
                                LaunchConfiguration('network_interface').perform(context))
         if driver is not None:
-            actions.append(Node(package=driver.package, executable=driver.executable,
-                                name=driver.name, namespace=driver.namespace,
-                                parameters=list(driver.parameters), output='screen'))
-    actions.append(Node(package='person_detection', executable='person_detection',
-                        name='person_detection', output='screen', parameters=[params_file],
-                        respawn=True, respawn_delay=2.0))
-    return actions
+            actions.append(node_action(driver))
+    return actions + respawning_node(NodeLaunch('person_detection', 'person_detection',
+                                                'person_detection', parameters=(params_file,)))
 
 
 def generate_launch_description():

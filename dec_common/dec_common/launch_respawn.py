@@ -1,0 +1,41 @@
+"""Respawn on Humble's launch, which restarts a `respawn=True` node after every exit, for
+ever (it has no respawn_max_retries): here a node that crashed is started again, a bounded
+number of times, and a node that failed start-up is not (launch_support.respawn_decision).
+
+Imported by the launch files only: it needs launch and launch_ros.
+"""
+
+from typing import List
+
+from launch.actions import LogInfo, RegisterEventHandler, TimerAction
+from launch.event_handlers import OnProcessExit
+from launch_ros.actions import Node
+
+from dec_common.launch_support import NodeLaunch, respawn_decision
+
+RESPAWN_DELAY_S = 2.0
+
+
+def node_action(launch: NodeLaunch) -> Node:
+    return Node(package=launch.package, executable=launch.executable, name=launch.name,
+                namespace=launch.namespace, parameters=list(launch.parameters),
+                output='screen')
+
+
+def respawning_node(launch: NodeLaunch, respawns_so_far: int = 0) -> List:
+    """The actions that start `launch` and, after a crash, a fresh copy of it."""
+    node = node_action(launch)
+
+    def on_exit(event, context):
+        if context.is_shutdown:     # stopped with the launch
+            return None
+        respawn, reason = respawn_decision(event.returncode, respawns_so_far)
+        message = LogInfo(msg=f'[{launch.name}] {reason}')
+        if not respawn:
+            return [message]
+        return [message, TimerAction(period=RESPAWN_DELAY_S,
+                                     actions=respawning_node(launch, respawns_so_far + 1))]
+
+    return [RegisterEventHandler(OnProcessExit(target_action=node, on_exit=on_exit,
+                                               handle_once=True)),
+            node]

@@ -1,0 +1,184 @@
+"""Every launch file started with Humble's own `ros2 launch` in the private test domain, with
+its documented arguments: its nodes come up, answer a replayed bag, and stop cleanly on
+Ctrl-C; a crashed node is restarted, a node that fails start-up is not; every node is listed
+by `ros2 node list` from a user's shell, with and without the daemon."""
+
+import os
+import re
+import signal
+
+import pytest
+import yaml
+
+from conftest import WORKSPACE, RosHarness
+from dec_bags import audio_scene, rgbd_scene
+from dec_bags.generate import BagScenario, write_bag
+from dec_bags.node_registry import DEFAULT_NODES, NODES
+from dec_bags.replay import is_ready
+from dec_common.launch_support import MAX_RESPAWNS
+from ros2_cli import (USER_SHELL_ENV, Ros2, answers_parameter_requests, assert_clean_stop,
+                      needs_ros2_tools, replay_into, ros2_output, wait_ready, wait_until)
+
+pytestmark = needs_ros2_tools
+
+STARTUP_TIMEOUT_S = 90.0
+HARNESS = 'ros2_launch_test'   # this test's own node, in the graph beside the launched ones
+STACK_OUTPUTS = ('/personDetection/data', '/faceDetection/data', '/speech_event/text',
+                 '/speech_localization/azimuth')
+
+
+@pytest.fixture(scope='module')
+def graph():
+    harness = RosHarness(HARNESS)
+    yield harness.node
+    harness.close()
+
+
+@pytest.fixture(scope='module')
+def bag(tmp_path_factory):
+    """2 s of people walking (RealSense topic names) and 'please follow me' from the left,
+    with the silence after it that ends the utterance."""
+    scenario = BagScenario('walk_and_request', rgbd_scene.people_walk(n_frames=30),
+                           audio_scene.AudioScenario(4.0, [audio_scene.Utterance(
+                               'please follow me', 0.5, 90.0)]))
+    return write_bag(scenario, tmp_path_factory.mktemp('bags'))
+
+
+@pytest.fixture(scope='module')
+def continuous_speech(tmp_path_factory):
+    """The packaged speech configuration, speech_recognition publishing every transcription
+    (as launch_all/config/continuous_speech.yaml sets it) instead of serving action goals."""
+    groups = yaml.safe_load((WORKSPACE / 'speech_event' / 'config' /
+                             'speech_event_configuration.yaml').read_text())
+    groups['speech_recognition']['ros__parameters']['action_server'] = False
+    return yaml_file(tmp_path_factory.mktemp('speech'), 'speech.yaml', yaml.safe_dump(groups))
+
+
+def launch(tmp_path, package, launch_file, *arguments):
+    return Ros2(['launch', package, launch_file, *arguments], tmp_path / f'{launch_file}.log')
+
+
+def yaml_file(directory, name, text):
+    path = directory / name
+    path.write_text(text)
+    return path
+
+
+@pytest.fixture(scope='module')
+def stack(graph, continuous_speech, tmp_path_factory):
+    """launch_all.launch.py replaying a bag: no driver, an overriding person_params file."""
+    directory = tmp_path_factory.mktemp('stack')
+    person = yaml_file(directory, 'person.yaml',
+                       'person_detection:\n  ros__parameters:\n    confidenceThreshold: 0.35\n')
+    process = launch(directory, 'launch_all', 'launch_all.launch.py', 'launch_camera:=false',
+                     'camera:=realsense', 'nodes:=all', f'person_params:={person}',
+                     f'speech_params:={continuous_speech}')
+    try:
+        wait_ready(graph, DEFAULT_NODES, STARTUP_TIMEOUT_S, process)
+        yield process
+    finally:
+        if process.running():
+            process.kill()
+
+
+def test_the_stack_starts_with_its_arguments(stack):
+    # a fresh ros2 process may not have discovered the node yet ("Node not found")
+    value = wait_until(lambda: ros2_output(['param', 'get', '--no-daemon', '/person_detection',
+                                            'confidenceThreshold']).stdout, 30,
+                       "ros2 param get of person_detection's confidenceThreshold")
+    assert value.strip() == 'Double value is: 0.35', value
+    assert stack.process_ids('person_detection') and stack.process_ids('face_detection')
+
+
+@pytest.mark.parametrize('daemon', [False, True], ids=['no-daemon', 'daemon'])
+def test_every_node_is_listed_from_a_user_shell(stack, daemon):
+    """A shell without the nodes' Fast DDS profile sees all of them (discovery takes up to
+    seconds here: a listing may be partial at first, never wrong)."""
+    command = ['node', 'list'] if daemon else ['node', 'list', '--no-daemon']
+    expected = {f'/{name}' for name in DEFAULT_NODES}
+
+    def listed():
+        result = ros2_output(command, env=USER_SHELL_ENV)
+        names = set(result.stdout.split()) - {f'/{HARNESS}'}
+        assert result.returncode == 0 and names <= expected, result.stdout + result.stderr
+        return names == expected
+    try:
+        if daemon:
+            assert ros2_output(['daemon', 'start'], env=USER_SHELL_ENV).returncode == 0
+        wait_until(listed, 30, f'ros2 {" ".join(command)} to list {sorted(expected)}',
+                   while_running=stack)
+    finally:
+        if daemon:
+            ros2_output(['daemon', 'stop'], env=USER_SHELL_ENV)
+
+
+def test_the_stack_answers_a_replayed_bag(stack, graph, bag):
+    counts = replay_into(graph, bag, DEFAULT_NODES, STACK_OUTPUTS)
+    assert counts['/personDetection/data'] >= 1 and counts['/faceDetection/data'] >= 1
+
+
+def test_a_killed_node_is_restarted(stack, graph):
+    first, = stack.process_ids('speech_localization')
+    os.kill(first, signal.SIGKILL)
+    wait_until(lambda: len(stack.processes('speech_localization')) == 2, 30,
+               'speech_localization started again', while_running=stack)
+    (_, killed), (label, restarted) = stack.processes('speech_localization')
+    assert restarted != killed
+    # ready: its own start-up message, a live parameter service, its inputs in the graph
+    wait_until(lambda: re.search(rf'\[{label}\] \[INFO\] [^\n]* listening on', stack.log()),
+               STARTUP_TIMEOUT_S, 'the restarted speech_localization ready',
+               while_running=stack)
+    # a request sent before the new server has matched this client is lost: ask again
+    wait_until(lambda: answers_parameter_requests(graph, 'speech_localization', timeout=2.0),
+               30, 'an answer from the restarted speech_localization', while_running=stack)
+    assert is_ready(graph, NODES['speech_localization'])
+    assert f'[speech_localization] crashed (killed by signal 9); restart 1 of {MAX_RESPAWNS}' \
+        in stack.log()
+
+
+def test_the_stack_stops_cleanly_on_ctrl_c(stack):
+    log = assert_clean_stop(stack)
+    # the four running nodes, the restarted speech_localization among them
+    assert log.count('process has finished cleanly') == 4, log[-3000:]
+
+
+def test_a_node_failing_start_up_is_not_restarted(graph, tmp_path):
+    bad = yaml_file(tmp_path, 'bad.yaml',
+                    'person_detection:\n  ros__parameters:\n    confidenceThreshold: 7.0\n')
+    process = launch(tmp_path, 'launch_all', 'launch_all.launch.py', 'launch_camera:=false',
+                     'nodes:=person_detection,speech_localization', f'person_params:={bad}')
+    try:
+        wait_until(lambda: 'start-up failed (exit code 1' in process.log(), STARTUP_TIMEOUT_S,
+                   "person_detection's start-up failure", while_running=process)
+        # the others keep running
+        wait_ready(graph, ['speech_localization'], STARTUP_TIMEOUT_S, process)
+        log = assert_clean_stop(process)
+    finally:
+        if process.running():
+            process.kill()
+    assert len(process.process_ids('person_detection')) == 1, log
+    assert "start-up failed: parameter 'confidenceThreshold'" in log, log
+    assert '[person_detection] start-up failed (exit code 1, the reason is above); ' \
+        'not restarted' in log, log
+
+
+@pytest.mark.parametrize('package, launch_file, arguments, nodes, outputs', [
+    ('person_detection', 'person_detection_launch_robot.launch.py', ['launch_camera:=false'],
+     ['person_detection'], ['/personDetection/data']),
+    ('face_detection', 'face_detection_launch_robot.launch.py', ['launch_camera:=false'],
+     ['person_detection', 'face_detection'], ['/personDetection/data', '/faceDetection/data']),
+    ('speech_event', 'speech_event_launch_robot.launch.py', ['params_file:={speech}'],
+     ['speech_recognition', 'speech_localization'],
+     ['/speech_event/text', '/speech_localization/azimuth']),
+], ids=['person_detection', 'face_detection', 'speech_event'])
+def test_each_package_launch_file_runs(graph, bag, continuous_speech, tmp_path, package,
+                                       launch_file, arguments, nodes, outputs):
+    process = launch(tmp_path, package, launch_file,
+                     *(argument.format(speech=continuous_speech) for argument in arguments))
+    try:
+        wait_ready(graph, nodes, STARTUP_TIMEOUT_S, process)
+        replay_into(graph, bag, nodes, outputs)
+        assert_clean_stop(process)
+    finally:
+        if process.running():
+            process.kill()
