@@ -1,12 +1,22 @@
-"""Speech recognition latency, accuracy and cost: the node against faster-whisper's own VAD.
+"""Speech recognition latency, accuracy and cost: the node against faster-whisper's own VAD
+on generated speech, and against the same model on perfectly cut real speech.
 
-    scripts/bench asr [--seeds 2] [--noise-cleaning] [--context-window-s S] [--noise-s 20]
+    scripts/bench asr [--seeds 2] [--real-seeds 3] [--channel ID] [--noise-cleaning]
+                      [--context-window-s S] [--utterance-pause-ms MS] [--noise-s 20]
                       [--log-dir DIR]
 
-The generated set (dec_bags.audio_scene.asr_utterances: 12 requests of 1.5-4.5 s, 2 s
-apart, Pepper's recorded fan noise at 10 dB SNR, one recording per seed) is sent as naoqi
-AudioBuffers in real time to the speech_recognition node, run as a process in continuous
-mode with its packaged configuration. For each sentence:
+Two sets, sent as naoqi AudioBuffers in real time, stamped as naoqi_driver does (arrival
+time with jitter and late bursts, dec_bags.audio_stamps), to the speech_recognition node,
+run as a process in continuous mode with its packaged configuration:
+
+  - generated (dec_bags.audio_scene.asr_utterances: 12 espeak-ng requests of 1.5-4.5 s,
+    2 s apart, Pepper's recorded fan noise at 10 dB SNR, one recording per seed);
+  - real (audio_scene.real_speech: the 7 real clips of ../shared/data/speech_dev by four
+    speakers, one turn of two clips said with a 0.3 s pause, from all around the robot, room
+    RT60 0.3 s, fan noise at 15 dB SNR, one recording per `--real-seeds` seed); skipped
+    with a note when the clips are absent.
+
+For each sentence:
 
   - latency: from the true end of the sentence (ground truth) to the arrival of its
     transcript on /speech_event/text here; it includes the silence the node must hear
@@ -17,10 +27,12 @@ mode with its packaged configuration. For each sentence:
 Then fan noise alone (`--noise-s` seconds, sent 4x faster) must give no transcript. The
 node's /diagnostics give the VAD cost per chunk and Whisper's real-time factor.
 
-Baseline, in the same run: faster-whisper's `transcribe(vad_filter=True)` (its own Silero
-VAD with its defaults) on each whole recording (the same microphone, resampled whole), as
-an offline recogniser would do it: its latency is the time from each sentence's end to the
-end of the recording plus the processing time.
+Baselines, in the same run, on the same microphone (resampled whole):
+  - generated set: faster-whisper's `transcribe(vad_filter=True)` (its own Silero VAD with
+    its defaults) on each whole recording, as an offline recogniser would do it: its latency
+    is the time from each sentence's end to the end of the recording plus the processing;
+  - real set: the node's Whisper model on each clip cut at its true start and end (oracle
+    cuts, no context): what the node's segmentation can at best give that model.
 
 Prints one JSON line. Timings come from this 2-core machine, shared with other work.
 """
@@ -32,7 +44,6 @@ import tempfile
 import threading
 import time
 from pathlib import Path
-from typing import Optional
 
 import numpy as np
 import yaml
@@ -45,15 +56,17 @@ from scipy.signal import resample_poly
 from std_msgs.msg import String
 
 from dec_bags import audio_scene
+from dec_bags.audio_stamps import arrival_stamps
 from dec_bags.node_registry import NODES
 from dec_bags.processes import default_params_file, start_node, stop_node
 from dec_bags.replay import wait_until_ready
 from dec_bags.word_error_rate import word_error_rate
+from speech_event.segment_transcriber import WhisperTranscriber
+from speech_event.silero_vad import SAMPLE_RATE
 
 SPEC = NODES['speech_recognition']
 MESSAGE_S = audio_scene.CHUNK_SAMPLES / audio_scene.FS
 MODELS_DIR = audio_scene.WORKSPACE / 'speech_event' / 'models'
-FRONT_LEFT = list(audio_scene.MICROPHONES).index('FRONT_LEFT')   # the node's channel 0
 
 
 class NodeUnderTest:
@@ -82,7 +95,8 @@ class NodeUnderTest:
         deadline = time.monotonic() + 30
         while self._publisher.get_subscription_count() == 0 and time.monotonic() < deadline:
             time.sleep(0.02)
-        self._stamp_ns = 1_700_000_000 * 10**9
+        self._start_ns = 1_700_000_000 * 10**9
+        self._recordings = 0
 
     def _on_text(self, msg):
         self.texts.append((time.monotonic(), msg.data))
@@ -93,16 +107,22 @@ class NodeUnderTest:
                 self.diagnostics = {v.key: v.value for v in status.values}
 
     def play(self, audio: np.ndarray, speed: float = 1.0) -> float:
-        """Send `audio` paced like the driver (each message once its last sample would have
-        been recorded); return the time its first sample was 'recorded'."""
+        """Send `audio` as the driver would, each message when it arrives there and stamped
+        then (naoqi-like stamps); return the time its first sample was 'recorded'."""
+        chunks = audio_scene.naoqi_chunks(audio)
+        self._recordings += 1
+        stamps = arrival_stamps(len(chunks), MESSAGE_S, self._start_ns, 'naoqi',
+                                seed=self._recordings)
         started = time.monotonic()
-        for k, payload in enumerate(audio_scene.naoqi_chunks(audio)):
-            time.sleep(max(0.0, started + (k + 1) * MESSAGE_S / speed - time.monotonic()))
+        for stamp_ns, payload in zip(stamps, chunks):
+            time.sleep(max(0.0, started + (stamp_ns - self._start_ns) / 1e9 / speed
+                           - time.monotonic()))
             message = AudioBuffer(frequency=audio_scene.FS, channel_map=audio_scene.CHANNEL_MAP)
-            message.header.stamp.sec, message.header.stamp.nanosec = divmod(self._stamp_ns, 10**9)
+            message.header.stamp.sec, message.header.stamp.nanosec = divmod(stamp_ns, 10**9)
             message.data = payload.tolist()
             self._publisher.publish(message)
-            self._stamp_ns += round(MESSAGE_S * 1e9)
+        # the next recording goes on the same stream, as the driver's would
+        self._start_ns += round(len(chunks) * MESSAGE_S * 1e9)
         return started
 
     def wait_quiet(self, seconds: float) -> None:
@@ -138,14 +158,23 @@ def assign(texts, started: float, segments):
     return [' '.join(h) for h in hypotheses], latencies
 
 
-def baseline(recordings, model_name: str):
-    """faster-whisper's own pipeline on each whole recording."""
+def whisper_model(model_name: str):
     from faster_whisper import WhisperModel
-    model = WhisperModel(str(MODELS_DIR / model_name), device='cpu', compute_type='int8',
-                         cpu_threads=os.cpu_count() or 0, local_files_only=True)
+    return WhisperModel(str(MODELS_DIR / model_name), device='cpu', compute_type='int8',
+                        cpu_threads=os.cpu_count() or 0, local_files_only=True)
+
+
+def microphone_row(channel: int) -> int:
+    """The row of audio_scene's [4, n] signals holding AudioBuffer channel id `channel`."""
+    names = list(audio_scene.MICROPHONES)
+    return next(k for k, name in enumerate(names) if audio_scene.NAOQI_CHANNEL[name] == channel)
+
+
+def baseline(model, recordings, row: int):
+    """faster-whisper's own pipeline on each whole recording."""
     hypotheses, latencies, processing = [], [], []
     for audio, truth in recordings:
-        mono = resample_poly(audio[FRONT_LEFT], 1, 3).astype(np.float32)
+        mono = resample_poly(audio[row], 1, 3).astype(np.float32)
         started = time.perf_counter()
         segments, _ = model.transcribe(mono, language='en', vad_filter=True)
         hypotheses.append(' '.join(s.text.strip() for s in segments))
@@ -177,39 +206,74 @@ def isolate_dds() -> None:
     os.environ['ROS_LOCALHOST_ONLY'] = '1'                      # Humble
 
 
+def oracle_cuts(transcribe, recordings, row: int):
+    """The node's Whisper call on each sentence cut at its true start and end."""
+    hypotheses = []
+    for audio, truth in recordings:
+        mono = resample_poly(audio[row], 1, 3).astype(np.float32)
+        hypotheses += [transcribe(mono[round(s['start_s'] * SAMPLE_RATE):
+                                       round(s['end_s'] * SAMPLE_RATE)])
+                       for s in truth['segments']]
+    return hypotheses
+
+
+def run_set(node: NodeUnderTest, recordings):
+    """Play each recording to the node: its transcripts per sentence and their latencies."""
+    hypotheses, latencies = [], []
+    for audio, truth in recordings:
+        started = node.play(audio)
+        node.wait_quiet(3.0)
+        texts, node.texts = node.texts, []
+        said, waited = assign(texts, started, truth['segments'])
+        hypotheses += said
+        latencies += waited
+    return hypotheses, latencies
+
+
+def wer(references, hypotheses) -> float:
+    return round(word_error_rate([' '.join(references)], [' '.join(hypotheses)]), 3)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--seeds', type=int, default=2, help='recordings of the set (noise draws)')
+    parser.add_argument('--seeds', type=int, default=2,
+                        help='recordings of the generated set (noise draws)')
+    parser.add_argument('--real-seeds', type=int, default=3,
+                        help='recordings of the real-speech set (noise draws); 0 skips it')
+    parser.add_argument('--channel', type=int,
+                        help="the node's channel (AudioBuffer id; default: its configuration's)")
     parser.add_argument('--noise-cleaning', action='store_true', help='run the denoiser')
     parser.add_argument('--context-window-s', type=float,
                         help='the node\'s context_window_s (default: its configuration\'s)')
+    parser.add_argument('--utterance-pause-ms', type=int,
+                        help='the node\'s utterance_pause_ms (default: its configuration\'s)')
     parser.add_argument('--whisper-model-id',
                         help='a model in speech_event/models/ (default: the configuration\'s); '
-                             'the baseline uses the same one')
+                             'the baselines use the same one')
     parser.add_argument('--noise-s', type=float, default=20.0, help='seconds of noise alone')
     parser.add_argument('--log-dir', type=Path, help='keep the node log here')
     args = parser.parse_args()
     isolate_dds()
     recordings = [audio_scene.synthesize(audio_scene.asr_utterances(), seed)
                   for seed in range(args.seeds)]
+    real_available = (audio_scene.SPEECH_DEV / 'transcripts.tsv').is_file()
+    real = [audio_scene.synthesize(audio_scene.real_speech(), seed)
+            for seed in range(args.real_seeds)] if real_available else []
     references = [s['text'] for _, truth in recordings for s in truth['segments']]
+    real_references = [s['text'] for _, truth in real for s in truth['segments']]
     load = round(os.getloadavg()[0], 2)
     with tempfile.TemporaryDirectory() as temporary:
         log_dir = args.log_dir or Path(temporary)
         log_dir.mkdir(parents=True, exist_ok=True)
         overrides = {name: value for name, value in (
             ('context_window_s', args.context_window_s),
+            ('utterance_pause_ms', args.utterance_pause_ms),
+            ('channel', args.channel),
             ('whisper_model_id', args.whisper_model_id)) if value is not None}
         node = NodeUnderTest(args.noise_cleaning, overrides, log_dir)
         try:
-            hypotheses, latencies = [], []
-            for audio, truth in recordings:
-                started = node.play(audio)
-                node.wait_quiet(3.0)
-                texts, node.texts = node.texts, []
-                said, waited = assign(texts, started, truth['segments'])
-                hypotheses += said
-                latencies += waited
+            hypotheses, latencies = run_set(node, recordings)
+            real_hypotheses, real_latencies = run_set(node, real)
             noise, _ = audio_scene.synthesize(audio_scene.noise_only(args.noise_s), seed=99)
             node.play(noise, speed=4.0)
             node.wait_quiet(3.0)
@@ -219,33 +283,48 @@ def main() -> None:
         finally:
             exit_code = node.close()
     model_name = configured('whisper_model_id', args.whisper_model_id)
-    base_hypotheses, base_latencies, base_processing = baseline(recordings, model_name)
+    channel = configured('channel', args.channel)
+    row = microphone_row(channel)
+    base_hypotheses, base_latencies, base_processing = baseline(
+        whisper_model(model_name), recordings, row)
+    oracle = oracle_cuts(WhisperTranscriber(str(MODELS_DIR / model_name), 'cpu', 'int8', 'en',
+                                            local_files_only=True), real, row)
     audio_s = sum(truth['duration_s'] for _, truth in recordings)
+    microphone = list(audio_scene.MICROPHONES)[row].lower().replace('_', '-')
     report = {
         'benchmark': 'asr',
         'set': f'{len(references)} sentences (asr_utterances x {args.seeds} seeds), fan noise '
-               '10 dB SNR, front-left microphone',
+               f'10 dB SNR, {microphone} microphone (channel {channel}), naoqi-like stamps',
         'node': {
             'model': f'{model_name} cpu int8',
             'noise_cleaning': args.noise_cleaning,
             'context_window_s': configured('context_window_s', args.context_window_s),
+            'utterance_pause_ms': configured('utterance_pause_ms', args.utterance_pause_ms),
             'latency_s': percentiles(latencies),
             'missed_sentences': sum(1 for h in hypotheses if not h),
-            'wer': round(word_error_rate([' '.join(references)], [' '.join(hypotheses)]), 3),
+            'wer': wer(references, hypotheses),
             'vad_ms_per_chunk': float(diagnostics.get('vad ms per chunk', 'nan')),
             'real_time_factor': float(diagnostics.get('transcription real-time factor', 'nan')),
             'early_results_used': int(diagnostics.get('early results used', -1)),
             'segments_transcribed': int(diagnostics.get('segments transcribed', -1)),
+            'gaps': int(diagnostics.get('gaps', -1)),
             'noise_only_s': args.noise_s,
             'noise_only_transcripts': len(noise_transcripts),
             'exit_code': exit_code,
         },
         'baseline_faster_whisper_vad_filter': {
             'latency_s': percentiles(base_latencies),
-            'wer': round(word_error_rate([' '.join(references)],
-                                         [' '.join(base_hypotheses)]), 3),
+            'wer': wer(references, base_hypotheses),
             'real_time_factor': round(sum(base_processing) / audio_s, 3),
         },
+        'real_speech': {
+            'set': f'{len(real_references)} real clips (real_speech x {args.real_seeds} seeds), '
+                   'RT60 0.3 s, fan noise 15 dB SNR, naoqi-like stamps',
+            'node_wer': wer(real_references, real_hypotheses),
+            'oracle_cut_wer': wer(real_references, oracle),
+            'node_latency_s': percentiles(real_latencies),
+            'transcripts': [h for h in real_hypotheses if h],
+        } if real else f'skipped: no clips at {audio_scene.SPEECH_DEV}',
         'machine': {'cpus': os.cpu_count(), 'load_1min': load, 'shared': True},
     }
     print(json.dumps(report))

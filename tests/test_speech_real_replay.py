@@ -1,0 +1,89 @@
+"""Real speech, stamped as naoqi_driver stamps it, replayed twice through speech_recognition
+(continuous mode) and speech_localization together: each turn is one transcript, the
+sentence said with a pause included; the same transcripts both times; the speaker's
+direction for each clip, with no estimate lost to the driver's timing."""
+
+import json
+
+import pytest
+
+from conftest import needs_fan_recording
+from dec_bags import audio_scene
+from dec_bags.generate import SCENARIOS, write_bag
+from dec_bags.node_registry import NODES
+from dec_bags.processes import default_params_file
+from dec_bags.word_error_rate import word_error_rate
+from test_replay import read_bag, replay
+
+pytestmark = [needs_fan_recording, pytest.mark.skipif(
+    not (audio_scene.SPEECH_DEV / 'transcripts.tsv').is_file(),
+    reason=f'the real speech clips are not at {audio_scene.SPEECH_DEV}')]
+
+# one seed's noise draw: its node WER measured 0.19-0.25 (scripts/bench asr averages three)
+WER_BOUND = 0.4
+AZIMUTH_TOLERANCE_DEG = 15.0
+HALF_WINDOW_S = 3 * audio_scene.CHUNK_SAMPLES / audio_scene.FS
+
+
+@pytest.fixture(scope='module')
+def runs(tmp_path_factory):
+    out = tmp_path_factory.mktemp('real_speech')
+    bag = write_bag(SCENARIOS['real_speech'](), out)
+    params = out / 'continuous.yaml'
+    params.write_text('speech_recognition:\n  ros__parameters:\n    action_server: false\n')
+    outputs = []
+    for k in range(2):
+        result = replay('--bag', bag, '--out', out / f'run{k}',
+                        '--nodes', 'speech_recognition,speech_localization', '--lockstep',
+                        '--params-file', default_params_file(NODES['speech_recognition']),
+                        '--params-file', params, '--rate', '1', timeout=240)
+        assert result.returncode == 0, result.stdout + result.stderr
+        outputs.append(read_bag(out / f'run{k}'))
+    return outputs, json.loads((out / 'real_speech.truth.json').read_text())
+
+
+def _texts(messages):
+    return [m.data for m in messages.get('/speech_event/text', [])]
+
+
+def _last_diagnostics(messages, prefix):
+    arrays = [s for array in messages['/diagnostics'] for s in array.status
+              if s.name.startswith(prefix)]
+    return {v.key: v.value for v in arrays[-1].values}
+
+
+def test_each_turn_is_one_transcript_and_the_words_are_heard(runs):
+    (first, _), truth = runs
+    segments = truth['audio']['segments']
+    texts = _texts(first)
+    # seven clips in six turns: the sentence said with a pause comes out whole
+    assert len(texts) == len(audio_scene.REAL_SPEECH_TURNS), texts
+    assert 'young man' in texts[0].lower() and 'selfish' in texts[0].lower(), texts[0]
+    wer = word_error_rate([' '.join(s['text'] for s in segments)], [' '.join(texts)])
+    assert wer <= WER_BOUND, list(zip([s['text'] for s in segments], texts))
+    assert _last_diagnostics(first, 'speech_recognition')['gaps'] == '0'
+
+
+def test_two_lockstep_replays_give_the_same_transcripts(runs):
+    (first, second), _ = runs
+    assert _texts(first) and _texts(first) == _texts(second)
+
+
+def test_each_clip_is_located_with_no_estimate_lost(runs):
+    (first, _), truth = runs
+    start_ns = truth['start_ns']
+    estimates = [((d.header.stamp.sec * 10**9 + d.header.stamp.nanosec - start_ns) / 1e9, a.data)
+                 for d, a in zip(first['/speech_localization/direction'],
+                                 first['/speech_localization/azimuth'])]
+    tail_s = truth['audio']['room']['rt60_s']
+    for segment in truth['audio']['segments']:
+        heard = [azimuth for t, azimuth in estimates
+                 if segment['start_s'] + HALF_WINDOW_S <= t <= segment['end_s'] - HALF_WINDOW_S]
+        assert heard, segment
+        errors = [abs((a - segment['azimuth_deg'] + 180.0) % 360.0 - 180.0) for a in heard]
+        assert max(errors) <= AZIMUTH_TOLERANCE_DEG, (segment, heard)
+    nobody = [t for t, _ in estimates if not any(
+        s['start_s'] - HALF_WINDOW_S <= t <= s['end_s'] + tail_s + HALF_WINDOW_S
+        for s in truth['audio']['segments'])]
+    assert not nobody, nobody
+    assert _last_diagnostics(first, 'speech_localization')['audio discontinuities'] == '0'
