@@ -40,6 +40,10 @@ LETTERBOX_FILL = 114
 NANODET_STRIDES = (8, 16, 32)
 NANODET_MEAN_BGR = (103.53, 116.28, 123.675)
 NANODET_STD_BGR = (57.375, 57.12, 58.395)
+CENTERNET_TOP = [100, 6]
+MOVENET_OUTPUT = [6, 56]
+# (height, width): multiples of 32 near the 4:3 camera frame; measured in scripts/bench detectors
+MOVENET_INPUT = (256, 320)
 
 
 class ModelError(RuntimeError):
@@ -61,8 +65,8 @@ class InputTransform:
         return np.clip(boxes, 0, [width, height, width, height]).astype(np.float32)
 
 
-def letterbox(bgr: np.ndarray, width: int, height: int) -> Tuple[np.ndarray, InputTransform]:
-    """The network input [1, 3, height, width] (RGB / 255), the image centred, ratio kept."""
+def letterboxed(bgr: np.ndarray, width: int, height: int) -> Tuple[np.ndarray, InputTransform]:
+    """`bgr` scaled into a width x height canvas (ratio kept, centred, grey padding)."""
     image_h, image_w = bgr.shape[:2]
     scale = min(width / image_w, height / image_h)
     new_w, new_h = int(round(image_w * scale)), int(round(image_h * scale))
@@ -70,8 +74,13 @@ def letterbox(bgr: np.ndarray, width: int, height: int) -> Tuple[np.ndarray, Inp
     canvas = np.full((height, width, 3), LETTERBOX_FILL, np.uint8)
     canvas[pad_y:pad_y + new_h, pad_x:pad_x + new_w] = cv2.resize(
         bgr, (new_w, new_h), interpolation=cv2.INTER_LINEAR)
-    tensor = cv2.dnn.blobFromImage(canvas, 1.0 / 255.0, swapRB=True)
-    return tensor, InputTransform(scale, scale, float(pad_x), float(pad_y))
+    return canvas, InputTransform(scale, scale, float(pad_x), float(pad_y))
+
+
+def letterbox(bgr: np.ndarray, width: int, height: int) -> Tuple[np.ndarray, InputTransform]:
+    """The network input [1, 3, height, width] (RGB / 255), the image centred, ratio kept."""
+    canvas, transform = letterboxed(bgr, width, height)
+    return cv2.dnn.blobFromImage(canvas, 1.0 / 255.0, swapRB=True), transform
 
 
 def resize_normalised(bgr: np.ndarray, width: int, height: int, mean: Sequence[float],
@@ -139,18 +148,25 @@ def load_session(path: Path, threads: int = 0) -> onnxruntime.InferenceSession:
 class Detector:
     """Base: one ONNX session, letterboxed input, typed sv.Detections out."""
 
-    def __init__(self, session: onnxruntime.InferenceSession, class_names: Sequence[str]):
+    channels_last = False   # NCHW input; NHWC (TF) models say True
+
+    def __init__(self, session: onnxruntime.InferenceSession, class_names: Sequence[str],
+                 input_size: Optional[Tuple[int, int]] = None):
+        """`input_size` (height, width) for a model whose input size is not fixed."""
         self.session = session
         self.class_names = tuple(class_names)
         self.last_inference_s = 0.0   # session.run of the last detect(), for /diagnostics
         model_input = session.get_inputs()[0]
         self.input_name = model_input.name
-        self.input_height, self.input_width = int(model_input.shape[2]), int(model_input.shape[3])
+        self.input_type = np.int32 if model_input.type == 'tensor(int32)' else np.float32
+        spatial = model_input.shape[1:3] if self.channels_last else model_input.shape[2:4]
+        self.input_height, self.input_width = input_size or (int(spatial[0]), int(spatial[1]))
 
     def warm_up(self) -> None:
         """One pass over a zero image, so the first camera frame is not slow."""
-        self.session.run(None, {self.input_name: np.zeros(
-            (1, 3, self.input_height, self.input_width), np.float32)})
+        size = (self.input_height, self.input_width)
+        shape = (1, *size, 3) if self.channels_last else (1, 3, *size)
+        self.session.run(None, {self.input_name: np.zeros(shape, self.input_type)})
 
     def detect(self, bgr: np.ndarray, confidence_threshold: float,
                class_filter: Optional[np.ndarray], iou_threshold: float) -> sv.Detections:
@@ -233,10 +249,52 @@ class NanoDetDetector(Detector):
         return np.vstack(boxes), np.concatenate(scores), np.concatenate(class_ids)
 
 
+class CenterNetDetector(Detector):
+    """CenterNet-MobileNetV3 (TF.js, COCO-80): NHWC RGB 0-255 in; among its outputs the
+    decoded top 100 [1, 100, 6] of (x1, y1, x2, y2 in input pixels, score, class)."""
+
+    channels_last = True
+
+    def prepare(self, bgr):
+        image_h, image_w = bgr.shape[:2]
+        resized = cv2.resize(bgr, (self.input_width, self.input_height),
+                             interpolation=cv2.INTER_LINEAR)
+        tensor = resized[None, :, :, ::-1].astype(np.float32)
+        return tensor, InputTransform(self.input_width / image_w, self.input_height / image_h)
+
+    def _decode(self, outputs, threshold):
+        top = next(o[0] for o in outputs if o.ndim == 3 and o.shape[2] == 6)
+        kept = top[top[:, 4] >= threshold]
+        return kept[:, :4], kept[:, 4], kept[:, 5].astype(int)
+
+
+class MoveNetMultiPoseDetector(Detector):
+    """MoveNet MultiPose (TF.js, people only): NHWC RGB int32 0-255 of any size that is a
+    multiple of 32 in; [1, 6, 56] out, per person 17 keypoints (y, x, score) then the box
+    (ymin, xmin, ymax, xmax, score), normalised to the input."""
+
+    channels_last = True
+
+    def prepare(self, bgr):
+        canvas, transform = letterboxed(bgr, self.input_width, self.input_height)
+        return canvas[None, :, :, ::-1].astype(np.int32), transform
+
+    def _decode(self, outputs, threshold):
+        people = outputs[0][0]
+        kept = people[people[:, 55] >= threshold]
+        scale = np.array([self.input_width, self.input_height] * 2, np.float32)
+        return (kept[:, [52, 51, 54, 53]] * scale, kept[:, 55],
+                np.zeros(len(kept), dtype=int))
+
+
 def load_detector(path: Path, threads: int = 0) -> Detector:
     """The detector for the model file at `path`, chosen by its output layout."""
     session = load_session(path, threads)
     outputs = session.get_outputs()
+    if len(outputs) == 1 and outputs[0].shape[1:] == MOVENET_OUTPUT:
+        return MoveNetMultiPoseDetector(session, ('person',), MOVENET_INPUT)
+    if any(o.shape[1:] == CENTERNET_TOP for o in outputs):
+        return CenterNetDetector(session, COCO_CLASSES)
     if len(outputs) == 1 and len(outputs[0].shape) == 3:
         names = session.get_modelmeta().custom_metadata_map.get('names')
         if names is None:

@@ -143,12 +143,23 @@ def convert(convert_spec: dict, workdir: Path, output: Path, tools) -> None:
              workdir / convert_spec['main'], output, *convert_spec['dims']],
             f'making the input size of {convert_spec["main"]} free')
         return
+    tf_env = dict(os.environ, PYTHONHASHSEED='0', TF_CPP_MIN_LOG_LEVEL='3',
+                  CUDA_VISIBLE_DEVICES='')
+    main = workdir / convert_spec['main']
+    if convert_spec.get('complete_attrs'):
+        # beside the original, so that its weight files are found by their relative names
+        completed = main.with_name('completed-' + main.name)
+        run([python, Path(__file__).with_name('complete_tfjs_attrs.py'), main, completed],
+            f'completing the node attributes of {convert_spec["main"]}', env=tf_env)
+        main = completed
     flag = {'tfjs': '--tfjs', 'tflite': '--tflite'}[convert_spec['format']]
-    run([python, '-m', 'tf2onnx.convert', flag, workdir / convert_spec['main'],
-         '--output', output, '--opset', str(convert_spec['opset'])],
-        f'converting {convert_spec["main"]} with tf2onnx',
-        env=dict(os.environ, PYTHONHASHSEED='0', TF_CPP_MIN_LOG_LEVEL='3',
-                 CUDA_VISIBLE_DEVICES=''))
+    converted = workdir / 'converted.onnx' if 'input_dims' in convert_spec else output
+    run([python, '-m', 'tf2onnx.convert', flag, main, '--output', converted,
+         '--opset', str(convert_spec['opset'])],
+        f'converting {convert_spec["main"]} with tf2onnx', env=tf_env)
+    if 'input_dims' in convert_spec:
+        run([python, Path(__file__).with_name('free_input_dims.py'), converted, output,
+             *convert_spec['input_dims']], f'setting the input size of {convert_spec["main"]}')
 
 
 # --- checks ----------------------------------------------------------------------------------
@@ -164,10 +175,15 @@ def onnx_fingerprint(path: Path) -> Dict[str, list]:
     """Mean and standard deviation of every output for a fixed pseudo-random input."""
     session = _session(path)
     rng = np.random.default_rng(0)
-    # a symbolic batch size becomes 1, any other symbolic size 64 (a multiple of every stride)
-    feeds = {i.name: rng.random([d if isinstance(d, int) else (1 if k == 0 else 64)
-                                 for k, d in enumerate(i.shape)], dtype=np.float32)
-             for i in session.get_inputs()}
+    feeds = {}
+    for model_input in session.get_inputs():
+        # a symbolic batch size becomes 1, any other symbolic size 64 (a multiple of every
+        # stride); an int32 input (an image as integers) gets values 0-255
+        shape = [d if isinstance(d, int) else (1 if k == 0 else 64)
+                 for k, d in enumerate(model_input.shape)]
+        feeds[model_input.name] = (rng.integers(0, 256, shape).astype(np.int32)
+                                   if model_input.type == 'tensor(int32)'
+                                   else rng.random(shape, dtype=np.float32))
     outputs = session.run(None, feeds)
     return {o.name: [float(np.mean(v)), float(np.std(v))]
             for o, v in zip(session.get_outputs(), outputs)}

@@ -1,0 +1,190 @@
+"""Person detectors on real images: the candidates side by side, all measured in one run.
+
+    scripts/bench detectors [--candidates A,B ...] [--threads 1] [--video-frames N]
+
+Real data only (scripts/dec_bags/real_people.py): photos that packages ship, with
+hand-checked person boxes, and the video_dev video of six people walking one at a time, each
+fitted into 640x480 as the camera would give it. Per candidate:
+  - `photos_found`: people found / people present, per photo and over the photos of several
+    people (`group_recall`); found = a detection with IoU >= 0.5 against a hand-checked box,
+    each box matched once, at the score where the node starts a track (trackThreshold + 0.1,
+    BYTETrack's rule) and at 0.3; `extra_detections`: the detections left unmatched;
+  - `video_well_in_view`: the share of the frames with a person well in view in which the
+    node would publish a person (detections from confidenceThreshold through the project's
+    PersonTracker with the node's default parameters), `video_ids` the track ids it gives
+    the six people, `video_frames_empty_published`: frames with nobody in view that get a
+    person;
+  - `latency_p50_ms` / `p90`: detect() per 640x480 frame (pre-processing, inference, decoding,
+    NMS) on the video frames, the candidates taking turns frame by frame so that a shared
+    machine's load falls on all alike.
+Candidates whose model file is missing are listed with the provisioning command. Prints one
+JSON line per candidate, then a summary line.
+"""
+
+import argparse
+import json
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import supervision as sv
+
+from dec_bags import real_people
+from person_detection.detectors import (COCO_CLASSES, Detector, ModelError, load_detector,
+                                        load_session, NanoDetDetector)
+from person_detection.person_detection_parameters import PARAMETERS
+from person_detection.tracking import PersonTracker
+
+MODELS = Path(__file__).resolve().parents[2] / 'person_detection' / 'models'
+DEFAULTS = {spec.name: spec.default for spec in PARAMETERS}
+LOW_SCORE = 0.3
+NMS_IOU = DEFAULTS['nmsThreshold']
+
+
+def nanodet_at(height: int, width: int, threads: int, folder: Path) -> Detector:
+    """The provisioned NanoDet-m with its input fixed at height x width (free_input_dims)."""
+    import subprocess
+    source = MODELS / 'person_detection_nanodet_m.onnx'
+    target = folder / f'nanodet_{height}x{width}.onnx'
+    subprocess.run([sys.executable, str(Path(__file__).resolve().parents[1] / 'models' /
+                                        'free_input_dims.py'), str(source), str(target),
+                    '1', '3', str(height), str(width)], check=True)
+    return NanoDetDetector(load_session(target, threads), COCO_CLASSES)
+
+
+class Tiled:
+    """A detector run on two overlapping square tiles (left, right) of the frame and the
+    whole frame, the boxes merged by NMS: people appear larger in the tiles."""
+
+    def __init__(self, detector: Detector):
+        self.detector = detector
+        self.class_names = detector.class_names
+
+    def detect(self, bgr, threshold, class_filter, iou):
+        from person_detection.detectors import nms_per_class
+        height, width = bgr.shape[:2]
+        parts = [(0, bgr), (0, bgr[:, :height]), (width - height, bgr[:, width - height:])]
+        found = []
+        for left, image in parts:
+            part = self.detector.detect(np.ascontiguousarray(image), threshold, class_filter,
+                                        iou)
+            found.append(sv.Detections(xyxy=part.xyxy + [left, 0, left, 0],
+                                       confidence=part.confidence, class_id=part.class_id))
+        merged = sv.Detections.merge(found)
+        kept = nms_per_class(merged.xyxy, merged.confidence, merged.class_id, iou)
+        return merged[kept]
+
+
+def candidates(threads: int, folder: Path):
+    """{name: (detector or None, why missing)} in the order measured."""
+    def provisioned(name, entry):
+        try:
+            return load_detector(MODELS / f'{entry}.onnx', threads), ''
+        except ModelError as error:
+            return None, (f'{error}; .venv/bin/python scripts/models/provision.py --only '
+                          f'{entry}')
+    nanodet, why = provisioned('nanodet_m_416', 'person_detection_nanodet_m')
+    found = {'nanodet_m_416x416': (nanodet, why)}
+    if nanodet is not None:
+        for height, width in ((384, 512), (416, 544), (448, 608), (480, 640)):
+            found[f'nanodet_m_{height}x{width}'] = (nanodet_at(height, width, threads,
+                                                                folder), '')
+        found['nanodet_m_416x416_tiled'] = (Tiled(nanodet_at(416, 416, threads, folder)), '')
+    for name, entry in (('centernet_512', 'person_detection_centernet'),
+                        ('movenet_multipose_256x320', 'person_detection_movenet_multipose'),
+                        ('fall_yolov8s_640', 'person_detection_fall_yolov8s')):
+        found[name] = provisioned(name, entry)
+    return found
+
+
+def person_filter(detector):
+    """The class ids that are people for `detector` (all of a people-only model's)."""
+    names = detector.class_names
+    return None if 'person' not in names else np.array([names.index('person')])
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--candidates', help='comma-separated names (default: all)')
+    parser.add_argument('--threads', type=int, default=1, help='ONNX Runtime threads (1)')
+    parser.add_argument('--video-frames', type=int, default=None,
+                        help='the first N frames of the video only (default: all 1394)')
+    parser.add_argument('--track-threshold', type=float, default=DEFAULTS['trackThreshold'],
+                        help='the tracker\'s trackThreshold (default: the node\'s)')
+    args = parser.parse_args(argv)
+    new_track_score = args.track_threshold + 0.1
+    folder = Path(tempfile.mkdtemp(prefix='bench_detectors_'))
+    chosen = candidates(args.threads, folder)
+    if args.candidates:
+        chosen = {n: chosen[n] for n in args.candidates.split(',')}
+    missing = {n: why for n, (d, why) in chosen.items() if d is None}
+    detectors = {n: d for n, (d, _why) in chosen.items() if d is not None}
+    filters = {n: person_filter(d) for n, d in detectors.items()}
+    lowest = min(DEFAULTS['confidenceThreshold'], LOW_SCORE)
+
+    photos = real_people.camera_photos()
+    photo_results = {n: {} for n in detectors}
+    for photo, (frame, truth) in photos.items():
+        for name, detector in detectors.items():
+            found = detector.detect(frame, lowest, filters[name], NMS_IOU)
+            photo_results[name][photo] = {
+                f'{score:g}': real_people.people_found(
+                    truth, found.xyxy[found.confidence >= score],
+                    found.confidence[found.confidence >= score])
+                for score in (new_track_score, LOW_SCORE)}
+
+    trackers = {n: PersonTracker(args.track_threshold, DEFAULTS['trackBuffer'],
+                                 DEFAULTS['matchThreshold'], DEFAULTS['frameRate'])
+                for n in detectors}
+    published = {n: [] for n in detectors}       # per frame: the track ids published
+    latencies = {n: [] for n in detectors}
+    for frame in real_people.video_frames(count=args.video_frames):
+        for name, detector in detectors.items():
+            started = time.perf_counter()
+            found = detector.detect(frame, DEFAULTS['confidenceThreshold'], filters[name],
+                                    NMS_IOU)
+            latencies[name].append((time.perf_counter() - started) * 1000)
+            published[name].append(trackers[name].update(found).tracker_id.tolist())
+
+    frames = len(next(iter(published.values()), []))
+    well = real_people.well_in_view(0, frames - 1)
+    in_view = {i for start, end in real_people.PEOPLE_IN_VIEW for i in range(start, end + 1)}
+    summary = {}
+    for name in detectors:
+        ids = published[name]
+        results = photo_results[name]
+        group = [results[p][f'{new_track_score:g}'] for p in real_people.GROUP_PHOTOS
+                 if p in results]
+        group_low = [results[p][f'{LOW_SCORE:g}'] for p in real_people.GROUP_PHOTOS
+                     if p in results]
+        present = sum(len(photos[p][1]) for p in real_people.GROUP_PHOTOS if p in photos)
+        row = {
+            'benchmark': 'detectors', 'candidate': name, 'threads': args.threads,
+        'track_threshold': args.track_threshold,
+            'photos_found': {p: {s: f'{f}/{len(photos[p][1])} (+{x})' for s, (f, x) in r.items()}
+                             for p, r in results.items()},
+            'group_recall': round(sum(f for f, _ in group) / present, 3) if present else None,
+            'group_recall_at_0.3': (round(sum(f for f, _ in group_low) / present, 3)
+                                    if present else None),
+            'video_frames': frames,
+            'video_well_in_view': round(sum(1 for i, _p in well if ids[i]) / len(well), 3)
+            if well else None,
+            'video_ids': len({t for frame_ids in ids for t in frame_ids}),
+            'video_frames_empty_published': sum(1 for i in range(frames)
+                                                if i not in in_view and ids[i]),
+            'latency_p50_ms': round(statistics.median(latencies[name]), 1),
+            'latency_p90_ms': round(float(np.percentile(latencies[name], 90)), 1),
+        }
+        summary[name] = {k: row[k] for k in ('group_recall', 'video_well_in_view',
+                                              'video_ids', 'latency_p50_ms')}
+        print(json.dumps(row), flush=True)
+    print(json.dumps({'benchmark': 'detectors', 'summary': summary,
+                      'new_track_score': new_track_score, 'missing': missing,
+                      'photos': sorted(photos)}))
+
+
+if __name__ == '__main__':
+    main()
