@@ -1,6 +1,5 @@
-"""The face launch file's decisions (launch itself cannot run where ROS comes from pip)."""
-
-import ast
+"""The face launch file's decisions (face_detection.launch_plan); the launch file itself runs
+with ros2 launch in test_ros2_launch.py."""
 
 import pytest
 
@@ -10,7 +9,6 @@ from face_detection.launch_plan import configured_camera, launch_plan
 
 FACE_CONFIG = WORKSPACE / 'face_detection' / 'config' / 'face_detection_configuration.yaml'
 PERSON_CONFIG = WORKSPACE / 'person_detection' / 'config' / 'person_detection_configuration.yaml'
-LAUNCH_FILE = WORKSPACE / 'face_detection' / 'launch' / 'face_detection_launch_robot.launch.py'
 
 
 def face_config(tmp_path, camera):
@@ -78,12 +76,3 @@ def test_a_bad_flag_is_refused_by_name():
     with pytest.raises(ValueError, match="'launch_camera'"):
         launch_plan(FACE_CONFIG, PERSON_CONFIG, launch_camera='yes')
     assert camera_driver('video') is None
-
-
-def test_the_launch_file_declares_what_the_plan_takes():
-    tree = ast.parse(LAUNCH_FILE.read_text())
-    declared = next(node for node in ast.walk(tree) if isinstance(node, ast.Assign)
-                    and node.targets[0].id == 'ARGUMENTS').value
-    arguments = [element.elts[0].value for element in declared.elts]
-    assert arguments == ['launch_camera', 'launch_person_detection', 'face_params_file',
-                         'person_params_file', 'robot_ip', 'robot_port', 'network_interface']

@@ -138,8 +138,9 @@ def test_a_killed_node_is_restarted(stack, graph):
 
 def test_the_stack_stops_cleanly_on_ctrl_c(stack):
     log = assert_clean_stop(stack)
+    finished = re.findall(r'\[INFO\] \[(\w+)-\d+\]: process has finished cleanly', log)
     # the four running nodes, the restarted speech_localization among them
-    assert log.count('process has finished cleanly') == 4, log[-3000:]
+    assert sorted(name for name in finished if name in DEFAULT_NODES) == sorted(DEFAULT_NODES)
 
 
 def test_a_node_failing_start_up_is_not_restarted(graph, tmp_path):
@@ -160,6 +161,23 @@ def test_a_node_failing_start_up_is_not_restarted(graph, tmp_path):
     assert "start-up failed: parameter 'confidenceThreshold'" in log, log
     assert '[person_detection] start-up failed (exit code 1, the reason is above); ' \
         'not restarted' in log, log
+
+
+@pytest.mark.parametrize('package, launch_file, documented', [
+    ('launch_all', 'launch_all.launch.py',
+     ['nodes', 'camera', 'launch_camera', 'audio_topic', 'robot_ip', 'robot_port',
+      'network_interface', 'person_params', 'face_params', 'speech_params']),
+    ('person_detection', 'person_detection_launch_robot.launch.py',
+     ['params_file', 'launch_camera', 'robot_ip', 'robot_port', 'network_interface']),
+    ('face_detection', 'face_detection_launch_robot.launch.py',
+     ['launch_camera', 'launch_person_detection', 'face_params_file', 'person_params_file',
+      'robot_ip', 'robot_port', 'network_interface']),
+    ('speech_event', 'speech_event_launch_robot.launch.py', ['params_file']),
+], ids=['launch_all', 'person_detection', 'face_detection', 'speech_event'])
+def test_each_launch_file_declares_its_documented_arguments(package, launch_file, documented):
+    shown = ros2_output(['launch', package, launch_file, '--show-args'])
+    assert shown.returncode == 0, shown.stdout + shown.stderr
+    assert re.findall(r"^    '(\w+)':$", shown.stdout, re.MULTILINE) == documented, shown.stdout
 
 
 @pytest.mark.parametrize('package, launch_file, arguments, nodes, outputs', [

@@ -1,13 +1,19 @@
-"""Respawn on Humble's launch, which restarts a `respawn=True` node after every exit, for
-ever (it has no respawn_max_retries): here a node that crashed is started again, a bounded
-number of times, and a node that failed start-up is not (launch_support.respawn_decision).
+"""The launch actions every launch file uses (imported by them only: needs launch_ros).
 
-Imported by the launch files only: it needs launch and launch_ros.
+Respawn: Humble's launch restarts a `respawn=True` node after every exit, for ever (it has no
+respawn_max_retries); here a node that crashed is started again, a bounded number of times,
+and a node that failed start-up is not (launch_support.respawn_decision).
+
+The ros2 daemon: `ros2 node list` and the other ros2 commands ask it; where none runs, the
+first command starts one and answers from its own 0.5 s of discovery, which here takes up to
+about 3 s per node, so it lists only some nodes. Started with the launch, the daemon has been
+discovering since the nodes started.
 """
 
+import shutil
 from typing import List
 
-from launch.actions import LogInfo, RegisterEventHandler, TimerAction
+from launch.actions import ExecuteProcess, LogInfo, RegisterEventHandler, TimerAction
 from launch.event_handlers import OnProcessExit
 from launch_ros.actions import Node
 
@@ -39,3 +45,10 @@ def respawning_node(launch: NodeLaunch, respawns_so_far: int = 0) -> List:
     return [RegisterEventHandler(OnProcessExit(target_action=node, on_exit=on_exit,
                                                handle_once=True)),
             node]
+
+
+def ros2_daemon_start() -> List:
+    """`ros2 daemon start` (a no-op when one runs); nothing where ros2 is not installed."""
+    ros2 = shutil.which('ros2')
+    return [ExecuteProcess(cmd=[ros2, 'daemon', 'start'], name='ros2_daemon_start',
+                           output='log')] if ros2 else []

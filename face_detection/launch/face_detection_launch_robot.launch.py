@@ -6,19 +6,20 @@
 What starts is decided by face_detection.launch_plan (tested where launch cannot run); this
 file only turns its plan into launch actions. face_detection starts once person_detection's
 process has started, so that person tracks are there for its first frames. Both are
-restarted after a crash, not after a start-up failure (dec_common.launch_respawn).
+restarted after a crash, not after a start-up failure (dec_common.launch_actions).
 """
 
 import os
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, OpaqueFunction, RegisterEventHandler
+from launch.actions import (DeclareLaunchArgument, OpaqueFunction, RegisterEventHandler,
+                            SetEnvironmentVariable)
 from launch.event_handlers import OnProcessStart
 from launch.substitutions import LaunchConfiguration
 
-from dec_common.launch_respawn import node_action, respawning_node
-from dec_common.launch_support import NAOQI_PORT
+from dec_common.launch_actions import node_action, respawning_node, ros2_daemon_start
+from dec_common.launch_support import NAOQI_PORT, fastdds_profile
 from face_detection.launch_plan import launch_plan
 
 RESPAWNED = ('person_detection', 'face_detection')   # not the camera driver
@@ -59,4 +60,7 @@ def generate_launch_description():
     return LaunchDescription(
         [DeclareLaunchArgument(name, default_value=default, description=description)
          for name, default, description in ARGUMENTS]
-        + [OpaqueFunction(function=_nodes)])
+        + [SetEnvironmentVariable('FASTDDS_DEFAULT_PROFILES_FILE', fastdds_profile(
+            get_package_share_directory('dec_common'))),
+           OpaqueFunction(function=_nodes)]
+        + ros2_daemon_start())

@@ -21,7 +21,7 @@ from launch.actions import (DeclareLaunchArgument, OpaqueFunction, RegisterEvent
 from launch.event_handlers import OnProcessStart
 from launch.substitutions import LaunchConfiguration
 
-from dec_common.launch_respawn import node_action, respawning_node
+from dec_common.launch_actions import node_action, respawning_node, ros2_daemon_start
 from dec_common.launch_support import NAOQI_PORT
 from dec_common.launch_support import fastdds_profile
 from launch_all.stack import CONFIG_FILES, NODES_BY_NAME, chosen_nodes, stack_plan
@@ -70,4 +70,5 @@ def generate_launch_description():
          for name, default, description in ARGUMENTS]
         + [SetEnvironmentVariable('FASTDDS_DEFAULT_PROFILES_FILE', fastdds_profile(
             get_package_share_directory('dec_common'))),
-           OpaqueFunction(function=_nodes)])
+           OpaqueFunction(function=_nodes)]
+        + ros2_daemon_start())

@@ -6,7 +6,7 @@
 The `camera` value of the params file picks the driver (dec_common.launch_support): the
 RealSense driver, naoqi_driver for Pepper, or none for any other value (bag replay).
 person_detection is restarted after a crash, not after a start-up failure
-(dec_common.launch_respawn).
+(dec_common.launch_actions).
 """
 
 import os
@@ -16,7 +16,7 @@ from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction, SetEnvironmentVariable
 from launch.substitutions import LaunchConfiguration
 
-from dec_common.launch_respawn import node_action, respawning_node
+from dec_common.launch_actions import node_action, respawning_node, ros2_daemon_start
 from dec_common.launch_support import (NAOQI_PORT, NodeLaunch, camera_driver, configured,
                                        fastdds_profile)
 
@@ -50,4 +50,4 @@ def generate_launch_description():
         SetEnvironmentVariable('FASTDDS_DEFAULT_PROFILES_FILE', fastdds_profile(
             get_package_share_directory('dec_common'))),
         OpaqueFunction(function=_nodes),
-    ])
+    ] + ros2_daemon_start())

@@ -1,7 +1,7 @@
 """Start speech_recognition and speech_localization on one audio stream (ROS 2 installs only).
 
 The audio_recorder is a data-collection tool and is not started here (spec D4.3.2). Both
-nodes are restarted after a crash, not after a start-up failure (dec_common.launch_respawn).
+nodes are restarted after a crash, not after a start-up failure (dec_common.launch_actions).
 """
 
 import os
@@ -11,7 +11,7 @@ from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 
-from dec_common.launch_respawn import respawning_node
+from dec_common.launch_actions import respawning_node, ros2_daemon_start
 from dec_common.launch_support import NodeLaunch
 
 NODES = ('speech_recognition', 'speech_localization')
@@ -30,4 +30,4 @@ def generate_launch_description():
         DeclareLaunchArgument('params_file', default_value=default_params,
                               description='speech_event parameters (YAML, one group per node)'),
         OpaqueFunction(function=_nodes),
-    ])
+    ] + ros2_daemon_start())
