@@ -130,10 +130,17 @@ def answers_parameter_requests(node, name: str, timeout: float = 5.0) -> bool:
         node.destroy_client(client)
 
 
+# what each node logs as the last step of its start-up
+_READY_LINE = r'\[{name}\]: (ready: |{name} listening on |{name} recording )'
+
+
 def wait_ready(node, names: Iterable[str], timeout: float, process: Ros2) -> None:
-    """Every named node is in the graph with its input subscriptions (created last)."""
+    """Every named node is in the graph with its input subscriptions and has logged that its
+    start-up is done (a stop before that is a stop during start-up)."""
     names = list(names)
-    wait_until(lambda: all(is_ready(node, NODES[name]) for name in names), timeout,
+    wait_until(lambda: all(is_ready(node, NODES[name]) and
+                           re.search(_READY_LINE.format(name=name), process.log())
+                           for name in names), timeout,
                f'{", ".join(names)} ready', while_running=process)
 
 

@@ -90,26 +90,31 @@ def test_the_stack_starts_with_its_arguments(stack):
     assert stack.process_ids('person_detection') and stack.process_ids('face_detection')
 
 
-@pytest.mark.parametrize('daemon', [False, True], ids=['no-daemon', 'daemon'])
-def test_every_node_is_listed_from_a_user_shell(stack, daemon):
-    """A shell without the nodes' Fast DDS profile sees all of them (discovery takes up to
-    seconds here: a listing may be partial at first, never wrong)."""
-    command = ['node', 'list'] if daemon else ['node', 'list', '--no-daemon']
+def listed_nodes(command):
+    """The stack's nodes that `ros2 <command>` lists from a user's shell (no Fast DDS
+    profile); fails on anything else listed, or on an error."""
     expected = {f'/{name}' for name in DEFAULT_NODES}
+    result = ros2_output(command, env=USER_SHELL_ENV)
+    names = set(result.stdout.split()) - {f'/{HARNESS}'}
+    assert result.returncode == 0 and names <= expected, result.stdout + result.stderr
+    return names
 
-    def listed():
-        result = ros2_output(command, env=USER_SHELL_ENV)
-        names = set(result.stdout.split()) - {f'/{HARNESS}'}
-        assert result.returncode == 0 and names <= expected, result.stdout + result.stderr
-        return names == expected
+
+def test_the_first_node_list_from_a_user_shell_lists_every_node(stack):
+    """It asks the daemon the launch file started, which has discovered the nodes as they
+    came up (without that daemon, 3 of 10 first listings were complete here)."""
     try:
-        if daemon:
-            assert ros2_output(['daemon', 'start'], env=USER_SHELL_ENV).returncode == 0
-        wait_until(listed, 30, f'ros2 {" ".join(command)} to list {sorted(expected)}',
-                   while_running=stack)
+        assert listed_nodes(['node', 'list']) == {f'/{name}' for name in DEFAULT_NODES}
     finally:
-        if daemon:
-            ros2_output(['daemon', 'stop'], env=USER_SHELL_ENV)
+        ros2_output(['daemon', 'stop'], env=USER_SHELL_ENV)
+
+
+def test_a_node_list_without_the_daemon_lists_every_node_in_time(stack):
+    """A fresh process discovers each node in up to seconds; --spin-time 3 covers that
+    (the default 0.5 s listed all 4 in 1-3 of 10 tries here)."""
+    wait_until(lambda: listed_nodes(['node', 'list', '--no-daemon', '--spin-time', '3']) ==
+               {f'/{name}' for name in DEFAULT_NODES}, 30,
+               'ros2 node list --no-daemon to list the four nodes', while_running=stack)
 
 
 def test_the_stack_answers_a_replayed_bag(stack, graph, bag):
