@@ -5,6 +5,7 @@ timeouts, stopped as a terminal's Ctrl-C stops them, and a bag replayed into wha
 
 import os
 import re
+import shutil
 import signal
 import subprocess
 import threading
@@ -24,9 +25,11 @@ from dec_bags.node_registry import NODES
 from dec_bags.typestore import typestore
 
 HUMBLE_TOOLS = WORKSPACE.parent / 'shared' / 'tools' / 'ros2-humble'
+# setup.sh installs the tools from there where ROS comes from wheels; a ROS install has its own
 needs_ros2_tools = pytest.mark.skipif(
-    not HUMBLE_TOOLS.is_dir(),
-    reason=f'{HUMBLE_TOOLS} (ROS 2 Humble\'s ros2 CLI and launch) is absent beside the checkout')
+    not HUMBLE_TOOLS.is_dir() and shutil.which('ros2') is None,
+    reason=f'{HUMBLE_TOOLS} (ROS 2 Humble\'s ros2 CLI and launch) is absent beside the '
+           f'checkout, and no ros2 command is installed')
 
 # A shell of a user who sourced ROS and the workspace but not scripts/env.sh's Fast DDS
 # profile, in the test's private domain (inherited from conftest's isolation).
@@ -107,10 +110,6 @@ def wait_until(predicate, timeout: float, what: str, interval: float = 0.1,
         if time.monotonic() > deadline:
             pytest.fail(f'timed out after {timeout} s waiting for {what}')
         time.sleep(interval)
-
-
-def graph_names(node) -> set:
-    return {name for name, _namespace in node.get_node_names_and_namespaces()}
 
 
 def answers_parameter_requests(node, name: str, timeout: float = 5.0) -> bool:
