@@ -29,6 +29,30 @@ def _found(detector, frame, truth, score):
     return real_people.people_found(truth, people.xyxy, people.confidence)
 
 
+@pytest.mark.parametrize('model, at_low_score, at_new_track_score', [
+    # as measured by scripts/bench detectors: bus, t1 at 0.3; both at 0.5 (where the node
+    # starts a track: trackThreshold + 0.1)
+    ('person_detection_nanodet_m', (2, 6), 4),           # the default, 416x416
+    ('person_detection_nanodet_m_384x512', (3, 6), 5)])
+def test_nanodet_finds_the_people_of_the_group_photos(group_photos, model, at_low_score,
+                                                      at_new_track_score):
+    detector = load_detector(MODELS / f'{model}.onnx', threads=1)
+    assert isinstance(detector, NanoDetDetector)
+    bus, t1 = (_found(detector, *group_photos[name], 0.3) for name in ('bus', 't1'))
+    # IoU >= 0.5 with the hand-checked boxes, nothing else reported in t1
+    assert (bus[0], t1[0]) == at_low_score and t1[1] == 0
+    assert sum(_found(detector, frame, truth, 0.5)[0]
+               for frame, truth in group_photos.values()) == at_new_track_score
+
+
+def test_nanodet_at_384x512_takes_the_camera_frame_unsqueezed():
+    detector = load_detector(MODELS / 'person_detection_nanodet_m_384x512.onnx', threads=1)
+    assert (detector.input_height, detector.input_width) == (384, 512)
+    tensor, transform = detector.prepare(np.zeros((480, 640, 3), np.uint8))
+    assert tensor.shape == (1, 3, 384, 512)
+    assert transform.scale_x == transform.scale_y == pytest.approx(0.8)
+
+
 @pytest.mark.parametrize('entry, expected_type, least', [
     ('person_detection_centernet', CenterNetDetector, 6),
     ('person_detection_movenet_multipose', MoveNetMultiPoseDetector, 3)])

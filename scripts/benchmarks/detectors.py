@@ -80,23 +80,25 @@ class Tiled:
 
 def candidates(threads: int, folder: Path):
     """{name: (detector or None, why missing)} in the order measured."""
-    def provisioned(name, entry):
+    def provisioned(entry):
         try:
             return load_detector(MODELS / f'{entry}.onnx', threads), ''
         except ModelError as error:
             return None, (f'{error}; .venv/bin/python scripts/models/provision.py --only '
                           f'{entry}')
-    nanodet, why = provisioned('nanodet_m_416', 'person_detection_nanodet_m')
-    found = {'nanodet_m_416x416': (nanodet, why)}
-    if nanodet is not None:
-        for height, width in ((384, 512), (416, 544), (448, 608), (480, 640)):
-            found[f'nanodet_m_{height}x{width}'] = (nanodet_at(height, width, threads,
-                                                                folder), '')
-        found['nanodet_m_416x416_tiled'] = (Tiled(nanodet_at(416, 416, threads, folder)), '')
+    # NanoDet-m at its training size 416x416 (the previous default) and at larger inputs,
+    # all made from the provisioned default
+    nanodet, why = provisioned('person_detection_nanodet_m')
+    found = {}
+    for height, width in ((416, 416), (384, 512), (416, 544), (448, 608), (480, 640)):
+        found[f'nanodet_m_{height}x{width}'] = (
+            nanodet_at(height, width, threads, folder) if nanodet else None, why)
+    found['nanodet_m_416x416_tiled'] = (
+        Tiled(nanodet_at(416, 416, threads, folder)) if nanodet else None, why)
     for name, entry in (('centernet_512', 'person_detection_centernet'),
                         ('movenet_multipose_256x320', 'person_detection_movenet_multipose'),
                         ('fall_yolov8s_640', 'person_detection_fall_yolov8s')):
-        found[name] = provisioned(name, entry)
+        found[name] = provisioned(entry)
     return found
 
 
