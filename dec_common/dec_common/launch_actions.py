@@ -29,7 +29,8 @@ def node_action(launch: NodeLaunch) -> Node:
 
 
 def respawning_node(launch: NodeLaunch, respawns_so_far: int = 0) -> List:
-    """The actions that start `launch` and, after a crash, a fresh copy of it."""
+    """The actions that start `launch` and, after a crash, a fresh copy of it; the Node
+    action last (an OnProcessStart can target it)."""
     node = node_action(launch)
 
     def on_exit(event, context):
