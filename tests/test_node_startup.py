@@ -11,6 +11,8 @@ from conftest import log_text, wait_for
 from dec_bags.node_registry import NODES
 from dec_bags.processes import default_params_file, executable_path
 from dec_bags.replay import is_ready
+from dec_common import exit_codes
+from dec_common.launch_support import respawn_decision
 
 
 def _command(name, *ros_args):
@@ -81,3 +83,57 @@ def test_a_stop_that_makes_start_up_fail_is_still_a_clean_stop(signum):
     assert result.returncode == 0, result.stderr
     assert 'stopped during start-up' in result.stderr
     assert 'start-up failed' not in result.stderr
+
+
+# A second Ctrl-C while the nodes built so far are destroyed after a stop during start-up
+# (a terminal sends one, ros2 launch another): still a clean stop.
+_SECOND_STOP_IN_CLEAN_UP = '''
+import os, signal, sys, time
+from rclpy.node import Node
+from dec_common.node_runner import run_nodes
+
+class Built(Node):
+    def destroy_node(self):
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.2)
+        super().destroy_node()
+
+def interrupted():
+    os.kill(os.getpid(), signal.SIGINT)
+    time.sleep(10)
+
+sys.exit(run_nodes({'built': lambda: Built('built'), 'interrupted': interrupted}))
+'''
+
+# A callback that raises at run time: a crash (exit 70, the traceback), which launch restarts.
+_CRASH_AT_RUN_TIME = '''
+import sys
+from rclpy.node import Node
+from dec_common.node_runner import run_node
+
+class Crashing(Node):
+    def __init__(self):
+        super().__init__('crashing')
+        self.create_timer(0.1, self.tick)
+
+    def tick(self):
+        raise RuntimeError('a bug at run time')
+
+sys.exit(run_node(Crashing))
+'''
+
+
+def test_a_second_stop_during_the_clean_up_of_start_up_is_still_clean():
+    result = subprocess.run([sys.executable, '-c', _SECOND_STOP_IN_CLEAN_UP],
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert 'stopped during start-up' in result.stderr and 'Traceback' not in result.stderr
+
+
+def test_an_exception_at_run_time_is_a_crash_with_its_traceback():
+    result = subprocess.run([sys.executable, '-c', _CRASH_AT_RUN_TIME],
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == exit_codes.CRASHED == 70
+    assert 'crashed: Traceback' in result.stderr and 'a bug at run time' in result.stderr
+    restart, why = respawn_decision(result.returncode, respawns_so_far=0)
+    assert restart and why == 'crashed (exit code 70); restart 1 of 5'

@@ -15,6 +15,8 @@ from typing import Dict, Optional, Sequence, Tuple, Union
 
 import yaml
 
+from dec_common import exit_codes
+
 NAOQI_PORT = 9559
 
 
@@ -79,8 +81,6 @@ def configured(params_files: Sequence[str], node_name: str, name: str) -> Option
 # dec_common.node_runner's exit codes: 0 after a clean stop, 1 when start-up failed (bad
 # configuration, a missing model; the node printed why). Anything else -- killed by a signal
 # (negative), or another code -- is a crash at run time.
-CLEAN_EXIT_CODE = 0
-STARTUP_FAILED_EXIT_CODE = 1
 # Humble's launch has no respawn_max_retries: the respawns of one node in one launch, so that
 # a node crashing on every start is not restarted for ever.
 MAX_RESPAWNS = 5
@@ -89,9 +89,9 @@ MAX_RESPAWNS = 5
 def respawn_decision(returncode: int, respawns_so_far: int,
                      max_respawns: int = MAX_RESPAWNS) -> Tuple[bool, str]:
     """Whether a node process that exited with `returncode` is started again, and why."""
-    if returncode == CLEAN_EXIT_CODE:
+    if returncode == exit_codes.STOPPED:
         return False, 'stopped cleanly; not restarted'
-    if returncode == STARTUP_FAILED_EXIT_CODE:
+    if returncode == exit_codes.STARTUP_FAILED:
         return False, ('start-up failed (exit code 1, the reason is above); not restarted: '
                        'fix the configuration or model and launch again')
     cause = f'killed by signal {-returncode}' if returncode < 0 else f'exit code {returncode}'

@@ -12,6 +12,7 @@ person_detection at 15 fps, its spin thread took 40 % of a core and slowed infer
 import signal
 import sys
 import threading
+import traceback
 from typing import Callable, Dict, List, Optional
 
 import rclpy
@@ -19,6 +20,8 @@ from rclpy.executors import (Executor, ExternalShutdownException, MultiThreadedE
                               SingleThreadedExecutor)
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
+
+from dec_common import exit_codes
 
 
 class StartupError(Exception):
@@ -45,8 +48,10 @@ def run_node(node_factory: Callable[[], Node], args: Optional[List[str]] = None)
     `on_stop_requested()`: it is called when the stop is requested, before the executor
     shuts down (which waits for running callbacks), so that such work can end at once.
 
-    Returns the process exit code: 0 after a clean shutdown (also when stopped while still
-    starting, e.g. loading models), 1 when start-up failed (the reason is printed on stderr).
+    Returns the process exit code (dec_common.exit_codes): 0 after a clean shutdown (also
+    when stopped while still starting, e.g. loading models), 1 when start-up failed (the
+    reason is printed on stderr), 70 when a callback raised at run time (a crash, which the
+    launch files restart).
     """
     return run_nodes({'': node_factory}, args)
 
@@ -66,6 +71,9 @@ def run_nodes(node_factories: Dict[str, Callable[[], Node]],
         stop_requested.set()
         raise _StartupInterrupted
 
+    def request_stop(_signum=None, _frame=None):
+        stop_requested.set()
+
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, interrupt_startup)
     nodes: List[Node] = []
@@ -75,18 +83,21 @@ def run_nodes(node_factories: Dict[str, Callable[[], Node]],
             nodes.append(node_factory())
         # from here a stop request ends the spin loop below
         for signum in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(signum, lambda _signum, _frame: stop_requested.set())
+            signal.signal(signum, request_stop)
     except BaseException as error:  # noqa: BLE001 - every end of start-up gets its exit code
+        # a second Ctrl-C (the terminal's and launch's) must not interrupt the clean-up
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(signum, request_stop)
         if stop_requested.is_set():
             # The stop may surface as another error: a system call it interrupted fails in a
             # native library ("initialization failed"), or library code converts the exception.
             print('stopped during start-up', file=sys.stderr, flush=True)
             _destroy_and_shut_down(nodes)
-            return 0
+            return exit_codes.STOPPED
         if isinstance(error, StartupError):
             print(f'start-up failed: {_named(label)}{error}', file=sys.stderr, flush=True)
             _destroy_and_shut_down(nodes)
-            return 1
+            return exit_codes.STARTUP_FAILED
         print(f'start-up failed: {_named(label)}{type(error).__name__}: {error}',
               file=sys.stderr, flush=True)
         _destroy_and_shut_down(nodes)
@@ -114,8 +125,12 @@ def run_nodes(node_factories: Dict[str, Callable[[], Node]],
             executor.shutdown()
         _destroy_and_shut_down(nodes)
     if failures:
-        raise failures[0]   # a callback's exception ends the process, as rclpy.spin would
-    return 0
+        # a callback's exception ends the process, as rclpy.spin would, as a crash
+        error = failures[0]
+        print('crashed: ' + ''.join(traceback.format_exception(
+            type(error), error, error.__traceback__)), file=sys.stderr, flush=True)
+        return exit_codes.CRASHED
+    return exit_codes.STOPPED
 
 
 def _executor_for(node: Node) -> Executor:
