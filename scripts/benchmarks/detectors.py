@@ -1,14 +1,15 @@
 """Person detectors on real images: the candidates side by side, all measured in one run.
 
-    scripts/bench detectors [--candidates A,B ...] [--threads 1] [--video-frames N]
+    scripts/bench detectors [--candidates A,B ...] [--threads 2] [--video-frames N]
+                            [--track-threshold T]
 
 Real data only (scripts/dec_bags/real_people.py): photos that packages ship, with
 hand-checked person boxes, and the video_dev video of six people walking one at a time, each
 fitted into 640x480 as the camera would give it. Per candidate:
-  - `photos_found`: people found / people present, per photo and over the photos of several
-    people (`group_recall`); found = a detection with IoU >= 0.5 against a hand-checked box,
-    each box matched once, at the score where the node starts a track (trackThreshold + 0.1,
-    BYTETrack's rule) and at 0.3; `extra_detections`: the detections left unmatched;
+  - `photos_found`: per photo, people found / people present (+ detections matching nobody),
+    at the score where the node starts a track (trackThreshold + 0.1, BYTETrack's rule) and
+    at 0.3; found = a detection with IoU >= 0.5 against a hand-checked box, each box matched
+    once; `group_recall`, `group_recall_at_0.3`: over the photos of several people;
   - `video_well_in_view`: the share of the frames with a person well in view in which the
     node would publish a person (detections from confidenceThreshold through the project's
     PersonTracker with the node's default parameters), `video_ids` the track ids it gives
@@ -24,6 +25,7 @@ JSON line per candidate, then a summary line.
 import argparse
 import json
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -33,8 +35,8 @@ import numpy as np
 import supervision as sv
 
 from dec_bags import real_people
-from person_detection.detectors import (COCO_CLASSES, Detector, ModelError, load_detector,
-                                        load_session, NanoDetDetector)
+from person_detection.detectors import (COCO_CLASSES, Detector, ModelError, NanoDetDetector,
+                                        load_detector, load_session, nms_per_class)
 from person_detection.person_detection_parameters import PARAMETERS
 from person_detection.tracking import PersonTracker
 
@@ -46,7 +48,6 @@ NMS_IOU = DEFAULTS['nmsThreshold']
 
 def nanodet_at(height: int, width: int, threads: int, folder: Path) -> Detector:
     """The provisioned NanoDet-m with its input fixed at height x width (free_input_dims)."""
-    import subprocess
     source = MODELS / 'person_detection_nanodet_m.onnx'
     target = folder / f'nanodet_{height}x{width}.onnx'
     subprocess.run([sys.executable, str(Path(__file__).resolve().parents[1] / 'models' /
@@ -56,15 +57,14 @@ def nanodet_at(height: int, width: int, threads: int, folder: Path) -> Detector:
 
 
 class Tiled:
-    """A detector run on two overlapping square tiles (left, right) of the frame and the
-    whole frame, the boxes merged by NMS: people appear larger in the tiles."""
+    """A detector run on the whole frame and on its left and right squares (480x480 of a
+    640x480 frame, overlapping), the boxes merged by NMS: people are larger in the squares."""
 
     def __init__(self, detector: Detector):
         self.detector = detector
         self.class_names = detector.class_names
 
     def detect(self, bgr, threshold, class_filter, iou):
-        from person_detection.detectors import nms_per_class
         height, width = bgr.shape[:2]
         parts = [(0, bgr), (0, bgr[:, :height]), (width - height, bgr[:, width - height:])]
         found = []
@@ -93,8 +93,7 @@ def candidates(threads: int, folder: Path):
     for height, width in ((416, 416), (384, 512), (416, 544), (448, 608), (480, 640)):
         found[f'nanodet_m_{height}x{width}'] = (
             nanodet_at(height, width, threads, folder) if nanodet else None, why)
-    found['nanodet_m_416x416_tiled'] = (
-        Tiled(nanodet_at(416, 416, threads, folder)) if nanodet else None, why)
+    found['nanodet_m_416x416_tiled'] = (Tiled(nanodet) if nanodet else None, why)
     for name, entry in (('centernet_512', 'person_detection_centernet'),
                         ('movenet_multipose_256x320', 'person_detection_movenet_multipose'),
                         ('fall_yolov8s_640', 'person_detection_fall_yolov8s')):
@@ -111,15 +110,17 @@ def person_filter(detector):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--candidates', help='comma-separated names (default: all)')
-    parser.add_argument('--threads', type=int, default=1, help='ONNX Runtime threads (1)')
+    parser.add_argument('--threads', type=int, default=2,
+                        help='ONNX Runtime threads (2: what the node\'s inferenceThreads 0 '
+                             'gives on 2 cores)')
     parser.add_argument('--video-frames', type=int, default=None,
                         help='the first N frames of the video only (default: all 1394)')
     parser.add_argument('--track-threshold', type=float, default=DEFAULTS['trackThreshold'],
                         help='the tracker\'s trackThreshold (default: the node\'s)')
     args = parser.parse_args(argv)
-    new_track_score = args.track_threshold + 0.1
-    folder = Path(tempfile.mkdtemp(prefix='bench_detectors_'))
-    chosen = candidates(args.threads, folder)
+    new_track_score = round(args.track_threshold + 0.1, 3)
+    with tempfile.TemporaryDirectory(prefix='bench_detectors_') as folder:
+        chosen = candidates(args.threads, Path(folder))   # sessions keep the models loaded
     if args.candidates:
         chosen = {n: chosen[n] for n in args.candidates.split(',')}
     missing = {n: why for n, (d, why) in chosen.items() if d is None}
