@@ -170,11 +170,18 @@ def microphone_row(channel: int) -> int:
     return next(k for k, name in enumerate(names) if audio_scene.NAOQI_CHANNEL[name] == channel)
 
 
+def as_heard(audio: np.ndarray, row: int) -> np.ndarray:
+    """Microphone `row` as the node hears it: int16 in the AudioBuffer, then 16 kHz (tiny.en's
+    text changes with such small differences)."""
+    pcm = np.clip(np.rint(audio[row] * 32767.0), -32768, 32767) / 32768.0
+    return resample_poly(pcm, 1, 3).astype(np.float32)
+
+
 def baseline(model, recordings, row: int):
     """faster-whisper's own pipeline on each whole recording."""
     hypotheses, latencies, processing = [], [], []
     for audio, truth in recordings:
-        mono = resample_poly(audio[row], 1, 3).astype(np.float32)
+        mono = as_heard(audio, row)
         started = time.perf_counter()
         segments, _ = model.transcribe(mono, language='en', vad_filter=True)
         hypotheses.append(' '.join(s.text.strip() for s in segments))
@@ -210,7 +217,7 @@ def oracle_cuts(transcribe, recordings, row: int):
     """The node's Whisper call on each sentence cut at its true start and end."""
     hypotheses = []
     for audio, truth in recordings:
-        mono = resample_poly(audio[row], 1, 3).astype(np.float32)
+        mono = as_heard(audio, row)
         hypotheses += [transcribe(mono[round(s['start_s'] * SAMPLE_RATE):
                                        round(s['end_s'] * SAMPLE_RATE)])
                        for s in truth['segments']]
@@ -324,7 +331,8 @@ def main() -> None:
             'oracle_cut_wer': wer(real_references, oracle),
             'node_latency_s': percentiles(real_latencies),
             'transcripts': [h for h in real_hypotheses if h],
-        } if real else f'skipped: no clips at {audio_scene.SPEECH_DEV}',
+        } if real else ('skipped: --real-seeds 0' if real_available else
+                        f'skipped: no clips at {audio_scene.SPEECH_DEV}'),
         'machine': {'cpus': os.cpu_count(), 'load_1min': load, 'shared': True},
     }
     print(json.dumps(report))

@@ -13,6 +13,12 @@ a sentence is localised by
     500-4000 Hz), on pyroomacoustics' own STFT;
   - `pra_node_settings`: the same at the node's grid size and band.
 
+Then the node itself (a process, through scripts/replay at recorded speed) on the
+reverberant sentences twice: stamped exactly on arrival (the baseline) and as naoqi_driver
+stamps them (arrival with jitter and late bursts, dec_bags.audio_stamps): the estimates it
+publishes in each, how far the naoqi run's stamps are from the baseline's (the sound's
+time), and the discontinuities it reported (`--no-replay` skips this).
+
 Prints one JSON line: per room the azimuth mean absolute error (degrees) over all windows,
 the front-back confusion rate (estimate nearer the truth mirrored through the left-right
 axis; sources within 10 degrees of that axis left out), and for the node also the share of
@@ -23,13 +29,18 @@ time per estimate (median, ms); and the share of noise-only windows the node pub
 import argparse
 import json
 import os
+import subprocess
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 import pyroomacoustics as pra
 import yaml
 
 from dec_bags import audio_scene
+from dec_bags.generate import BagScenario, write_bag
+from dec_bags.typestore import typestore
 from speech_event.microphone_array import load_microphone_array
 from speech_event.srp_phat import SrpPhat, SrpPhatSettings, wrap_degrees
 
@@ -117,12 +128,59 @@ def evaluate(estimator, windows, threshold=None) -> dict:
     return result, seconds
 
 
+def replayed_estimates(bag: Path, out: Path):
+    """The node's (stamp ns, azimuth) estimates and its last diagnostics for `bag`."""
+    from rosbags.highlevel import AnyReader
+    result = subprocess.run(
+        [str(audio_scene.WORKSPACE / 'scripts' / 'replay'), '--bag', str(bag), '--out', str(out),
+         '--nodes', 'speech_localization', '--params-file', str(CONFIG), '--rate', '1',
+         '--settle', '2'], capture_output=True, text=True, timeout=300,
+        # a private localhost domain: no other ROS graph on the machine mixes in
+        env=dict(os.environ, ROS_DOMAIN_ID=str(100 + os.getpid() % 100),
+                 ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_LOCALHOST_ONLY='1'))
+    if result.returncode:
+        raise RuntimeError(result.stdout + result.stderr)
+    directions, azimuths, diagnostics = [], [], {}
+    with AnyReader([out], default_typestore=typestore()) as reader:
+        for connection, _, raw in reader.messages():
+            message = reader.deserialize(raw, connection.msgtype)
+            if connection.topic == '/speech_localization/direction':
+                directions.append(message.header.stamp.sec * 10**9 + message.header.stamp.nanosec)
+            elif connection.topic == '/speech_localization/azimuth':
+                azimuths.append(message.data)
+            elif connection.topic == '/diagnostics':
+                diagnostics = {v.key: v.value for v in message.status[0].values}
+    return list(zip(directions, azimuths)), diagnostics
+
+
+def driver_stamps(directions: int, seed: int) -> dict:
+    """The node on the same audio stamped exactly and as naoqi_driver stamps it."""
+    audio = audio_scene.speech_around(directions, rt60_s=0.4)
+    runs = {}
+    with tempfile.TemporaryDirectory() as temporary:
+        for stamping in ('exact', 'naoqi'):
+            bag = write_bag(BagScenario(f'around_{stamping}', audio=audio,
+                                        audio_stamping=stamping), Path(temporary), seed)
+            runs[stamping] = replayed_estimates(bag, Path(temporary) / f'out_{stamping}')
+    (exact, exact_diagnostics), (naoqi, naoqi_diagnostics) = runs['exact'], runs['naoqi']
+    errors_ms = [abs(a - b) / 1e6 for (a, _), (b, _) in zip(naoqi, exact)]
+    return {'set': f'speech_around {directions} directions, RT60 0.4 s, node via scripts/replay',
+            'estimates_exact_stamps': len(exact), 'estimates_naoqi_stamps': len(naoqi),
+            'same_azimuths': [a for _, a in naoqi] == [a for _, a in exact],
+            'stamp_error_ms': {'p50': round(float(np.median(errors_ms)), 2),
+                               'max': round(float(max(errors_ms)), 2)} if errors_ms else None,
+            'discontinuities_exact': int(exact_diagnostics.get('audio discontinuities', -1)),
+            'discontinuities_naoqi': int(naoqi_diagnostics.get('audio discontinuities', -1))}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--directions', type=int, default=12)
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--freq-range', type=int, nargs=2, metavar=('MIN', 'MAX'),
                         help="the node's band to try instead of the configured one (Hz)")
+    parser.add_argument('--no-replay', action='store_true',
+                        help='skip the node runs with exact and naoqi-like stamps')
     args = parser.parse_args()
     config = node_config()
     if args.freq_range:
@@ -160,6 +218,8 @@ def main() -> None:
     confidences = [node(window)[1] for window in all_windows(noise[rows], n_chunks)]
     report['node']['noise_only_published_share'] = round(
         float(np.mean(np.array(confidences) >= config['confidence_threshold'])), 4)
+    if not args.no_replay:
+        report['driver_stamps'] = driver_stamps(args.directions, args.seed)
     print(json.dumps(report))
 
 

@@ -67,8 +67,10 @@ def _sample() -> BagScenario:
 
 
 def _sample_short() -> BagScenario:
-    """The sample's walk in 2 s, with one request from the left: the regression case."""
-    audio = audio_scene.AudioScenario(2.5, [audio_scene.Utterance('please follow me', 0.5,
+    """The sample's walk in 2 s, with one request from the left: the regression case. The
+    audio goes on for 1.5 s after it, so that the utterance's pause (utterance_pause_ms
+    after the VAD's lag) is heard out before the bag ends."""
+    audio = audio_scene.AudioScenario(3.0, [audio_scene.Utterance('please follow me', 0.5,
                                                                   90.0)])
     return BagScenario('sample_short', rgbd_scene.people_walk(n_frames=30), audio)
 

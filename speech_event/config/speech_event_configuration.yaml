@@ -56,9 +56,10 @@ speech_recognition:
     # Weight (0-1) of the rolling noise estimate against the static profile. Range 0.0 to 1.0.
     noise_alpha: 0.5
     # An utterance beginning at most this many seconds after the previous one ended is
-    # transcribed with it as context (its text forced as the prefix): fewer errors, about 0.1 s
-    # more per utterance with tiny.en; 0 disables. Range 0.0 to 60.0.
-    context_window_s: 10.0
+    # transcribed with it as context (its text forced as the prefix): fewer errors on one
+    # voice, but misleading across speakers, and about 0.1 s more per utterance with tiny.en;
+    # 0 (the default) disables. Range 0.0 to 60.0.
+    context_window_s: 0.0
 
 speech_localization:
   ros__parameters:

@@ -73,10 +73,11 @@ SPEECH_RECOGNITION_PARAMETERS = (
     ParameterSpec('noise_alpha', 0.5,
                   'Weight (0-1) of the rolling noise estimate against the static profile.',
                   minimum=0.0, maximum=1.0),
-    ParameterSpec('context_window_s', 10.0,
+    ParameterSpec('context_window_s', 0.0,
                   'An utterance beginning at most this many seconds after the previous one '
                   'ended is transcribed with it as context (its text forced as the prefix): '
-                  'fewer errors, about 0.1 s more per utterance with tiny.en; 0 disables.',
+                  'fewer errors on one voice, but misleading across speakers, and about 0.1 s '
+                  'more per utterance with tiny.en; 0 (the default) disables.',
                   minimum=0.0, maximum=60.0),
 )
 
