@@ -12,10 +12,14 @@ from test_replay import read_bag, replay
 FIRST, LAST = 150, 300       # the end of the first person's walk, then the second's start
 VIDEO_PERIOD_NS = 100_000_000   # the video's 10 fps
 DEPTH_MM = 3000
+CONFIGURATION = (real_people.WORKSPACE / 'person_detection' / 'config' /
+                 'person_detection_configuration.yaml')
 
 
-@pytest.fixture(scope='module')
-def answers(tmp_path_factory):
+@pytest.fixture(scope='module', params=[None, 'person_detection_nanodet_m_384x512.onnx'],
+                ids=['default', 'nanodet_384x512'])
+def answers(request, tmp_path_factory):
+    """{frame index: the node's answer}, with the packaged model or the one named."""
     if not real_people.VIDEO.is_file():
         pytest.skip(f'{real_people.VIDEO} is absent (shared development data)')
     depth = np.full((480, 640), DEPTH_MM, np.uint16)
@@ -26,9 +30,18 @@ def answers(tmp_path_factory):
     folder = tmp_path_factory.mktemp('video_dev')
     stamps = write_rgbd_bag(folder / 'excerpt', frames, period_ns=VIDEO_PERIOD_NS,
                             camera_info=[615.0, 0, 319.5, 0, 615.0, 239.5, 0, 0, 1])
+    model = []
+    if request.param:
+        # the package configuration first, then the model on top
+        override = folder / 'model.yaml'
+        override.write_text(f'person_detection:\n  ros__parameters:\n'
+                            f'    modelFile: {request.param}\n')
+        model = ['--params-file', CONFIGURATION, '--params-file', override]
     result = replay('--bag', folder / 'excerpt', '--out', folder / 'out',
-                    '--nodes', 'person_detection', '--lockstep', timeout=600)
+                    '--nodes', 'person_detection', *model, '--lockstep', timeout=600)
     assert result.returncode == 0, result.stdout + result.stderr
+    log = (folder / 'out.logs' / 'person_detection.log').read_text()
+    assert f'ready: {request.param or "person_detection_nanodet_m.onnx"}' in log
     by_stamp = {m.header.stamp.sec * 10**9 + m.header.stamp.nanosec: m
                 for m in read_bag(folder / 'out')['/personDetection/data']}
     return {FIRST + index: by_stamp.get(stamp) for index, stamp in enumerate(stamps)}
@@ -42,9 +55,9 @@ def test_people_well_in_view_are_found_with_one_id_each(answers):
     well = real_people.well_in_view(FIRST, LAST)
     assert {person for _index, person in well} == {0, 1}
     found = [index for index, _person in well if answers[index].person_label_id]
-    # measured with the default NanoDet-m at 416x416: 93 of 101 (at 384x512: 95). The misses
+    # measured: 93 of 101 with the default NanoDet-m at 416x416, 95 at 384x512. The misses
     # are the second person's first frames: scores under the new-track 0.5, then BYTETrack
-    # confirming the new track. Over the whole video: 97.0 % (scripts/bench detectors)
+    # confirming the new track. Over the whole video: 97.0 / 98.4 % (scripts/bench detectors)
     assert len(found) >= 0.92 * len(well), f'{len(found)} of {len(well)} frames'
     ids = {}
     for index, person in well:
