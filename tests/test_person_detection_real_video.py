@@ -1,6 +1,7 @@
 """person_detection as a process on real video: an excerpt of video_dev (one person leaving,
 nobody, the next person entering), fitted into 640x480 with a constant depth plane, made into
-a bag here and replayed lock-step through the node with its packaged configuration."""
+a bag here and replayed lock-step through the node with its packaged configuration, and with
+NanoDet-m at 384x512 in place of the default model."""
 
 import numpy as np
 import pytest
