@@ -44,12 +44,12 @@ def read_bag(bag: Path, topic: str, channel: int) -> Tuple[np.ndarray, int]:
             message = reader.deserialize(raw, connection.msgtype)
             rate = rate or int(message.frequency)
             try:
-                chunk = decode_buffer(message.data, message.channel_map, message.frequency, 0,
-                                      [channel], rate)
+                samples = decode_buffer(message.data, message.channel_map, message.frequency,
+                                        [channel], rate)
             except AudioFormatError as error:
                 print(f'make_noise_profile: message skipped: {error}', file=sys.stderr)
                 continue
-            blocks.append(chunk.samples[0])
+            blocks.append(samples[0])
     if not blocks:
         raise SystemExit(f'make_noise_profile: no usable audio on {topic} in {bag}')
     return np.concatenate(blocks), rate
