@@ -119,8 +119,10 @@ def _bad_input_frames():
 def test_bad_input_is_named_skipped_and_survived(tmp_path):
     stamps = write_rgbd_bag(tmp_path / 'bad', _bad_input_frames(),
                             camera_info=[615.0, 0, 319.5, 0, 615.0, 239.5, 0, 0, 1])
+    # lock-step, so that no frame is dropped as stale behind a slow one on a loaded machine:
+    # a broken frame gets no answer, and the player goes on after the timeout
     result = replay('--bag', tmp_path / 'bad', '--out', tmp_path / 'out', *NODE,
-                    '--rate', '0.5')
+                    '--lockstep', '--lockstep-timeout', '3')
     assert result.returncode == 0, result.stdout + result.stderr    # the node exited cleanly
     answered = {_stamp(m): m for m in read_bag(tmp_path / 'out')['/personDetection/data']}
     # the good frames and the NaN-depth frame are answered; the broken ones are skipped
