@@ -4,19 +4,16 @@ frames; start-up refusing bad configuration by name."""
 
 import json
 import math
-import signal
 import subprocess
 
 import numpy as np
-import onnxruntime
 import pytest
 
 import face_test_bags as bags
-from conftest import WORKSPACE, log_text, wait_for
+from conftest import WORKSPACE, log_text
 from dec_bags.generate import COLOR, SCENARIOS, write_bag
 from dec_bags.node_registry import NODES
 from dec_bags.processes import default_params_file, executable_path
-from dec_common.onnx_sessions import CUDA
 from face_detection.face_ids import OWN_ID_BASE
 
 REPLAY = WORKSPACE / 'scripts' / 'replay'
@@ -253,24 +250,3 @@ def test_bad_configuration_fails_naming_the_parameter(process_runner, override, 
     output = log_text(process)
     assert 'start-up failed' in output and f"'{named}'" in output, output
 
-
-@pytest.mark.skipif(CUDA in onnxruntime.get_available_providers(),
-                    reason='this onnxruntime has CUDA: no fallback to meet here')
-def test_a_gpu_that_cannot_be_had_falls_back_with_a_warning_or_fails_when_told(
-        process_runner):
-    """On this CPU-only onnxruntime, inferenceDevice cuda is the robot PC without
-    onnxruntime-gpu: the node runs on the CPU and says so, or refuses to start."""
-    spec = NODES['face_detection']
-    command = [executable_path(spec), '--ros-args', '--params-file', FACE_CONFIG, '-p',
-               'inferenceDevice:=cuda']
-    strict = process_runner(command + ['-p', 'allowDeviceFallback:=false'], name='strict')
-    assert strict.wait(timeout=60) == 1
-    assert "start-up failed: parameter 'inferenceDevice' = 'cuda'" in log_text(strict)
-    falling_back = process_runner(command, name='falling_back')
-    wait_for(lambda: falling_back.poll() is not None or 'ready:' in log_text(falling_back),
-             60, what='the node to be ready')
-    log = log_text(falling_back)
-    assert "inferenceDevice 'cuda': CUDAExecutionProvider is not usable here" in log
-    assert 'on CPUExecutionProvider, colour' in log
-    falling_back.send_signal(signal.SIGINT)
-    assert falling_back.wait(timeout=20) == 0

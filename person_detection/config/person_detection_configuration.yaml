@@ -39,3 +39,9 @@ person_detection:
     nmsThreshold: 0.45
     # ONNX Runtime intra-op threads; 0 lets ONNX Runtime choose. Range 0 to 64.
     inferenceThreads: 0
+    # Where the ONNX models run: cpu; cuda or tensorrt (an NVIDIA GPU, with onnxruntime-gpu);
+    # auto: cuda when onnxruntime can use it, else cpu. One of: cpu, cuda, tensorrt, auto.
+    inferenceDevice: auto
+    # When inferenceDevice cuda or tensorrt cannot be had: true runs on the next provider (the
+    # CPU at last) after a warning; false fails at start-up.
+    allowDeviceFallback: true

@@ -24,6 +24,8 @@ import numpy as np
 import onnxruntime
 import supervision as sv
 
+from dec_common import onnx_sessions
+
 COCO_CLASSES = (
     'person', 'bicycle', 'car', 'motorcycle', 'airplane', 'bus', 'train', 'truck', 'boat',
     'traffic light', 'fire hydrant', 'stop sign', 'parking meter', 'bench', 'bird', 'cat',
@@ -127,22 +129,16 @@ def _rows_reaching(scores: np.ndarray, threshold: float) -> np.ndarray:
     return np.unique(np.flatnonzero(scores.ravel() >= threshold) // scores.shape[1])
 
 
-def load_session(path: Path, threads: int = 0) -> onnxruntime.InferenceSession:
-    """An ONNX Runtime CPU session; a missing or broken file raises ModelError naming it."""
-    path = Path(path)
-    if not path.is_file():
-        raise ModelError(f'model file {path} not found')
-    options = onnxruntime.SessionOptions()
-    options.log_severity_level = 3
-    options.intra_op_num_threads = threads
-    # idle worker threads sleep instead of spinning: on a small robot PC the nodes share cores
-    options.add_session_config_entry('session.intra_op.allow_spinning', '0')
+def load_session(path: Path, threads: int = 0, device: str = 'cpu',
+                 allow_fallback: bool = True) -> onnxruntime.InferenceSession:
+    """An ONNX Runtime session on `device` (dec_common.onnx_sessions); a missing or broken
+    file raises ModelError naming it, a device that cannot be had DeviceError."""
     try:
-        return onnxruntime.InferenceSession(str(path), options,
-                                            providers=['CPUExecutionProvider'])
-    except Exception as error:  # noqa: BLE001 - onnxruntime raises several kinds
-        raise ModelError(f'model file {path} does not load (corrupt or truncated?): '
-                         f'{error}') from None
+        return onnx_sessions.open_session(path, threads, device, allow_fallback).session
+    except onnx_sessions.DeviceError:
+        raise   # names its own parameter
+    except onnx_sessions.ModelLoadError as error:
+        raise ModelError(str(error)) from None
 
 
 class Detector:
@@ -287,9 +283,10 @@ class MoveNetMultiPoseDetector(Detector):
                 np.zeros(len(kept), dtype=int))
 
 
-def load_detector(path: Path, threads: int = 0) -> Detector:
-    """The detector for the model file at `path`, chosen by its output layout."""
-    session = load_session(path, threads)
+def load_detector(path: Path, threads: int = 0, device: str = 'cpu',
+                  allow_fallback: bool = True) -> Detector:
+    """The detector for the model file at `path` on `device`, chosen by its output layout."""
+    session = load_session(path, threads, device, allow_fallback)
     outputs = session.get_outputs()
     if len(outputs) == 1 and outputs[0].shape[1:] == MOVENET_OUTPUT:
         return MoveNetMultiPoseDetector(session, ('person',), MOVENET_INPUT)

@@ -19,6 +19,7 @@ from dec_common.detections_qos import DETECTIONS_QOS
 from dec_common.diagnostics import OK, WARN, DiagnosticsPublisher, percentiles
 from dec_common.models import resolve_model
 from dec_common.node_runner import StartupError
+from dec_common.onnx_sessions import DeviceError, used_providers
 from dec_common.parameters import declare_parameters, watch_live_parameters
 from dec_interfaces.msg import PersonDetection
 from person_detection import debug_view
@@ -44,9 +45,17 @@ class PersonDetectionNode(Node):
         share = Path(get_package_share_directory(PACKAGE))
         model_path = resolve_model(PACKAGE, self.config.modelFile, 'modelFile', HOW_TO_GET_MODEL)
         try:
-            self._detector = load_detector(model_path, self.config.inferenceThreads)
+            self._detector = load_detector(model_path, self.config.inferenceThreads,
+                                           self.config.inferenceDevice,
+                                           self.config.allowDeviceFallback)
         except ModelError as error:
             raise StartupError(f"parameter 'modelFile': {error}; {HOW_TO_GET_MODEL}") from None
+        except DeviceError as error:
+            raise StartupError(str(error)) from None
+        provider, device_warning = used_providers(self.config.inferenceDevice,
+                                                  (self._detector.session,))
+        if device_warning:
+            self.get_logger().warning(device_warning)
         try:
             self._class_filter = class_ids_for(self._detector.class_names,
                                                self.config.targetClasses)
@@ -64,15 +73,16 @@ class PersonDetectionNode(Node):
         self._processing = deque(maxlen=300)  # decoding -> publish, seconds
         self._inference = deque(maxlen=300)   # session.run alone, seconds
         self._published = 0
-        self._diagnostics = DiagnosticsPublisher(self, self._health, hardware_id=model_path.name)
+        self._diagnostics = DiagnosticsPublisher(self, self._health,
+                                                 hardware_id=f'{model_path.name} on {provider}')
         topics = camera_topics(self.config.camera, self.config.useCompressed,
                                share / 'data' / 'pepper_topics.yaml')
         watch_live_parameters(self, PARAMETERS, self.config, self._apply_parameters)
         # subscriptions last: a subscribed node is a ready node
         self._input = RgbdInput(self, topics, self._process, self.config.imageTimeout)
         self.get_logger().info(
-            f'ready: {model_path.name}, classes {self.config.targetClasses}, colour '
-            f'{topics.color}, depth {topics.depth}')
+            f'ready: {model_path.name} on {provider}, classes {self.config.targetClasses}, '
+            f'colour {topics.color}, depth {topics.depth}')
 
     def _apply_parameters(self, config, changes) -> None:
         if 'targetClasses' in changes:

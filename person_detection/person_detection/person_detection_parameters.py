@@ -5,6 +5,8 @@ config/person_detection_configuration.yaml mirrors this table.
 
 from dec_common.camera_input import (CAMERA_PARAMETER, IMAGE_TIMEOUT_PARAMETER,
                                      USE_COMPRESSED_PARAMETER)
+from dec_common.inference_parameters import (ALLOW_DEVICE_FALLBACK_PARAMETER,
+                                             INFERENCE_DEVICE_PARAMETER)
 from dec_common.parameters import ParameterSpec
 
 PARAMETERS = (
@@ -47,4 +49,6 @@ PARAMETERS = (
     ParameterSpec('inferenceThreads', 0,
                   'ONNX Runtime intra-op threads; 0 lets ONNX Runtime choose.',
                   minimum=0, maximum=64),
+    INFERENCE_DEVICE_PARAMETER,
+    ALLOW_DEVICE_FALLBACK_PARAMETER,
 )
