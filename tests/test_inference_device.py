@@ -4,12 +4,13 @@ cuda is what a robot PC without onnxruntime-gpu meets. The node runs on the CPU 
 naming the parameter. The provider choice itself: tests/test_onnx_sessions.py."""
 
 import signal
+import subprocess
 
 import onnxruntime
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 
-from conftest import log_text, wait_for
+from conftest import WORKSPACE, log_text, wait_for
 from dec_bags.node_registry import NODES
 from dec_bags.processes import default_params_file, executable_path
 from dec_common.onnx_sessions import CUDA
@@ -42,3 +43,11 @@ def test_a_gpu_that_cannot_be_had_falls_back_with_a_warning_or_fails_when_told(
                          for status in reports), 30, what='the provider in /diagnostics')
     falling_back.send_signal(signal.SIGINT)
     assert falling_back.wait(timeout=20) == 0
+
+
+def test_the_gpu_benchmark_says_there_is_no_gpu_and_exits_1():
+    result = subprocess.run([str(WORKSPACE / 'scripts' / 'bench'), 'gpu'], capture_output=True,
+                            text=True, timeout=120)
+    assert result.returncode == 1
+    assert 'bench gpu: no CUDA GPU to measure: this onnxruntime has no CUDAExecutionProvider' \
+        in result.stderr
