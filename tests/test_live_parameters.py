@@ -12,11 +12,13 @@ import time
 import pytest
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Image
+from std_msgs.msg import Float32
 
 from conftest import log_text, needs_ros2_cli, wait_for
 from dec_bags.camera_feed import CameraFeed
 from dec_common.parameters import ParameterSpec, declare_parameters, watch_live_parameters
 from dec_interfaces.msg import PersonDetection
+from speech_feed import CLEAR_SNR_DB, AudioFeed, scene, start_node
 
 TABLE = (
     ParameterSpec('threshold', 0.5, 'A live threshold.', minimum=0.0, maximum=1.0, live=True),
@@ -141,3 +143,35 @@ def test_ros2_param_changes_person_detection_while_it_runs(ros, process_runner):
     assert node.wait(timeout=20) == 0, log_text(node)
     assert 'parameter targetClasses set to' in log_text(node)
 
+
+
+@needs_ros2_cli
+def test_ros2_param_changes_the_speech_vad_thresholds_while_it_runs(ros, process_runner):
+    """speech_recognition's VAD thresholds are live, checked against each other as at
+    start-up; an RMS gate at full scale then keeps every chunk from the VAD."""
+    probabilities = []
+    ros.node.create_subscription(Float32, '/speech_event/vad_speech_prob',
+                                 lambda m: probabilities.append((time.monotonic(), m.data)), 500)
+    node = start_node(process_runner, ros)
+    feed = AudioFeed(ros)
+    speech = scene('please follow me to the kitchen', 3.0, snr_db=CLEAR_SNR_DB)
+
+    def heard_since(moment):
+        return [p for t, p in probabilities if t > moment]
+    feed.play(speech, speed=4.0)
+    wait_for(lambda: max(heard_since(0), default=0) > 0.7, 30, what='speech heard')
+
+    refused = _ros2_param('set', '/speech_recognition', 'speech_threshold', '0.2')
+    assert "'neg_threshold' = 0.35 is above 'speech_threshold' = 0.2" in refused
+    assert 'Double value is: 0.7' in _ros2_param('get', '/speech_recognition',
+                                                 'speech_threshold')
+    assert 'successful' in _ros2_param('set', '/speech_recognition', 'intensity_threshold',
+                                       '1.0')
+    gated = time.monotonic()
+    feed.play(speech, speed=4.0)
+    wait_for(lambda: len(heard_since(gated)) >= 50, 30, what='probabilities after the change')
+    assert max(heard_since(gated)) == 0.0, 'the gate at full scale let chunks to the VAD'
+    read_only = _ros2_param('set', '/speech_recognition', 'min_silence_duration_ms', '800')
+    assert 'read-only parameter: min_silence_duration_ms' in read_only
+    os.killpg(node.pid, signal.SIGINT)
+    assert node.wait(timeout=20) == 0, log_text(node)

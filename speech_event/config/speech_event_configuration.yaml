@@ -25,8 +25,10 @@ speech_recognition:
     # deepdml/faster-whisper-large-v3-turbo-ct2 (with device: cuda, compute_type: float16).
     whisper_model_id: faster-whisper-tiny.en
     # VAD probability at or above which speech onset is declared. Range 0.0 to 1.0.
+    # Can be set at run time.
     speech_threshold: 0.7
     # VAD probability below which silence starts; at most speech_threshold. Range 0.0 to 1.0.
+    # Can be set at run time.
     neg_threshold: 0.35
     # Silence (ms) that closes a speech segment. Range 32 to 10000.
     min_silence_duration_ms: 400
@@ -42,6 +44,7 @@ speech_recognition:
     # Audio (ms) before the onset prepended to each segment. Range 0 to 5000.
     pre_speech_buffer_ms: 200
     # RMS gate (full scale 1.0): quieter chunks skip the VAD. Range 0.0 to 1.0.
+    # Can be set at run time.
     intensity_threshold: 0.001
     # true: serve /speech_recognition_action; false: publish every transcription on
     # /speech_event/text.
@@ -82,9 +85,10 @@ speech_localization:
     # Target rate (Hz) of published estimates. Range 0.1 to 50.0.
     update_rate_hz: 2.0
     # Estimates whose confidence (peak - mean) / mean is lower are discarded. Range 0.0 to
-    # 100.0.
+    # 100.0. Can be set at run time.
     confidence_threshold: 0.15
     # RMS gate (full scale 1.0): quieter audio is not localised. Range 0.0 to 1.0.
+    # Can be set at run time.
     intensity_threshold: 0.001
     # Smooth the azimuth with a circular mean over recent estimates.
     enable_smoothing: true

@@ -17,6 +17,7 @@ rejection get through meanwhile); the service and the diagnostics timer share a 
 import math
 import threading
 import time
+from dataclasses import replace
 from typing import Optional
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -26,7 +27,8 @@ from rclpy.node import Node
 from std_msgs.msg import Float32, String
 from std_srvs.srv import SetBool
 
-from dec_common.parameters import declare_parameters
+from dec_common.node_runner import StartupError
+from dec_common.parameters import declare_parameters, watch_live_parameters
 from dec_common.problem_log import ProblemLog
 from dec_interfaces.action import SpeechRecognition
 from naoqi_bridge_msgs.msg import AudioBuffer
@@ -98,6 +100,8 @@ class SpeechRecognitionNode(Node):
                 callback_group=ReentrantCallbackGroup())
         else:
             self._text_pub = self.create_publisher(String, '/speech_event/text', 10)
+        watch_live_parameters(self, SPEECH_RECOGNITION_PARAMETERS, config,
+                              self._apply_parameters)
         # Last: the node counts as ready once it subscribes, models loaded and warmed up.
         self.create_subscription(AudioBuffer, config.microphone_topic, self._on_audio, AUDIO_QOS,
                                  callback_group=MutuallyExclusiveCallbackGroup())
@@ -108,6 +112,18 @@ class SpeechRecognitionNode(Node):
             f'ready: {mode}; channel {config.channel} of {config.microphone_topic}; Whisper '
             f'{config.whisper_model_id} on {config.device}/{config.compute_type}; denoiser '
             + (f'on, notches at {notches} Hz' if denoiser else 'off'))
+
+    def _apply_parameters(self, config, _changes) -> None:
+        """The VAD thresholds, from the next chunk on."""
+        try:
+            setup.check_configuration(config)
+        except StartupError as error:
+            raise ValueError(str(error)) from None
+        with self._lock:
+            segmenter = self._front_end.segmenter
+            segmenter.config = replace(segmenter.config, speech_threshold=config.speech_threshold,
+                                       neg_threshold=config.neg_threshold)
+            self._front_end.intensity_threshold = config.intensity_threshold
 
     def on_stop_requested(self) -> None:
         """Called by the runner before the executor shuts down: a goal still waiting for

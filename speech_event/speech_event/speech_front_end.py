@@ -47,7 +47,7 @@ class SpeechFrontEnd:
         self.segmenter = SpeechSegmenter(segmenter_config)
         self.joiner = UtteranceJoiner(SAMPLE_RATE, utterance_pause_ms,
                                       segmenter_config.max_speech_s)
-        self._intensity_threshold = intensity_threshold
+        self.intensity_threshold = intensity_threshold
         self._on_noise = on_noise
         self.cost = VadCost()
         self._pending = np.zeros(0, np.float32)
@@ -81,7 +81,7 @@ class SpeechFrontEnd:
         return self.joiner.finish(self.segmenter.finish())
 
     def _score(self, chunk: np.ndarray) -> float:
-        if rms(chunk) < self._intensity_threshold:
+        if rms(chunk) < self.intensity_threshold:
             self._vad.skip(chunk)
             self.cost.gated += 1
             return 0.0
