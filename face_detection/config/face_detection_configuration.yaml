@@ -34,8 +34,9 @@ face_detection:
     # face_detection_face_mesh.onnx (provisioned default) or the deliverable
     # face_detection_sixdrepnet360.onnx.
     headPoseModel: face_detection_face_mesh.onnx
-    # ONNX Runtime intra-op threads per model; 0 lets ONNX Runtime choose. Range 0 to 64.
-    inferenceThreads: 0
+    # ONNX Runtime intra-op threads per model; 0 lets ONNX Runtime choose (one per core). 1:
+    # both vision nodes together keep up with 15 fps on 2 cores. Range 0 to 64.
+    inferenceThreads: 1
     # Where the ONNX models run: cpu; cuda or tensorrt (an NVIDIA GPU, with onnxruntime-gpu);
     # auto: cuda when onnxruntime can use it, else cpu. One of: cpu, cuda, tensorrt, auto.
     inferenceDevice: auto

@@ -39,8 +39,9 @@ PARAMETERS = (
                   'Head-pose model: a file name in the package models/ folder or an absolute '
                   'path. face_detection_face_mesh.onnx (provisioned default) or the '
                   'deliverable face_detection_sixdrepnet360.onnx.'),
-    ParameterSpec('inferenceThreads', 0,
-                  'ONNX Runtime intra-op threads per model; 0 lets ONNX Runtime choose.',
+    ParameterSpec('inferenceThreads', 1,
+                  'ONNX Runtime intra-op threads per model; 0 lets ONNX Runtime choose (one per '
+                  'core). 1: both vision nodes together keep up with 15 fps on 2 cores.',
                   minimum=0, maximum=64),
     INFERENCE_DEVICE_PARAMETER,
     ALLOW_DEVICE_FALLBACK_PARAMETER,

@@ -37,8 +37,9 @@ person_detection:
     # IoU above which non-maximum suppression merges two boxes of one class. Range 0.05 to 1.0.
     # Can be set at run time.
     nmsThreshold: 0.45
-    # ONNX Runtime intra-op threads; 0 lets ONNX Runtime choose. Range 0 to 64.
-    inferenceThreads: 0
+    # ONNX Runtime intra-op threads; 0 lets ONNX Runtime choose (one per core). 1: both vision
+    # nodes together keep up with 15 fps on 2 cores. Range 0 to 64.
+    inferenceThreads: 1
     # Where the ONNX models run: cpu; cuda or tensorrt (an NVIDIA GPU, with onnxruntime-gpu);
     # auto: cuda when onnxruntime can use it, else cpu. One of: cpu, cuda, tensorrt, auto.
     inferenceDevice: auto

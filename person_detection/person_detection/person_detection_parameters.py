@@ -46,8 +46,9 @@ PARAMETERS = (
     ParameterSpec('nmsThreshold', 0.45,
                   'IoU above which non-maximum suppression merges two boxes of one class.',
                   minimum=0.05, maximum=1.0, live=True),
-    ParameterSpec('inferenceThreads', 0,
-                  'ONNX Runtime intra-op threads; 0 lets ONNX Runtime choose.',
+    ParameterSpec('inferenceThreads', 1,
+                  'ONNX Runtime intra-op threads; 0 lets ONNX Runtime choose (one per core). 1: '
+                  'both vision nodes together keep up with 15 fps on 2 cores.',
                   minimum=0, maximum=64),
     INFERENCE_DEVICE_PARAMETER,
     ALLOW_DEVICE_FALLBACK_PARAMETER,

@@ -1,13 +1,14 @@
 """The vision stack at camera rate: person_detection and face_detection as processes on a
 640x480 RGB-D stream sent in real time (open loop, as a camera sends it).
 
-    scripts/bench vision_stack [--seconds 20] [--fps 15]
+    scripts/bench vision_stack [--seconds 20] [--fps 15] [--params-file YAML ...]
 
 The still_people scene (three people, two frontal faces), newly stamped at each frame, is
 published at `fps` whatever the nodes do. Three phases in one run, so that each node alone is
 the baseline of the two together on the same machine: person_detection alone, face_detection
 alone (requirePersonDetection false), then both (face_detection using person_detection's
-tracks, as launched on the robot). Per phase and node:
+tracks, as launched on the robot). Each node has its packaged configuration, then the
+`--params-file`s (node-name keys pick each node's part). Per phase and node:
   - `answered`: the share of sent frames answered (target >= 0.95 with both);
   - `latency_p50_ms`, `latency_p95_ms`: publication here to the answer's arrival here;
   - `cpu_percent`: the node's CPU over the phase (100 = one core).
@@ -48,7 +49,7 @@ def percentile(values, fraction):
     return ordered[int(fraction * (len(ordered) - 1))] if ordered else float('nan')
 
 
-def run_phase(node, feed, names, seconds, fps, log_dir):
+def run_phase(node, feed, names, seconds, fps, log_dir, extra_params):
     arrivals = {name: {} for name in names}
     subscriptions = [
         node.create_subscription(
@@ -62,7 +63,7 @@ def run_phase(node, feed, names, seconds, fps, log_dir):
     processes = {}
     try:
         for name in names:
-            params = [default_params_file(NODES[name])]
+            params = [default_params_file(NODES[name]), *extra_params]
             if name == 'face_detection' and 'person_detection' not in names:
                 params.append(face_params)
             processes[name] = start_node(NODES[name], params, log_dir)
@@ -97,6 +98,7 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--seconds', type=float, default=20.0)
     parser.add_argument('--fps', type=float, default=15.0)
+    parser.add_argument('--params-file', action='append', type=Path, default=[])
     args = parser.parse_args(argv)
     log_dir = Path('/tmp/vision_stack_benchmark_logs')
     log_dir.mkdir(parents=True, exist_ok=True)
@@ -107,11 +109,12 @@ def main(argv=None):
     spinner = threading.Thread(target=executor.spin, daemon=True)
     spinner.start()
     result = {'benchmark': 'vision_stack', 'fps': args.fps, 'seconds': args.seconds,
-              'cpu_count': os.cpu_count()}
+              'cpu_count': os.cpu_count(), 'params_files': [str(p) for p in args.params_file]}
     try:
         feed = CameraFeed(node, start=False)
         for phase, names in PHASES.items():
-            result[phase] = run_phase(node, feed, names, args.seconds, args.fps, log_dir)
+            result[phase] = run_phase(node, feed, names, args.seconds, args.fps, log_dir,
+                                      args.params_file)
     finally:
         executor.shutdown()
         spinner.join(timeout=5.0)
