@@ -159,7 +159,9 @@ def test_a_gap_in_the_audio_is_noticed_and_ends_the_utterance(node):
              what='the gap warning')
     # the first half was transcribed on its own, the rest as another segment
     wait_for(lambda: len(listener.texts) >= texts + 2, 20, what='both halves')
-    assert int(listener.latest_values()['gaps']) >= 1
+    # /diagnostics comes once a second: the report after the gap
+    wait_for(lambda: int(listener.latest_values()['gaps']) >= 1, 5,
+             what='the gap counted in /diagnostics')
 
 
 def test_set_enabled_pauses_and_resumes_and_keeps_the_utterance_in_progress(node, module_ros):
