@@ -120,6 +120,7 @@ class Driver:
     def __init__(self, node):
         self.node = node
         self.sent, self.round_trips, self.health = {}, [], {}
+        self.models_on = None
         self.faces = 0   # in the last answer
         self._awaited = None
         self.awaited_round_trip = float('nan')
@@ -147,6 +148,7 @@ class Driver:
         for status in msg.status:
             if status.name == SPEC.name:
                 self.health = {value.key: value.value for value in status.values}
+                self.models_on = status.hardware_id   # the models and their provider
 
     def use_frame(self, bgr, depth) -> None:
         """The colour, depth and camera info messages that send() stamps and publishes."""
@@ -227,6 +229,7 @@ def run_node_on(bgr, depth, bare: BareInference, frames: int, fps: float, params
             'round_trip_p50_ms': statistics.median(driver.round_trips) * 1000,
             'round_trip_p95_ms': percentile(driver.round_trips, 0.95) * 1000,
             'faces_answered': driver.faces, 'frames_lost': lost, 'node_cpu_percent': cpu,
+            'node_models_on': driver.models_on,
             'paired_ratio_p50': statistics.median(paired_ratios),
             'node_cpu_ms_per_frame': node_cpu_s / max(frames - lost, 1) * 1000}
 
@@ -249,6 +252,7 @@ def main(argv=None):
         measured = run_node_on(bgr, depth, bare, args.frames, args.fps, params, log_dir)
         bare_ms = statistics.median(bare.times_ms)
         result[name] = {
+            'node_models_on': measured['node_models_on'],
             'faces_found': bare.faces, 'faces_answered': measured['faces_answered'],
             'frames_lost': measured['frames_lost'],
             'node_p50_ms': round(measured['node_p50_ms'], 1),

@@ -121,7 +121,8 @@ def main(argv=None):
     def on_diagnostics(msg):
         for status in msg.status:
             if status.name == 'person_detection':
-                reported.update({kv.key: kv.value for kv in status.values})
+                reported.update({kv.key: kv.value for kv in status.values},
+                                models_on=status.hardware_id)
     node.create_subscription(PersonDetection, '/personDetection/data', on_answer, 100)
     node.create_subscription(DiagnosticArray, '/diagnostics', on_diagnostics, 10)
     color_pub = node.create_publisher(Image, '/camera/color/image_raw', qos_profile_sensor_data)
@@ -181,6 +182,7 @@ def main(argv=None):
     processing_p50 = float(reported.get('processing_p50_s', 'nan')) * 1000
     print(json.dumps({
         'benchmark': 'person', 'inference_threads': args.inference_threads,
+        'node_model_on': reported.get('models_on'),   # the model and its execution provider
         'frames_sent': count, 'fps_in': args.fps,
         'frames_answered': len(answered), 'output_rate_hz': round(len(answered) / elapsed, 2),
         'dropped_by_node': int(reported.get('dropped', -1)),
