@@ -100,9 +100,9 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--seconds', type=float, default=60.0)
     parser.add_argument('--fps', type=float, default=15.0)
-    parser.add_argument('--inference-threads', type=int, default=0,
+    parser.add_argument('--inference-threads', type=int, default=1,
                         help='ONNX Runtime threads for the node and the bare inference alike '
-                             '(0: its choice, the packaged configuration)')
+                             '(1: the packaged configuration; 0: its choice)')
     args = parser.parse_args(argv)
     frames = scene_frames()
     period = 1.0 / args.fps
