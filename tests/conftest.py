@@ -77,7 +77,11 @@ class RosHarness:
 
     def close(self):
         self.executor.shutdown()
-        self._thread.join(timeout=5.0)
+        # destroying the node under a spin that is still running crashes in rcl (seen once,
+        # a segfault, when a loaded machine kept the spin thread past a 5 s join)
+        self._thread.join(timeout=60.0)
+        if self._thread.is_alive():
+            raise RuntimeError('the test harness executor did not stop within 60 s')
         self.node.destroy_node()
         self.context.shutdown()
 

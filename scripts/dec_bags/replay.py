@@ -181,7 +181,7 @@ def run(args: argparse.Namespace) -> Dict[str, int]:
             player.close()
         executor.shutdown()
         if spin_thread.is_alive():
-            spin_thread.join(timeout=5.0)
+            spin_thread.join(timeout=60.0)   # destroying the node under a running spin crashes
         node.destroy_node()
         rclpy.shutdown()
     failed = {name: code for name, code in exit_codes.items() if code != 0}
