@@ -20,6 +20,11 @@ from speech_feed import (CLEAR_SNR_DB, AudioFeed, buffer, module_processes,  # n
                          module_ros, scene, spoken_seconds, start_node)
 from test_replay import read_bag, replay
 
+# Audio after each sentence: the node publishes an utterance only once it has heard
+# utterance_pause_ms (650) of silence, and the VAD's hangover in fan noise is not constant
+# (chunk boundaries shift with where processing resumed): 2 s after the speech leaves a margin
+TAIL_S = 2.5
+
 CONTINUOUS = 'action_server:=false'
 
 
@@ -140,7 +145,7 @@ def test_bad_buffers_are_skipped_with_a_warning_each_and_audio_goes_on(node, mod
     # the node is still listening: a sentence after them is transcribed
     sentence = 'please follow me to the kitchen'
     texts = len(listener.texts)
-    feed.play(scene(sentence, spoken_seconds(sentence) + 1.5, seed=1, snr_db=CLEAR_SNR_DB),
+    feed.play(scene(sentence, spoken_seconds(sentence) + TAIL_S, seed=1, snr_db=CLEAR_SNR_DB),
               speed=2.0)
     wait_for(lambda: len(listener.texts) > texts, 20, what='the sentence after bad buffers')
     assert word_error_rate([sentence], listener.texts[texts:]) <= 0.35
@@ -149,7 +154,7 @@ def test_bad_buffers_are_skipped_with_a_warning_each_and_audio_goes_on(node, mod
 def test_a_gap_in_the_audio_is_noticed_and_ends_the_utterance(node):
     process, feed, listener = node
     sentence = 'could you tell me more about the exhibition in the main hall'
-    audio = scene(sentence, spoken_seconds(sentence) + 1.5, seed=3, snr_db=CLEAR_SNR_DB)
+    audio = scene(sentence, spoken_seconds(sentence) + TAIL_S, seed=3, snr_db=CLEAR_SNR_DB)
     half = audio.shape[1] // 2 // 4096 * 4096
     texts = len(listener.texts)
     feed.play(audio[:, :half], speed=2.0)
@@ -167,7 +172,7 @@ def test_a_gap_in_the_audio_is_noticed_and_ends_the_utterance(node):
 def test_set_enabled_pauses_and_resumes_and_keeps_the_utterance_in_progress(node, module_ros):
     _process, feed, listener = node
     sentence = 'please bring me a glass of water from the table'
-    audio = scene(sentence, spoken_seconds(sentence) + 1.5, seed=2, snr_db=CLEAR_SNR_DB)
+    audio = scene(sentence, spoken_seconds(sentence) + TAIL_S, seed=2, snr_db=CLEAR_SNR_DB)
     assert _set_enabled(module_ros, False).success
     texts = len(listener.texts)
     feed.play(audio, speed=2.0)                     # while paused: not heard at all
@@ -201,7 +206,7 @@ def test_diagnostics_report_rates_and_costs(node):
 
 def test_an_utterance_longer_than_max_speech_duration_is_cut_and_goes_on(node):
     process, feed, listener = node
-    long_scene = scene(audio_scene.LONG_SENTENCE, spoken_seconds(audio_scene.LONG_SENTENCE) + 1.5,
+    long_scene = scene(audio_scene.LONG_SENTENCE, spoken_seconds(audio_scene.LONG_SENTENCE) + TAIL_S,
                        seed=5, snr_db=CLEAR_SNR_DB)
     texts = len(listener.texts)
     feed.play(long_scene, speed=3.0)
