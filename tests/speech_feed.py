@@ -17,6 +17,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 
 from conftest import RosHarness, log_text, wait_for
 from dec_bags import audio_scene
+from dec_interfaces.action import SpeechRecognition
 from dec_bags.node_registry import NODES
 from dec_bags.processes import default_params_file, executable_path
 
@@ -58,10 +59,13 @@ def module_processes(tmp_path_factory):
             popen.wait(timeout=10)
 
 
-def start_node(process_runner, ros, *parameters: str, name='speech_recognition', env=None):
+def start_node(process_runner, ros, *parameters: str, name='speech_recognition', env=None,
+               executable=None):
     """The node as a process with its packaged YAML and `name:=value` overrides, once it
-    subscribes to the audio (models loaded)."""
-    command = [executable_path(SPEC), '--ros-args', '--params-file', default_params_file(SPEC)]
+    subscribes to the audio (models loaded); `executable` (a command list) in place of the
+    installed one."""
+    command = list(executable or [executable_path(SPEC)]) + [
+        '--ros-args', '--params-file', default_params_file(SPEC)]
     for parameter in parameters:
         command += ['-p', parameter]
     process = process_runner(command, name=name, env=env)
@@ -183,3 +187,27 @@ def buffer(payload: np.ndarray, stamp_ns: int, frequency: int = audio_scene.FS,
     message.channel_map = list(channel_map)
     message.data = array.array('h', np.asarray(payload, np.int16).tobytes())
     return message
+
+
+def wait_future(future, timeout=30):
+    """The result of an rclpy future, once it is done (the harness spins elsewhere)."""
+    done = threading.Event()
+    future.add_done_callback(lambda _f: done.set())
+    assert done.wait(timeout), 'no answer in time'
+    return future.result()
+
+
+class Goal:
+    """A /speech_recognition_action goal, with the feedback statuses as they arrive."""
+
+    def __init__(self, client, wait):
+        self.feedback = []
+        self.handle = wait_future(client.send_goal_async(
+            SpeechRecognition.Goal(wait=wait),
+            feedback_callback=lambda f: self.feedback.append(f.feedback.status)))
+
+    def result(self, timeout=30):
+        return wait_future(self.handle.get_result_async(), timeout)
+
+    def cancel(self):
+        return wait_future(self.handle.cancel_goal_async())

@@ -63,7 +63,8 @@ def test_a_stop_during_start_up_is_clean(ros, process_runner, signum):
 # StartupError by the node as any load failure is.
 _LOAD_INTERRUPTED = '''
 import os, signal, sys, time
-from dec_common.node_runner import StartupError, run_node
+from dec_common.node_runner import run_node
+from dec_common.startup_error import StartupError
 
 def build():
     try:

@@ -10,7 +10,8 @@ import pytest
 from onnx import TensorProto, helper
 
 from dec_common.onnx_sessions import (CPU, CUDA, TENSORRT, DeviceError, ModelLoadError,
-                                      fallback_warning, open_session, providers_for)
+                                      fallback_warning, open_session, providers_for,
+                                      used_providers)
 
 
 @pytest.fixture(scope='module')
@@ -51,9 +52,10 @@ def test_a_warning_only_when_the_device_asked_for_is_not_what_runs():
 @pytest.mark.parametrize('device', ['cuda', 'tensorrt'])
 def test_a_gpu_asked_for_without_one_falls_back_to_the_cpu_or_fails_when_told(
         identity_model, device):
-    opened = open_session(identity_model, device=device)
-    assert opened.provider == CPU and 'onnxruntime-gpu' in opened.warning
-    assert opened.session.run(None, {'x': [[1.0, 2.0, 3.0]]})[0].tolist() == [[1.0, 2.0, 3.0]]
+    session = open_session(identity_model, device=device)
+    provider, warning = used_providers(device, [session])
+    assert provider == CPU and 'onnxruntime-gpu' in warning
+    assert session.run(None, {'x': [[1.0, 2.0, 3.0]]})[0].tolist() == [[1.0, 2.0, 3.0]]
     with pytest.raises(DeviceError, match=f"parameter 'inferenceDevice' = '{device}': .* "
                                           'allowDeviceFallback is false'):
         open_session(identity_model, device=device, allow_fallback=False)
@@ -61,8 +63,9 @@ def test_a_gpu_asked_for_without_one_falls_back_to_the_cpu_or_fails_when_told(
 
 def test_cpu_and_auto_run_without_a_warning(identity_model):
     for device in ('cpu', 'auto'):
-        opened = open_session(identity_model, threads=1, device=device)
-        assert opened.warning is None and opened.provider in (CPU, CUDA)
+        provider, warning = used_providers(
+            device, [open_session(identity_model, threads=1, device=device)])
+        assert warning is None and provider in (CPU, CUDA)
 
 
 def test_a_missing_or_broken_file_is_named(identity_model, tmp_path):

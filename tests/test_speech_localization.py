@@ -274,9 +274,12 @@ def test_bad_audio_is_reported_and_survived(ros, process_runner):
                 return array.status[0], values
     status, values = wait_for(bad_buffers_reported, 10, what='diagnostics of 4 bad buffers')
     assert status.level == status.WARN and 'empty audio buffer' in values['last bad buffer']
-    # throttled: one warning for the four bad buffers, all at the same place
-    assert sum('[WARN]' in line and 'skipped' in line
-               for line in log_text(process).splitlines()) == 1
+    # one warning per kind of problem (throttled per kind, not per call site)
+    warnings = [line for line in log_text(process).splitlines()
+                if '[WARN]' in line and 'skipped' in line]
+    for problem in ('at 16000 Hz', 'lacks channel', 'not a whole number', 'empty audio buffer'):
+        assert sum(problem in line for line in warnings) == 1, (problem, warnings)
+    assert len(warnings) == 4, warnings
 
     # Ten lost messages: once the stamps show it (the stream stays late), the accumulation
     # restarts after the gap, and the estimates are of audio after it, timed as recorded.

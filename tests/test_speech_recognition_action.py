@@ -1,7 +1,8 @@
 """speech_recognition as a process in action mode: /speech_recognition_action goals against a
 live stream of Pepper's fan noise into which sentences are spoken, as a behaviour
-controller would use it: timeouts, results, cancelling at every stage, a second goal, speech
-begun before the goal, pausing."""
+controller would use it: timeouts, results, cancelling while waiting and during speech, a
+second goal, speech begun before the goal, pausing (cancelling while transcribing:
+test_speech_recognition_cancel.py)."""
 
 import signal
 import threading
@@ -15,8 +16,9 @@ from std_srvs.srv import SetBool
 from conftest import log_text, wait_for
 from dec_bags.word_error_rate import word_error_rate, words
 from dec_interfaces.action import SpeechRecognition
-from speech_feed import (CLEAR_SNR_DB, AudioFeed, LiveMicrophone,  # noqa: F401
-                         module_processes, module_ros, scene, spoken_seconds, start_node)
+from speech_feed import (CLEAR_SNR_DB, AudioFeed, Goal, LiveMicrophone,  # noqa: F401
+                         module_processes, module_ros, scene, spoken_seconds, start_node,
+                         wait_future)
 
 MAX_SPEECH_S = 3.0       # short, so that a cut (and its slow transcription) comes soon
 SENTENCE = 'please follow me to the kitchen'
@@ -49,27 +51,6 @@ def silence_between_tests(server):
     quiet_chunks = 20     # 640 ms below neg_threshold: longer than min_silence_duration_ms
     wait_for(lambda: len(probabilities) - heard >= quiet_chunks and
              max(probabilities[-quiet_chunks:]) < 0.35, 15, what='the node to hear silence')
-
-
-def _wait_future(future, timeout=30):
-    done = threading.Event()
-    future.add_done_callback(lambda _f: done.set())
-    assert done.wait(timeout), 'no answer in time'
-    return future.result()
-
-
-class Goal:
-    def __init__(self, client, wait):
-        self.feedback = []
-        self.handle = _wait_future(client.send_goal_async(
-            SpeechRecognition.Goal(wait=wait),
-            feedback_callback=lambda f: self.feedback.append(f.feedback.status)))
-
-    def result(self, timeout=30):
-        return _wait_future(self.handle.get_result_async(), timeout)
-
-    def cancel(self):
-        return _wait_future(self.handle.cancel_goal_async())
 
 
 def _speech(text, seed=1):
@@ -127,28 +108,6 @@ def test_cancel_during_speech(server):
     microphone.wait_until_said()
 
 
-def test_cancel_while_transcribing(server):
-    """A segment cut at max_speech_duration_s is transcribed only once cut (no early start),
-    so 'transcribing' lasts the whole Whisper run."""
-    _process, client, microphone, _probabilities = server
-    canceled = []
-    goal = Goal(client, wait=10.0)
-
-    def cancel_on_transcribing():
-        wait_for(lambda: 'transcribing' in goal.feedback, 20, interval=0.005,
-                 what='transcribing feedback')
-        canceled.append(_wait_future(goal.handle.cancel_goal_async()))
-
-    canceller = threading.Thread(target=cancel_on_transcribing)
-    canceller.start()
-    microphone.say(_speech(LONG_SENTENCE))
-    canceller.join(timeout=30)
-    response = goal.result(timeout=10)
-    assert response.status == GoalStatus.STATUS_CANCELED, response
-    assert goal.feedback == ['waiting', 'speech', 'transcribing']
-    microphone.wait_until_said()
-
-
 def test_a_second_goal_is_rejected_while_one_is_served(server):
     process, client, _microphone, _probabilities = server
     first = Goal(client, wait=30.0)
@@ -187,12 +146,12 @@ def test_while_paused_a_goal_hears_nothing_and_after_resuming_it_does(server, mo
     _process, client, microphone, _probabilities = server
     switch = module_ros.node.create_client(SetBool, '/speech_event/set_enabled')
     assert switch.wait_for_service(timeout_sec=10)
-    assert _wait_future(switch.call_async(SetBool.Request(data=False))).success
+    assert wait_future(switch.call_async(SetBool.Request(data=False))).success
     goal = Goal(client, wait=2.0)
     microphone.say(_speech(SENTENCE, seed=3))
     assert not goal.result().result.speech_detected
     microphone.wait_until_said()
-    assert _wait_future(switch.call_async(SetBool.Request(data=True))).success
+    assert wait_future(switch.call_async(SetBool.Request(data=True))).success
     goal = Goal(client, wait=5.0)
     microphone.say(_speech(SENTENCE, seed=3))
     assert goal.result().result.speech_detected

@@ -196,12 +196,22 @@ def test_set_enabled_pauses_and_resumes_and_keeps_the_utterance_in_progress(node
 
 
 def test_diagnostics_report_rates_and_costs(node):
-    _process, _feed, listener = node
+    """Its own sentence, so the counts it checks do not depend on the tests before it."""
+    _process, feed, listener = node
+    wait_for(lambda: listener.diagnostics, 5, what='a /diagnostics report')
+    transcribed = int(listener.latest_values()['segments transcribed'])
+    sentence = 'where is the nearest lift please'
+    texts = len(listener.texts)
+    feed.play(scene(sentence, spoken_seconds(sentence) + TAIL_S, seed=4, snr_db=CLEAR_SNR_DB),
+              speed=2.0)
+    wait_for(lambda: len(listener.texts) > texts, 20, what='the sentence')
+    wait_for(lambda: int(listener.latest_values()['segments transcribed']) > transcribed, 5,
+             what='the segment counted in /diagnostics')
     values = listener.latest_values()
     assert values['mode'] == 'continuous'
     assert float(values['vad ms per chunk']) > 0
-    assert int(values['segments transcribed']) >= 3
     assert float(values['transcription real-time factor']) > 0
+    assert float(values['transcription s (mean)']) > 0
 
 
 def test_an_utterance_longer_than_max_speech_duration_is_cut_and_goes_on(node):

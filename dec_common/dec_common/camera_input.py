@@ -7,7 +7,6 @@ any other value reads the RealSense topic names, as recorded bags do.
 """
 
 import time
-import traceback
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Dict, Optional, Type
@@ -23,22 +22,9 @@ from std_msgs.msg import Header
 from dec_common import image_codec
 from dec_common.depth_sampling import Intrinsics
 from dec_common.latest_worker import LatestWorker
-from dec_common.parameters import ParameterSpec
 from dec_common.problem_log import ProblemLog
 from dec_common.rgbd_pairing import DepthWatch, RgbdPairer
-
-# The camera parameters of the vision nodes (spec Tables 2 and 5), declared by both.
-CAMERA_PARAMETER = ParameterSpec(
-    'camera', 'realsense',
-    'Camera source: realsense or pepper subscribe to that camera\'s topics; any other value '
-    'reads the RealSense topic names from a replayed bag.')
-USE_COMPRESSED_PARAMETER = ParameterSpec(
-    'useCompressed', False,
-    'Subscribe to the compressed colour topic (and compressedDepth on RealSense).')
-IMAGE_TIMEOUT_PARAMETER = ParameterSpec(
-    'imageTimeout', 5.0,
-    'Seconds without images after which a warning is logged (never a shutdown).',
-    minimum=0.1, maximum=3600.0)
+from dec_common.stamps import stamp_ns
 
 # The synchroniser slop of spec D4.2.1: Pepper's two cameras are not synchronised.
 SLOP_S = {'realsense': 0.1, 'pepper': 5.0}
@@ -84,10 +70,6 @@ class RgbdFrame:
     intrinsics: Optional[Intrinsics]   # None until a valid colour CameraInfo arrived
     received: float             # time.monotonic() when the colour image arrived
     started: float              # time.monotonic() when the worker took the pair up
-
-
-def _stamp_ns(header: Header) -> int:
-    return header.stamp.sec * 1_000_000_000 + header.stamp.nanosec
 
 
 def _decode_color(msg) -> np.ndarray:
@@ -140,7 +122,6 @@ class RgbdInput:
         self._counts_at_last_check = dict(self.counts)
         self._worker = LatestWorker(self._process, self._report_failure,
                                     name=f'{node.get_name()}-frames')
-        self._failures_logged = set()   # (exception type, code place) whose traceback is out
         group = MutuallyExclusiveCallbackGroup()   # the pairer is used from one thread
         node.create_timer(1.0, self._check_timeout, callback_group=group)
         node.create_subscription(CameraInfo, topics.color_info, self._on_info,
@@ -161,7 +142,7 @@ class RgbdInput:
     def _on_color(self, msg) -> None:
         now = self._last_image = time.monotonic()
         self.counts['color'] += 1
-        stamp = _stamp_ns(msg.header)
+        stamp = stamp_ns(msg.header.stamp)
         if stamp == self._last_stamps['color']:
             # a camera repeating a frame, or a player sending its first frame again: one
             # answer per frame, and the copy must not take the next frame's depth
@@ -177,13 +158,13 @@ class RgbdInput:
                 'without depth (depth 0, positions NaN)')
             self._worker.submit(((msg, now), None))
             return
-        self._submit(self._pairer.add_color(_stamp_ns(msg.header), (msg, now)))
+        self._submit(self._pairer.add_color(stamp, (msg, now)))
 
     def _on_depth(self, msg) -> None:
         self.counts['depth'] += 1
-        self._last_stamps['depth'] = _stamp_ns(msg.header)
+        stamp = self._last_stamps['depth'] = stamp_ns(msg.header.stamp)
         self._depth_watch.depth_arrived(time.monotonic())
-        self._submit(self._pairer.add_depth(_stamp_ns(msg.header), msg))
+        self._submit(self._pairer.add_depth(stamp, msg))
 
     def _submit(self, pair) -> None:
         if pair is not None:
@@ -208,20 +189,8 @@ class RgbdInput:
                                  received, started))
 
     def _report_failure(self, error: Exception) -> None:
-        """A frame whose processing raised: the traceback once per kind of failure, then a
-        throttled line; counted as failed in /diagnostics."""
         self.counts['failed'] += 1
-        innermost = traceback.extract_tb(error.__traceback__)[-1]
-        kind = (type(error).__name__, innermost.filename, innermost.lineno)   # a code place
-        if kind not in self._failures_logged:
-            self._failures_logged.add(kind)
-            trace = ''.join(traceback.format_exception(type(error), error,
-                                                       error.__traceback__, limit=8))
-            self._node.get_logger().error(f'processing a frame failed; the node goes on with '
-                                          f'the next frame:\n{trace}')
-        else:
-            self._problems.warn(f'processing a frame failed again: {type(error).__name__}: '
-                                f'{error}')
+        self._problems.failure(error, 'processing a frame')
 
     def _check_timeout(self) -> None:
         silent_s = time.monotonic() - self._last_image

@@ -2,7 +2,9 @@
 
 Receiving callbacks hand items over with `submit` and return at once, so the executor
 thread never waits for heavy work; an item not yet started when a newer one arrives is
-dropped (counted), so the output never lags behind a backlog. An item whose processing
+dropped (counted), so the output never lags behind a backlog; where the dropped item carries
+something the newer one must keep, `combine(waiting, newer)` makes the item that replaces
+it. An item whose processing
 raises is handed with its exception to `on_error` (counted as failed) and the worker goes on
 with the next: one odd item must not silently end the node's output.
 """
@@ -14,9 +16,11 @@ from typing import Any, Callable, Optional
 class LatestWorker:
 
     def __init__(self, process: Callable[[Any], None],
-                 on_error: Callable[[Exception], None], name: str = 'latest-worker'):
+                 on_error: Callable[[Exception], None], name: str = 'latest-worker',
+                 combine: Optional[Callable[[Any, Any], Any]] = None):
         self._process = process
         self._on_error = on_error
+        self._combine = combine
         self._condition = threading.Condition()
         self._pending: Optional[Any] = None
         self._has_pending = False
@@ -29,6 +33,8 @@ class LatestWorker:
         with self._condition:
             if self._has_pending:
                 self.dropped += 1
+                if self._combine is not None:
+                    item = self._combine(self._pending, item)
             self._pending, self._has_pending = item, True
             self.submitted += 1
             self._condition.notify()

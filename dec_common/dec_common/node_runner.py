@@ -22,14 +22,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from dec_common import exit_codes
-
-
-class StartupError(Exception):
-    """A node cannot start: bad configuration, a missing model, an unwritable path.
-
-    The message is shown to the user as it is, so it names the parameter or file at fault and
-    says how to fix it.
-    """
+from dec_common.startup_error import StartupError
 
 
 # How often the spin loop looks at the stop flag; bounds the delay of a SIGTERM shutdown.

@@ -8,7 +8,6 @@ fallback is not allowed, fails naming the parameter. The provider a session real
 read back from it, because onnxruntime itself falls back silently when a provider fails.
 """
 
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, List, Optional, Sequence, Tuple, Union
 
@@ -33,13 +32,6 @@ class DeviceError(ModelLoadError):
     """The device asked for cannot be used and fallback is not allowed."""
 
 
-@dataclass(frozen=True)
-class OpenedSession:
-    session: onnxruntime.InferenceSession
-    provider: str                   # the provider that runs the first node of the graph
-    warning: Optional[str]          # the fallback, said once by the node; None if none
-
-
 def providers_for(device: str, available: Sequence[str]) -> List[str]:
     """The providers to ask onnxruntime for, in order: those of `device` it has."""
     if device not in DEVICES:
@@ -57,8 +49,11 @@ def fallback_warning(device: str, used: str, available: Sequence[str]) -> Option
 
 
 def open_session(path: Union[str, Path], threads: int = 0, device: str = 'cpu',
-                 allow_fallback: bool = True) -> OpenedSession:
-    """A session on `path`, on `device`; ModelLoadError (or DeviceError) when it cannot be."""
+                 allow_fallback: bool = True) -> onnxruntime.InferenceSession:
+    """A session on `path`, on `device`; ModelLoadError (or DeviceError) when it cannot be.
+
+    A fallback from the device asked for is allowed silently here: the node says it once for
+    all its sessions (`used_providers`)."""
     path = Path(path)
     if not path.is_file():
         raise ModelLoadError(f'model file {path} not found')
@@ -75,14 +70,12 @@ def open_session(path: Union[str, Path], threads: int = 0, device: str = 'cpu',
     except Exception as error:  # noqa: BLE001 - onnxruntime raises several unrelated types
         raise ModelLoadError(f'model file {path} does not load (corrupt or truncated?): '
                              f'{error}') from None
-    used = session.get_providers()[0]
-    warning = fallback_warning(device, used, available)
-    if warning is not None and not allow_fallback:
+    if not allow_fallback and fallback_warning(device, session.get_providers()[0], available):
         raise DeviceError(
             f"parameter 'inferenceDevice' = {device!r}: {_ASKED_FOR[device]} is not usable "
             f"here (onnxruntime has {', '.join(available)}) and allowDeviceFallback is "
             f"false; {GPU_HOW_TO}")
-    return OpenedSession(session, used, warning)
+    return session
 
 
 def used_providers(device: str, sessions: Iterable[onnxruntime.InferenceSession]

@@ -10,9 +10,8 @@ one is refused by rclpy; a live one is checked against the same range and choice
 start-up (and by the node's own check), then applied by `watch_live_parameters`.
 """
 
-from dataclasses import dataclass
 from types import SimpleNamespace
-from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, Iterable, List, Optional
 
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
@@ -23,59 +22,21 @@ from rclpy.exceptions import (
 )
 from rclpy.node import Node
 
-from dec_common.node_runner import StartupError
+from dec_common.parameter_spec import ParameterSpec
+from dec_common.startup_error import StartupError
 
 
-@dataclass(frozen=True)
-class ParameterSpec:
-    """One parameter: its type is the type of `default`."""
-
-    name: str
-    default: Any
-    description: str
-    minimum: Optional[float] = None
-    maximum: Optional[float] = None
-    choices: Tuple[Any, ...] = ()
-    # list parameters: whether an empty list is allowed
-    allow_empty: bool = False
-    # applied when set at run time; otherwise read-only after start-up
-    live: bool = False
-
-    def descriptor(self) -> ParameterDescriptor:
-        descriptor = ParameterDescriptor(name=self.name, description=self._full_description(),
-                                         read_only=not self.live)
-        if self.minimum is not None and self.maximum is not None:
-            if isinstance(self.default, float):
-                descriptor.floating_point_range = [FloatingPointRange(
-                    from_value=float(self.minimum), to_value=float(self.maximum), step=0.0)]
-            elif isinstance(self.default, int) and not isinstance(self.default, bool):
-                descriptor.integer_range = [IntegerRange(
-                    from_value=int(self.minimum), to_value=int(self.maximum), step=1)]
-        return descriptor
-
-    def _full_description(self) -> str:
-        description = self.description
-        if self.choices:
-            description += f' One of: {", ".join(map(str, self.choices))}.'
-        description += ' Can be set at run time.' if self.live else ' Read at start-up only.'
-        return description
-
-    def check(self, value: Any) -> None:
-        """Raise StartupError when `value` is out of range or not one of the choices."""
-        values = value if isinstance(value, (list, tuple)) else [value]
-        if isinstance(self.default, (list, tuple)) and not values and not self.allow_empty:
-            raise StartupError(f"parameter '{self.name}' must not be an empty list")
-        for item in values:
-            if self.choices and item not in self.choices:
-                raise StartupError(
-                    f"parameter '{self.name}' = {item!r} is not one of "
-                    f"{', '.join(map(repr, self.choices))}")
-            if self.minimum is not None and item < self.minimum:
-                raise StartupError(
-                    f"parameter '{self.name}' = {item!r} is below its minimum {self.minimum}")
-            if self.maximum is not None and item > self.maximum:
-                raise StartupError(
-                    f"parameter '{self.name}' = {item!r} is above its maximum {self.maximum}")
+def _descriptor(spec: ParameterSpec) -> ParameterDescriptor:
+    descriptor = ParameterDescriptor(name=spec.name, description=spec.full_description(),
+                                     read_only=not spec.live)
+    if spec.minimum is not None and spec.maximum is not None:
+        if isinstance(spec.default, float):
+            descriptor.floating_point_range = [FloatingPointRange(
+                from_value=float(spec.minimum), to_value=float(spec.maximum), step=0.0)]
+        elif isinstance(spec.default, int) and not isinstance(spec.default, bool):
+            descriptor.integer_range = [IntegerRange(
+                from_value=int(spec.minimum), to_value=int(spec.maximum), step=1)]
+    return descriptor
 
 
 def declare_parameters(node: Node, specs: Iterable[ParameterSpec]) -> SimpleNamespace:
@@ -83,12 +44,12 @@ def declare_parameters(node: Node, specs: Iterable[ParameterSpec]) -> SimpleName
     values = {}
     for spec in specs:
         try:
-            parameter = node.declare_parameter(spec.name, spec.default, spec.descriptor())
+            parameter = node.declare_parameter(spec.name, spec.default, _descriptor(spec))
             value = parameter.value
         except InvalidParameterTypeException as error:
             raise StartupError(
                 f"parameter '{spec.name}' has the wrong type: expected "
-                f"{_type_name(spec.default)} (e.g. {spec.default!r}); {error}") from None
+                f"{spec.type_name()} (e.g. {spec.default!r}); {error}") from None
         except InvalidParameterValueException as error:
             raise StartupError(f"parameter '{spec.name}' has an invalid value: {error}") from None
         except ParameterUninitializedException:
@@ -143,18 +104,3 @@ def watch_live_parameters(node: Node, specs: Iterable[ParameterSpec], config: Si
         return SetParametersResult(successful=True)
 
     node.add_on_set_parameters_callback(on_set)
-
-
-def _type_name(default: Any) -> str:
-    if isinstance(default, bool):
-        return 'a boolean'
-    if isinstance(default, int):
-        return 'an integer'
-    if isinstance(default, float):
-        return 'a float (write 5.0, not 5)'
-    if isinstance(default, str):
-        return 'a string'
-    if isinstance(default, Sequence):
-        return 'a list'
-    return type(default).__name__
-

@@ -23,7 +23,8 @@ from dec_common.camera_input import WARNING_PERIOD_S, RgbdFrame, RgbdInput, came
 from dec_common.detections_qos import DETECTIONS_QOS
 from dec_common.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, percentiles
 from dec_common.models import resolve_model
-from dec_common.node_runner import StartupError
+from dec_common.stamps import stamp_ns
+from dec_common.startup_error import StartupError
 from dec_common.onnx_sessions import DeviceError, used_providers
 from dec_common.parameters import declare_parameters, watch_live_parameters
 from dec_interfaces.msg import FaceDetection, PersonDetection
@@ -125,7 +126,7 @@ class FaceDetectionNode(Node):
         found = self._pipeline.find(frame.color)
         persons = None
         if self._persons is not None:
-            persons = self._persons.for_frame(_stamp_ns(frame.header))
+            persons = self._persons.for_frame(stamp_ns(frame.header.stamp))
             if persons is None:
                 self.counts['frames_without_persons'] += 1
                 self.get_logger().warning(
@@ -167,10 +168,6 @@ class FaceDetectionNode(Node):
         super().destroy_node()
 
 
-def _stamp_ns(header) -> int:
-    return header.stamp.sec * 1_000_000_000 + header.stamp.nanosec
-
-
 def person_boxes(msg: PersonDetection) -> PersonBoxes:
     """The `person` class tracks of a message as boxes; ValueError when its arrays disagree."""
     lengths = {len(msg.person_label_id), len(msg.class_names), len(msg.centroids),
@@ -181,7 +178,7 @@ def person_boxes(msg: PersonDetection) -> PersonBoxes:
     centres = np.array([(msg.centroids[i].x, msg.centroids[i].y) for i in people],
                        np.float64).reshape(-1, 2)
     sizes = np.array([(msg.width[i], msg.height[i]) for i in people], np.float64).reshape(-1, 2)
-    return PersonBoxes(_stamp_ns(msg.header), tuple(msg.person_label_id[i] for i in people),
+    return PersonBoxes(stamp_ns(msg.header.stamp), tuple(msg.person_label_id[i] for i in people),
                        np.hstack([centres - sizes / 2, centres + sizes / 2]))
 
 

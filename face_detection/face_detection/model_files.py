@@ -35,7 +35,7 @@ def open_session(path: Union[str, Path], threads: int = 1, device: str = 'cpu',
     ModelFileError when the file is unusable, DeviceError when the device cannot be had."""
     path = Path(path)
     try:
-        return onnx_sessions.open_session(path, threads, device, allow_fallback).session
+        return onnx_sessions.open_session(path, threads, device, allow_fallback)
     except onnx_sessions.DeviceError:
         raise   # names its own parameter
     except onnx_sessions.ModelLoadError as error:

@@ -134,7 +134,7 @@ def load_session(path: Path, threads: int = 0, device: str = 'cpu',
     """An ONNX Runtime session on `device` (dec_common.onnx_sessions); a missing or broken
     file raises ModelError naming it, a device that cannot be had DeviceError."""
     try:
-        return onnx_sessions.open_session(path, threads, device, allow_fallback).session
+        return onnx_sessions.open_session(path, threads, device, allow_fallback)
     except onnx_sessions.DeviceError:
         raise   # names its own parameter
     except onnx_sessions.ModelLoadError as error:

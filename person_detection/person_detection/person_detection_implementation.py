@@ -18,7 +18,7 @@ from dec_common.camera_input import RgbdFrame, RgbdInput, camera_topics
 from dec_common.detections_qos import DETECTIONS_QOS
 from dec_common.diagnostics import OK, WARN, DiagnosticsPublisher, percentiles
 from dec_common.models import resolve_model
-from dec_common.node_runner import StartupError
+from dec_common.startup_error import StartupError
 from dec_common.onnx_sessions import DeviceError, used_providers
 from dec_common.parameters import declare_parameters, watch_live_parameters
 from dec_interfaces.msg import PersonDetection

@@ -41,6 +41,7 @@ import yaml
 from dec_bags import audio_scene
 from dec_bags.generate import BagScenario, write_bag
 from dec_bags.typestore import typestore
+from dec_common.stamps import stamp_ns
 from speech_event.microphone_array import load_microphone_array
 from speech_event.srp_phat import SrpPhat, SrpPhatSettings, wrap_degrees
 
@@ -145,7 +146,7 @@ def replayed_estimates(bag: Path, out: Path):
         for connection, _, raw in reader.messages():
             message = reader.deserialize(raw, connection.msgtype)
             if connection.topic == '/speech_localization/direction':
-                directions.append(message.header.stamp.sec * 10**9 + message.header.stamp.nanosec)
+                directions.append(stamp_ns(message.header.stamp))
             elif connection.topic == '/speech_localization/azimuth':
                 azimuths.append(message.data)
             elif connection.topic == '/diagnostics':

@@ -21,8 +21,9 @@ from rosbags.highlevel import AnyReader
 
 from dec_bags.compare import score_against_truth
 from dec_bags.generate import COLOR
-from dec_bags.run_outputs import RunOutputs, read_outputs, stamp_ns
+from dec_bags.run_outputs import RunOutputs, read_outputs
 from dec_bags.typestore import typestore
+from dec_common.stamps import stamp_ns
 
 PERSON_COLOUR = (255, 160, 0)     # BGR
 GAZE_COLOUR = (0, 220, 0)
@@ -40,7 +41,7 @@ def colour_frames(bag: Path):
         for connection, _, raw in reader.messages(connections=connections):
             msg = reader.deserialize(raw, connection.msgtype)
             rgb = np.frombuffer(msg.data, np.uint8).reshape(msg.height, msg.width, 3)
-            yield stamp_ns(msg.header), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)
+            yield stamp_ns(msg.header.stamp), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)
 
 
 def _label(image, text, x, y, colour):

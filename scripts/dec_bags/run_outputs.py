@@ -10,10 +10,7 @@ from typing import Dict, List, Optional, Tuple
 from rosbags.highlevel import AnyReader
 
 from dec_bags.typestore import typestore
-
-
-def stamp_ns(header) -> int:
-    return header.stamp.sec * 1_000_000_000 + header.stamp.nanosec
+from dec_common.stamps import stamp_ns
 
 
 @dataclass(frozen=True)
@@ -65,17 +62,17 @@ def read_outputs(bag: Path) -> RunOutputs:
                 continue
             msg = reader.deserialize(raw, connection.msgtype)
             if topic == '/personDetection/data':
-                run.persons[stamp_ns(msg.header)] = _boxes(msg, msg.person_label_id)
-                run.frame_log.append((log_ns, stamp_ns(msg.header)))
+                run.persons[stamp_ns(msg.header.stamp)] = _boxes(msg, msg.person_label_id)
+                run.frame_log.append((log_ns, stamp_ns(msg.header.stamp)))
             elif topic == '/faceDetection/data':
-                run.faces[stamp_ns(msg.header)] = _boxes(
+                run.faces[stamp_ns(msg.header.stamp)] = _boxes(
                     msg, msg.face_label_id, owner=list(msg.person_label_id),
                     gaze=[bool(g) for g in msg.mutual_gaze])
             elif topic == '/speech_event/text':
                 run.transcripts.append((log_ns, msg.data))
             elif topic == '/speech_localization/direction':
                 # the stamped twin of /speech_localization/azimuth
-                stamped_azimuths[stamp_ns(msg.header)] = math.degrees(
+                stamped_azimuths[stamp_ns(msg.header.stamp)] = math.degrees(
                     math.atan2(msg.vector.y, msg.vector.x))
             elif topic == '/speech_localization/confidence':
                 confidences[len(confidences)] = msg.data

@@ -8,7 +8,8 @@ probabilities of a stream fed chunk by chunk are those of the whole recording.
 from pathlib import Path
 
 import numpy as np
-import onnxruntime
+
+from dec_common.onnx_sessions import open_session
 
 SAMPLE_RATE = 16000
 CHUNK_SAMPLES = 512       # 32 ms, the chunk the v6 model takes at 16 kHz
@@ -19,14 +20,9 @@ _STATE_SHAPE = (1, 1, 128)
 class SileroVad:
 
     def __init__(self, model_path: Path):
-        options = onnxruntime.SessionOptions()
-        # One chunk is a few hundred thousand FLOPs: threads would cost more than they save,
-        # and the cores are better left to Whisper.
-        options.intra_op_num_threads = 1
-        options.inter_op_num_threads = 1
-        options.log_severity_level = 3
-        self._session = onnxruntime.InferenceSession(
-            str(model_path), sess_options=options, providers=['CPUExecutionProvider'])
+        # One chunk is a few hundred thousand FLOPs: threads (or a GPU) would cost more than
+        # they save, and the cores are better left to Whisper.
+        self._session = open_session(model_path, threads=1, device='cpu')
         inputs = {i.name: i.shape for i in self._session.get_inputs()}
         if inputs.get('input') != ['seq_len', CONTEXT_SAMPLES + CHUNK_SAMPLES] or 'h' not in inputs:
             raise ValueError(f'{model_path} is not a Silero VAD v6 model (inputs {inputs}, '

@@ -27,7 +27,8 @@ from rclpy.node import Node
 from std_msgs.msg import Float32, String
 from std_srvs.srv import SetBool
 
-from dec_common.node_runner import StartupError
+from dec_common.stamps import stamp_ns as message_stamp_ns
+from dec_common.startup_error import StartupError
 from dec_common.parameters import declare_parameters, watch_live_parameters
 from dec_common.problem_log import ProblemLog
 from dec_interfaces.action import SpeechRecognition
@@ -141,7 +142,7 @@ class SpeechRecognitionNode(Node):
     # --- audio ---------------------------------------------------------------------------
 
     def _on_audio(self, msg: AudioBuffer) -> None:
-        stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        stamp_ns = message_stamp_ns(msg.header.stamp)
         try:
             samples = decode_buffer(msg.data, msg.channel_map, msg.frequency,
                                     [self.config.channel], self.config.input_sample_rate)

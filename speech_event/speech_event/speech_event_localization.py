@@ -1,31 +1,33 @@
 """The speech_localization node: the azimuth of a sound source from Pepper's microphones.
 
-A thin ROS shell around srp_phat.Localizer. Audio is received in the default callback group
-and accumulated; every 1 / update_rate_hz seconds of audio the last
-num_chunks_for_localization messages go to SRP-PHAT in a callback group of their own, so a
-slow estimate never holds up the reception of audio. Outputs carry the time of the centre
-of the analysed window (when the sound was: stream_clock turns the driver's arrival stamps
-into sample times) and the microphones' frame.
+A thin ROS shell around srp_phat.Localizer. Audio is received on the executor thread and
+accumulated; every 1 / update_rate_hz seconds of audio the last num_chunks_for_localization
+messages go to SRP-PHAT on a worker thread (dec_common.latest_worker), so a slow estimate
+never holds up the reception of audio. Outputs carry the time of the centre of the analysed
+window (when the sound was: stream_clock turns the driver's arrival stamps into sample
+times) and the microphones' frame.
 """
 
 import math
 import threading
 import time
+from collections import deque
 from dataclasses import replace
-from typing import Optional
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, Quaternion, Vector3Stamped
 from naoqi_bridge_msgs.msg import AudioBuffer
-from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.time import Time
 from std_msgs.msg import Float32, Header
 from visualization_msgs.msg import Marker
 
-from dec_common.node_runner import StartupError
+from dec_common.diagnostics import OK, WARN, DiagnosticsPublisher
+from dec_common.latest_worker import LatestWorker
 from dec_common.parameters import declare_parameters, watch_live_parameters
+from dec_common.problem_log import ProblemLog
+from dec_common.stamps import stamp_ns
+from dec_common.startup_error import StartupError
 from speech_event.audio_input import (AudioChunk, AudioFormatError, AudioWindow,
                                       WindowScheduler, decode_buffer)
 from speech_event.audio_qos import audio_subscription_qos
@@ -41,6 +43,7 @@ DIAGNOSTICS_PERIOD_S = 1.0
 WARNING_THROTTLE_S = 5.0
 # Estimate windows of audio the subscription queues while the executor is busy.
 AUDIO_QUEUE_WINDOWS = 2
+_COUNTS = ('messages', 'bad_buffers', 'gaps', 'accepted', 'low_confidence', 'quiet', 'failed')
 
 
 class SpeechLocalizationNode(Node):
@@ -61,11 +64,16 @@ class SpeechLocalizationNode(Node):
         self._scheduler = WindowScheduler(config.num_chunks_for_localization,
                                           1.0 / config.update_rate_hz)
         self._stream_clock = StreamClock(config.sample_rate)
-        self._stats = _Statistics()
-        # The newest window waiting for the localizer; a newer one replaces it when the
-        # localizer is still busy (that window is counted as dropped).
-        self._pending: Optional[AudioWindow] = None
-        self._pending_lock = threading.Lock()
+        self._problems = ProblemLog(self.get_logger(), WARNING_THROTTLE_S)
+        self.counts = dict.fromkeys(_COUNTS, 0)
+        self._counts_at_last_report = dict(self.counts)
+        self._last_bad_buffer = ''
+        self._compute_s = deque(maxlen=1000)    # SRP-PHAT time per estimate, this period
+        self._compute_lock = threading.Lock()
+        # The newest window waits for the localizer; a newer one replaces it while the
+        # localizer is busy (counted as dropped), keeping the break of a window it replaces.
+        self._worker = LatestWorker(self._localize, self._report_failure,
+                                    name='speech-localization', combine=_keep_break)
 
         self._outputs = {
             'azimuth': self.create_publisher(Float32, '/speech_localization/azimuth', 10),
@@ -77,10 +85,8 @@ class SpeechLocalizationNode(Node):
             'visualization': self.create_publisher(Marker,
                                                    '/speech_localization/visualization', 10),
         }
-        self._diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self.create_timer(DIAGNOSTICS_PERIOD_S, self._publish_diagnostics)
-        self._localize_request = self.create_guard_condition(
-            self._localize_pending, callback_group=MutuallyExclusiveCallbackGroup())
+        self._diagnostics = DiagnosticsPublisher(self, self._health, DIAGNOSTICS_PERIOD_S,
+                                                 hardware_id='pepper_head_microphones')
         watch_live_parameters(self, SPEECH_LOCALIZATION_PARAMETERS, config,
                               self._apply_parameters)
         # Last, so that the node is ready once it subscribes (replay waits for this).
@@ -98,57 +104,57 @@ class SpeechLocalizationNode(Node):
         self._localizer.intensity_threshold = config.intensity_threshold
         self._localizer.confidence_threshold = config.confidence_threshold
 
-    # -- receiving audio (default callback group) ----------------------------------------
+    def destroy_node(self):
+        self._worker.stop()
+        super().destroy_node()
+
+    # -- receiving audio (executor thread) -----------------------------------------------
 
     def _on_audio(self, message: AudioBuffer) -> None:
-        self._stats.count('messages')
+        self.counts['messages'] += 1
         try:
             samples = decode_buffer(message.data, message.channel_map, message.frequency,
                                     self._array.channels, self.config.sample_rate)
         except AudioFormatError as error:
-            self._stats.bad_buffer(str(error))
-            self.get_logger().warning(str(error), throttle_duration_sec=WARNING_THROTTLE_S)
+            self.counts['bad_buffers'] += 1
+            self._last_bad_buffer = str(error)
+            self._problems.warn(str(error))
             return
-        reading = self._stream_clock.observe(Time.from_msg(message.header.stamp).nanoseconds,
-                                      samples.shape[1])
+        reading = self._stream_clock.observe(stamp_ns(message.header.stamp), samples.shape[1])
         chunk = AudioChunk(samples, self.config.sample_rate, reading.start_ns)
         if reading.gap:
             gap = reading.gap
-            self._stats.count('gaps')
+            self.counts['gaps'] += 1
             self._scheduler.restart_after_gap(gap.retimed_buffers, round(gap.missing_s * 1e9))
-            self.get_logger().warning(
+            self._problems.warn(
                 f'audio discontinuity of {gap.missing_s * 1e3:+.0f} ms, '
                 f'{gap.retimed_buffers + 1} buffer(s) ago (messages lost, or a driver stall); '
-                'accumulation restarted after it', throttle_duration_sec=WARNING_THROTTLE_S)
+                'accumulation restarted after it')
         window = self._scheduler.add(chunk)
         if window is None:
             return
         if window.samples.shape[1] < self.config.nfft:
-            self.get_logger().warning(
+            self._problems.warn(
                 f'{window.samples.shape[1]} samples per estimate is fewer than nfft '
-                f'{self.config.nfft}; raise num_chunks_for_localization',
-                throttle_duration_sec=WARNING_THROTTLE_S)
+                f'{self.config.nfft}; raise num_chunks_for_localization')
             return
-        with self._pending_lock:
-            if self._pending is not None:
-                self._stats.count('dropped_busy')
-                if not self._pending.continues_previous:   # keep the break for smoothing
-                    window = replace(window, continues_previous=False)
-            self._pending = window
-        self._localize_request.trigger()
+        self._worker.submit(window)
 
-    # -- localizing (its own callback group) ---------------------------------------------
+    # -- localizing (worker thread) ------------------------------------------------------
 
-    def _localize_pending(self) -> None:
-        with self._pending_lock:
-            window, self._pending = self._pending, None
-        if window is None:
-            return
+    def _localize(self, window: AudioWindow) -> None:
         started = time.perf_counter()
         result = self._localizer.process(window.samples, window.continues_previous)
-        self._stats.estimated(result.verdict, time.perf_counter() - started)
+        if result.verdict != 'quiet':   # only windows that went through SRP-PHAT
+            with self._compute_lock:
+                self._compute_s.append(time.perf_counter() - started)
+        self.counts[result.verdict] += 1
         if result.verdict == 'accepted':
             self._publish(result, window)
+
+    def _report_failure(self, error: Exception) -> None:
+        self.counts['failed'] += 1
+        self._problems.failure(error, 'localizing a window')
 
     def _publish(self, result: LocalizationResult, window: AudioWindow) -> None:
         header = Header(stamp=Time(nanoseconds=window.centre_ns).to_msg(),
@@ -179,83 +185,46 @@ class SpeechLocalizationNode(Node):
         self._outputs['source_pose'].publish(pose)
         self._outputs['visualization'].publish(marker)
 
-    # -- diagnostics (default callback group) --------------------------------------------
+    # -- diagnostics (executor thread) ---------------------------------------------------
 
-    def _publish_diagnostics(self) -> None:
-        report = self._stats.report()
-        problems = []
-        if not report['period_messages']:
-            problems.append(f'no audio on {self.config.microphone_topic}')
-        if report['period_bad_buffers']:
-            problems.append(f'bad audio buffers: {report["last_problem"]}')
-        if report['period_gaps']:
-            problems.append('audio discontinuities')
-        if report['period_dropped_busy']:
-            problems.append('localizer too slow for update_rate_hz; windows dropped')
-        values = {
-            'audio messages per second': report['period_messages'] / DIAGNOSTICS_PERIOD_S,
-            'bad buffers': report['bad_buffers'],
-            'last bad buffer': report['last_problem'] or 'none',
-            'audio discontinuities': report['gaps'],
-            'estimates published': report['accepted'],
-            'estimates discarded (low confidence)': report['low_confidence'],
-            'windows below intensity_threshold': report['quiet'],
-            'windows dropped (localizer busy)': report['dropped_busy'],
-            'compute time per estimate mean (ms)': report['mean_compute_ms'],
-            'compute time per estimate max (ms)': report['max_compute_ms'],
-        }
-        status = DiagnosticStatus(
-            level=DiagnosticStatus.WARN if problems else DiagnosticStatus.OK,
-            name='speech_localization: sound source localization',
-            hardware_id='pepper_head_microphones',
-            message='; '.join(problems) or 'localizing',
-            values=[KeyValue(key=key, value=_format(value)) for key, value in values.items()])
-        self._diagnostics.publish(DiagnosticArray(header=Header(stamp=self.get_clock().now()
-                                                                .to_msg()), status=[status]))
-
-
-def _format(value) -> str:
-    return f'{value:.2f}' if isinstance(value, float) else str(value)
-
-
-class _Statistics:
-    """Counters shared by the audio and localizer callbacks; totals plus the last period."""
-
-    _TOTALS = ('messages', 'bad_buffers', 'gaps', 'dropped_busy', 'accepted',
-               'low_confidence', 'quiet')
-
-    def __init__(self):
-        self._lock = threading.Lock()
-        self._totals = dict.fromkeys(self._TOTALS, 0)
-        self._period = dict(self._totals)
-        self._compute_s = []
-        self._last_problem = ''
-
-    def count(self, name: str) -> None:
-        with self._lock:
-            self._totals[name] += 1
-            self._period[name] += 1
-
-    def bad_buffer(self, problem: str) -> None:
-        self.count('bad_buffers')
-        with self._lock:
-            self._last_problem = problem
-
-    def estimated(self, verdict: str, compute_s: float) -> None:
-        self.count(verdict)
-        if verdict != 'quiet':   # only windows that went through SRP-PHAT
-            with self._lock:
-                self._compute_s.append(compute_s)
-
-    def report(self) -> dict:
-        """Totals, `period_*` counts since the last report, compute times; starts a period."""
-        with self._lock:
+    def _health(self):
+        counts = dict(self.counts, dropped=self._worker.dropped)
+        period = {name: counts[name] - self._counts_at_last_report.get(name, 0)
+                  for name in counts}
+        self._counts_at_last_report = counts
+        with self._compute_lock:
             compute_ms = [1e3 * s for s in self._compute_s]
-            report = dict(self._totals, last_problem=self._last_problem,
-                          mean_compute_ms=sum(compute_ms) / len(compute_ms) if compute_ms
-                          else 'none this period',
-                          max_compute_ms=max(compute_ms, default='none this period'),
-                          **{f'period_{k}': v for k, v in self._period.items()})
-            self._period = dict.fromkeys(self._TOTALS, 0)
-            self._compute_s = []
-        return report
+            self._compute_s.clear()
+        problems = []
+        if not period['messages']:
+            problems.append(f'no audio on {self.config.microphone_topic}')
+        if period['bad_buffers']:
+            problems.append(f'bad audio buffers: {self._last_bad_buffer}')
+        if period['gaps']:
+            problems.append('audio discontinuities')
+        if period['failed']:
+            problems.append('localizing failed (traceback in the log)')
+        if period['dropped']:
+            problems.append('localizer too slow for update_rate_hz; windows dropped')
+        none = 'none this period'
+        values = {
+            'audio messages per second': period['messages'] / DIAGNOSTICS_PERIOD_S,
+            'bad buffers': counts['bad_buffers'],
+            'last bad buffer': self._last_bad_buffer or 'none',
+            'audio discontinuities': counts['gaps'],
+            'estimates published': counts['accepted'],
+            'estimates discarded (low confidence)': counts['low_confidence'],
+            'windows below intensity_threshold': counts['quiet'],
+            'windows dropped (localizer busy)': counts['dropped'],
+            'windows failed': counts['failed'],
+            'compute time per estimate mean (ms)':
+                sum(compute_ms) / len(compute_ms) if compute_ms else none,
+            'compute time per estimate max (ms)': max(compute_ms, default=none),
+        }
+        return (WARN if problems else OK), '; '.join(problems) or 'localizing', values
+
+
+def _keep_break(waiting: AudioWindow, newer: AudioWindow) -> AudioWindow:
+    """The window that replaces a waiting one: a break before the waiting one (a gap, a
+    restart) must still reach the smoothing."""
+    return newer if waiting.continues_previous else replace(newer, continues_previous=False)

@@ -3,7 +3,7 @@
 config/speech_event_configuration.yaml mirrors these tables, one group per node name.
 """
 
-from dec_common.parameters import ParameterSpec
+from dec_common.parameter_spec import ParameterSpec
 
 _AUDIO_TOPIC = ParameterSpec(
     'microphone_topic', '/naoqi_driver/audio',

@@ -10,9 +10,9 @@ from typing import Optional
 
 from naoqi_bridge_msgs.msg import AudioBuffer
 from rclpy.node import Node
-from rclpy.time import Time
 
-from dec_common.node_runner import StartupError
+from dec_common.stamps import stamp_ns
+from dec_common.startup_error import StartupError
 from dec_common.parameters import declare_parameters
 from speech_event.audio_input import AudioFormatError, deinterleave
 from speech_event.audio_qos import audio_subscription_qos
@@ -62,7 +62,7 @@ class AudioRecorderNode(Node):
             self.get_logger().warning(problem, throttle_duration_sec=WARNING_THROTTLE_S)
             return
         self._stream_clock = self._stream_clock or StreamClock(message.frequency)
-        gap = self._stream_clock.observe(Time.from_msg(message.header.stamp).nanoseconds,
+        gap = self._stream_clock.observe(stamp_ns(message.header.stamp),
                                   pcm.shape[1]).gap
         if gap:
             self.get_logger().warning(

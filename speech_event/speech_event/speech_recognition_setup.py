@@ -9,7 +9,7 @@ from pathlib import Path
 
 from ament_index_python.packages import get_package_share_directory
 
-from dec_common.node_runner import StartupError
+from dec_common.startup_error import StartupError
 from speech_event.noise_profile import NoiseProfileError, load_noise_profile
 from speech_event.segment_transcriber import UnsupportedLanguage, WhisperTranscriber
 from speech_event.silero_vad import SAMPLE_RATE, SileroVad
