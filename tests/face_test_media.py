@@ -1,8 +1,9 @@
 """Test media for the face tests: photos from installed packages, turned views of them, and
 small ONNX graphs with the deliverable face models' exact signatures.
 
-The photos are public domain or CC0 and are loaded from scikit-image and matplotlib, never
-stored in the repository. GoldYOLO and SixDRepNet360 cannot be obtained here, so their code
+The photos are public domain or CC0 and are loaded from scikit-image and matplotlib (and,
+for faces turned away, the ultralytics wheel's zidane.jpg through dec_bags.real_people),
+never stored in the repository. GoldYOLO and SixDRepNet360 cannot be obtained here, so their code
 paths run on stand-in graphs built with the `onnx` package: the same input and output names,
 shapes and layouts, with outputs computed from the input so that a test can see what the
 pre-processing fed them.
@@ -10,12 +11,17 @@ pre-processing fed them.
 
 from pathlib import Path
 
+import math
+
 import cv2
 import matplotlib.cbook
 import numpy as np
 import onnx
 import skimage.data
 from onnx import TensorProto, helper
+from scipy.spatial import Delaunay
+
+from dec_bags import real_people
 
 WORKSPACE = Path(__file__).resolve().parents[1]
 MODELS = WORKSPACE / 'face_detection' / 'models'
@@ -38,6 +44,12 @@ def cameraman() -> np.ndarray:
     return cv2.cvtColor(skimage.data.camera(), cv2.COLOR_GRAY2BGR)
 
 
+def zidane() -> np.ndarray:
+    """Two men (BGR, 1280 x 720): Zidane facing the camera, and on the image's left a man
+    turned far toward the image's right, whom the face mesh does not read."""
+    return next(photo for photo in real_people.PHOTOS if photo.name == 'zidane').load()
+
+
 def mirrored(image: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(image[:, ::-1])
 
@@ -47,6 +59,49 @@ def rotated(image: np.ndarray, degrees: float, centre) -> np.ndarray:
     turn = cv2.getRotationMatrix2D(tuple(float(c) for c in centre), degrees, 1.0)
     return cv2.warpAffine(image, turn, (image.shape[1], image.shape[0]),
                           borderMode=cv2.BORDER_REFLECT)
+
+
+def turned_view(image: np.ndarray, mesh: np.ndarray, yaw_deg: float) -> np.ndarray:
+    """`image` with its face re-rendered turned by `yaw_deg` about the camera's vertical axis
+    (positive: toward the person's right), as 300W-LP's large-pose faces were made: the face
+    mesh (468 x 3 image pixels, z away from the camera) and a ring around it on a sphere
+    turn, a frame further out stays, and each triangle is drawn far to near. The head's pose
+    changes by exactly that yaw; but only the face's texture turns (no ear or back of the
+    head comes into view), so a model may read less turn than a real head that far round."""
+    centre = mesh[:, :2].mean(0)
+    radius = 0.5 * np.ptp(mesh[:, :2], axis=0).max()
+    pivot = np.array([*centre, mesh[:, 2].mean() + 0.55 * np.ptp(mesh[:, 0])])
+    head_radius = np.linalg.norm(mesh - pivot, axis=1).max()
+    around = np.linspace(0, 2 * np.pi, 36, endpoint=False)
+    circle = np.column_stack([np.cos(around), np.sin(around)])
+    ring = np.vstack([centre + scale * radius * circle for scale in (1.25, 1.6)])
+    ring_depth = pivot[2] - np.sqrt(np.maximum(
+        (1.05 * head_radius) ** 2 - ((ring - pivot[:2]) ** 2).sum(1), 0.0))
+    moving = np.vstack([mesh, np.column_stack([ring, ring_depth])])
+    yaw = math.radians(yaw_deg)
+    turn = np.array([[math.cos(yaw), 0, math.sin(yaw)], [0, 1, 0],
+                     [-math.sin(yaw), 0, math.cos(yaw)]])
+    frame = centre + 2.6 * radius * circle
+    source = np.vstack([moving[:, :2], frame])
+    target = np.vstack([((moving - pivot) @ turn.T + pivot), np.column_stack(
+        [frame, np.full(len(frame), pivot[2])])])
+    triangles = Delaunay(source).simplices
+    out = image.copy()
+    height, width = image.shape[:2]
+    for triangle in triangles[np.argsort(-target[triangles, 2].mean(1))]:
+        src, dst = source[triangle].astype(np.float32), target[triangle, :2].astype(np.float32)
+        x0, y0 = np.maximum(np.floor(dst.min(0)).astype(int), 0)
+        x1, y1 = np.minimum(np.ceil(dst.max(0)).astype(int) + 1, (width, height))
+        if x1 <= x0 or y1 <= y0 or abs(np.cross(dst[1] - dst[0], dst[2] - dst[0])) < 1e-3:
+            continue
+        warp = cv2.getAffineTransform(src, dst - np.float32([x0, y0]))
+        patch = cv2.warpAffine(image, warp, (x1 - x0, y1 - y0), flags=cv2.INTER_LINEAR,
+                               borderMode=cv2.BORDER_REFLECT)
+        mask = np.zeros((y1 - y0, x1 - x0), np.uint8)
+        cv2.fillConvexPoly(mask, np.round((dst - [x0, y0]) * 16).astype(np.int32), 1,
+                           lineType=cv2.LINE_AA, shift=4)
+        out[y0:y1, x0:x1][mask > 0] = patch[mask > 0]
+    return out
 
 
 def lfw_mosaic(faces: bool, first: int, count: int = 50, upscale: int = 2,

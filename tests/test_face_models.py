@@ -18,7 +18,11 @@ from face_detection.face_detector import load_face_detector
 from face_detection.goldyolo_detector import GoldYoloDetector
 from face_detection.head_pose import HeadPose, axes_from_pose, is_mutual_gaze, pose_from_axes
 from face_detection.head_pose_estimator import load_head_pose_estimator
-from face_detection.face_mesh_head_pose import FaceMeshHeadPose
+from face_detection.face_crops import eye_line_angle_deg, square_crop
+from face_detection.face_mesh_head_pose import (CROP_MARGIN, CROP_SIZE, TURNED_YAW_DEG,
+                                                FaceMeshHeadPose, combined_pose)
+from face_detection.landmark_head_pose import (LANDMARK_MODEL, LANDMARK_PITCH_OFFSET_DEG,
+                                               pose_from_landmarks)
 from face_detection.model_files import ModelFileError
 from face_detection.sixdrepnet_head_pose import SixDRepNetHeadPose
 
@@ -198,17 +202,42 @@ def test_the_face_mesh_file_is_read_as_the_face_mesh(face_mesh):
 def test_frontal_faces_read_near_zero_and_are_in_mutual_gaze(photo_poses, load):
     for image in (load(), media.mirrored(load())):
         pose = photo_poses(image)
-        assert max(abs(pose.yaw), abs(pose.pitch), abs(pose.roll)) < 6, pose
+        # the astronaut looks a little down: -6.5 deg with pitch calibrated on LFW
+        assert max(abs(pose.yaw), abs(pose.roll)) < 6 and abs(pose.pitch) < 8, pose
         assert is_mutual_gaze(pose, 10.0)
 
 
+@pytest.mark.parametrize('load', [media.astronaut, media.grace_hopper, media.cameraman])
+def test_mirrored_photos_read_opposite_yaw_and_roll_and_the_same_pitch(photo_poses, load):
+    pose, mirror = photo_poses(load()), photo_poses(media.mirrored(load()))
+    assert abs(pose.yaw + mirror.yaw) < 5, (pose, mirror)
+    assert abs(pose.roll + mirror.roll) < 6, (pose, mirror)
+    assert abs(pose.pitch - mirror.pitch) < 5, (pose, mirror)
+
+
 def test_a_profile_reads_a_large_yaw_that_mirroring_flips(photo_poses):
-    # the cameraman looks toward the image's right: turned to his left, so yaw < 0
+    # the cameraman looks toward the image's right: turned to his left, so yaw < 0; a
+    # near-full profile (one eye in view), which the mesh alone read as -49 deg
     profile = photo_poses(media.cameraman())
     mirror = photo_poses(media.mirrored(media.cameraman()))
-    assert profile.yaw < -30 and mirror.yaw > 30
-    assert abs(profile.yaw + mirror.yaw) < 10
+    assert profile.yaw < -52 and mirror.yaw > 52
     assert not is_mutual_gaze(profile, 10.0) and not is_mutual_gaze(mirror, 10.0)
+
+
+def test_a_face_turned_beyond_the_mesh_gets_a_pose_from_its_landmarks(centerface, face_mesh):
+    # zidane.jpg: the man on the left turns far toward the image's right (to his left, so
+    # yaw < 0); the mesh reads no face in his crop, the previous default gave him no pose
+    for image, sign in ((media.zidane(), -1), (media.mirrored(media.zidane()), 1)):
+        faces = centerface.detect(image)
+        assert len(faces) == 2
+        # on the left of the photo, on the right of its mirror image
+        turned_man = int(np.argmin(-sign * faces.xyxy[:, 0]))
+        crop = square_crop(image, faces.xyxy[turned_man], CROP_MARGIN, CROP_SIZE,
+                           eye_line_angle_deg(faces.landmarks[turned_man]))
+        assert face_mesh.mesh_in_image(crop) is None
+        pose = face_mesh.estimate(image, faces)[turned_man]
+        assert 50 < sign * pose.yaw < 80, pose
+        assert abs(pose.roll) < 20 and not is_mutual_gaze(pose, 10.0)
 
 
 @pytest.mark.parametrize('load, centre', [(media.astronaut, (226, 118)),
@@ -223,14 +252,60 @@ def test_roll_follows_a_rotation_of_the_face(photo_poses, load, centre):
         assert not is_mutual_gaze(turned, 10.0)
 
 
-def test_small_frontal_faces_read_near_level(centerface, face_mesh):
-    # an independent check of the pitch calibration, made on other photos
-    image = media.lfw_mosaic(faces=True, first=0)
-    poses = face_mesh.estimate(image, centerface.detect(image))
+@pytest.mark.parametrize('upscale', [4, 2])
+def test_lfw_faces_read_level_on_average(centerface, face_mesh, upscale):
+    # the pitch offset is LFW's mean at 100 px (upscale 4); at 50 px it is a check at another
+    # size. LFW's faces were found by a frontal detector: near level on average.
+    poses = []
+    for first in (0, 50):
+        image = media.lfw_mosaic(faces=True, first=first, upscale=upscale)
+        poses += face_mesh.estimate(image, centerface.detect(image))
     angles = np.array([[pose.yaw, pose.pitch, pose.roll] for pose in poses])
-    median_yaw, median_pitch, median_roll = np.nanmedian(angles, axis=0)
-    assert abs(median_yaw) < 8 and abs(median_pitch) < 8 and abs(median_roll) < 8
-    assert np.isnan(angles[:, 0]).sum() <= 2
+    assert len(angles) >= 98 and np.isnan(angles[:, 0]).sum() <= 2
+    mean_yaw, mean_pitch, mean_roll = np.nanmean(angles, axis=0)
+    assert abs(mean_pitch) < 1.5, mean_pitch
+    assert abs(mean_yaw) < 5 and abs(mean_roll) < 5
+
+
+# --- head pose: CenterFace's five landmarks, and when they stand in for the mesh ------------
+
+def _landmarks_of(pose: HeadPose, scale: float = 80.0, centre=(320.0, 240.0)) -> np.ndarray:
+    """The landmark model seen in that pose (weak perspective), in image pixels."""
+    levelling = cv2.Rodrigues(np.array([math.radians(LANDMARK_PITCH_OFFSET_DEG), 0, 0]))[0]
+    turned = LANDMARK_MODEL @ (axes_from_pose(pose) @ levelling.T).T
+    return scale * turned[:, :2] + centre
+
+
+@pytest.mark.parametrize('yaw', [-75, -40, 0, 30, 70])
+def test_the_landmark_fit_recovers_the_pose_it_was_made_from(yaw):
+    truth = HeadPose(float(yaw), 12.0, -8.0)
+    pose = pose_from_landmarks(_landmarks_of(truth))
+    assert (pose.yaw, pose.pitch, pose.roll) == pytest.approx(
+        (truth.yaw, truth.pitch, truth.roll), abs=0.5)
+
+
+def test_landmarks_on_one_point_give_no_pose():
+    assert math.isnan(pose_from_landmarks(np.full((5, 2), 100.0)).yaw)
+
+
+def test_the_landmarks_stand_in_only_beyond_the_mesh_range():
+    frontal, turned = HeadPose(5.0, -3.0, 2.0), HeadPose(-65.0, 10.0, 4.0)
+    turned_landmarks, frontal_landmarks = _landmarks_of(turned), _landmarks_of(frontal)
+    # the mesh within its range: its pose, whatever the landmarks say
+    assert combined_pose(frontal, turned_landmarks) == frontal
+    # the mesh saturated short of the landmarks, same side: their yaw, its pitch and roll
+    saturated = HeadPose(-50.0, -20.0, 3.0)
+    mixed = combined_pose(saturated, turned_landmarks)
+    assert mixed.yaw == pytest.approx(-65.0, abs=0.5)
+    assert (mixed.pitch, mixed.roll) == (-20.0, 3.0)
+    # ... but not when they disagree on the side
+    assert combined_pose(HeadPose(50.0, 0.0, 0.0), turned_landmarks).yaw == 50.0
+    # no mesh: the landmarks' pose if they see a turned face, else nothing is known
+    alone = combined_pose(None, turned_landmarks)
+    assert (alone.yaw, alone.pitch, alone.roll) == pytest.approx((-65.0, 10.0, 4.0), abs=0.5)
+    assert abs(alone.yaw) >= TURNED_YAW_DEG
+    assert math.isnan(combined_pose(None, frontal_landmarks).yaw)
+    assert math.isnan(combined_pose(None, None).yaw)
 
 
 def test_a_crop_without_a_face_has_an_unknown_pose(face_mesh):

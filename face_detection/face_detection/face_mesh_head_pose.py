@@ -10,11 +10,16 @@ points mirrored across the face (eye corners, mouth corners, the face outline), 
 the chin to the top of the forehead (the pairs were checked to mirror each other on the
 frontal photos). Symmetry fixes yaw and roll; for pitch nothing marks a face's "level", and
 frontal faces read PITCH_OFFSET_DEG: the head's frame is tipped back by that much.
+
+Beyond about 45 deg of yaw the mesh reads too little turn and, further on, loses the face
+(its presence drops): there the fit to CenterFace's five landmarks gives the yaw, and the
+whole pose where the mesh gives none (combined_pose).
 """
 
+import dataclasses
 import math
 from pathlib import Path
-from typing import List
+from typing import List, Optional
 
 import cv2
 import numpy as np
@@ -23,6 +28,7 @@ import onnxruntime
 from face_detection.face_boxes import FaceBoxes
 from face_detection.face_crops import FaceCrop, eye_line_angle_deg, square_crop
 from face_detection.head_pose import HeadPose, pose_from_axes
+from face_detection.landmark_head_pose import pose_from_landmarks
 from face_detection.model_files import Signature, dims_match
 
 CROP_SIZE = 192
@@ -30,8 +36,10 @@ CROP_MARGIN = 1.5
 _LANDMARK_COUNT = 468
 # below this presence logit (probability 0.5) the crop holds no face the mesh can read
 MIN_FACE_PRESENCE_LOGIT = 0.0
-# the pitch frontal faces read uncorrected: the mean over the frontal photos (see README)
-PITCH_OFFSET_DEG = -8.5
+# the pitch frontal faces read uncorrected: the mean over 99 LFW faces at 100 px (see README)
+PITCH_OFFSET_DEG = -5.2
+# beyond this yaw the mesh reads too little turn, and the landmarks' fit is used (see README)
+TURNED_YAW_DEG = 45.0
 
 # (person's right, person's left) landmark pairs mirrored across the face
 _MIRRORED_PAIRS = np.array([
@@ -72,7 +80,8 @@ class FaceMeshHeadPose:
             crop = square_crop(bgr, faces.xyxy[index], CROP_MARGIN, CROP_SIZE,
                                eye_line_angle_deg(landmarks))
             mesh = self.mesh_in_image(crop)
-            poses.append(HeadPose.unknown() if mesh is None else pose_from_mesh(mesh))
+            poses.append(combined_pose(None if mesh is None else pose_from_mesh(mesh),
+                                       landmarks))
         return poses
 
     def mesh_in_image(self, crop: FaceCrop):
@@ -99,6 +108,24 @@ def pose_from_mesh(mesh: np.ndarray) -> HeadPose:
                             np.cross(toward_left_ear, toward_chin)])
     # tip the head's frame about its own left-right axis, so that frontal faces read level
     return pose_from_axes(axes @ _LEVELLING)
+
+
+def combined_pose(mesh_pose: Optional[HeadPose],
+                  landmarks: Optional[np.ndarray]) -> HeadPose:
+    """The mesh's pose, except for faces the five landmarks put beyond TURNED_YAW_DEG: their
+    yaw where the mesh reads the face turned that far the same way but less, and their whole
+    pose where the mesh read no face. Unknown where neither says anything."""
+    if mesh_pose is not None and abs(mesh_pose.yaw) < TURNED_YAW_DEG:
+        return mesh_pose
+    landmark_pose = None if landmarks is None else pose_from_landmarks(landmarks)
+    turned = landmark_pose is not None and abs(landmark_pose.yaw) >= TURNED_YAW_DEG
+    if mesh_pose is None:
+        # a face the mesh cannot read and the landmarks call frontal is no readable face
+        return landmark_pose if turned else HeadPose.unknown()
+    if turned and mesh_pose.yaw * landmark_pose.yaw > 0 and \
+            abs(landmark_pose.yaw) > abs(mesh_pose.yaw):
+        return dataclasses.replace(mesh_pose, yaw=landmark_pose.yaw)
+    return mesh_pose
 
 
 def _output_sizes(session: onnxruntime.InferenceSession):
