@@ -14,9 +14,12 @@ import pytest
 from bag_factory import image_fields, write_rgbd_bag
 from dec_bags.generate import SCENARIOS, write_bag
 from face_test_media import astronaut
+from person_detection.person_detection_parameters import PARAMETERS
 from test_replay import read_bag, replay
 
 NODE = '--nodes', 'person_detection'
+CONFIRMATION_FRAMES = next(spec.default for spec in PARAMETERS
+                           if spec.name == 'trackConfirmationFrames')
 
 
 @pytest.fixture(scope='module')
@@ -99,10 +102,12 @@ def _bad_input_frames():
     rgb = np.ascontiguousarray(good_color[:, :, ::-1])
     depth = np.full((480, 640), 2000, np.uint16)
     good = {'color': image_fields(rgb, 'rgb8'), 'depth': image_fields(depth, '16UC1')}
-    nan_depth = np.full((480, 640), np.nan, np.float32)
-    nan_depth[:, 320:] = 2.0
-    return [
-        good,
+    # every other pixel NaN: wherever the person's depth window falls, its valid pixels
+    # (and so its depth) are 2.0 m, and a NaN averaged in would show as NaN or a wrong depth
+    nan_depth = np.full((480, 640), 2.0, np.float32)
+    nan_depth[(np.indices((480, 640)).sum(axis=0) % 2) == 1] = np.nan
+    # good frames first, as many as the tracker needs to confirm the astronaut's track
+    return [good] * CONFIRMATION_FRAMES + [
         {'color': dict(image_fields(rgb, 'rgb8'), encoding='yuv9'),
          'depth': image_fields(depth, '16UC1')},                       # unknown encoding
         {'color': image_fields(rgb, 'rgb8'),
@@ -126,10 +131,12 @@ def test_bad_input_is_named_skipped_and_survived(tmp_path):
     assert result.returncode == 0, result.stdout + result.stderr    # the node exited cleanly
     answered = {_stamp(m): m for m in read_bag(tmp_path / 'out')['/personDetection/data']}
     # the good frames and the NaN-depth frame are answered; the broken ones are skipped
-    assert sorted(answered) == [stamps[0], stamps[5], stamps[6]]
-    nan_frame = answered[stamps[5]]
+    first_broken, nan_depth = CONFIRMATION_FRAMES, CONFIRMATION_FRAMES + 4
+    assert sorted(answered) == stamps[:first_broken] + stamps[nan_depth:]
+    assert len(answered[stamps[first_broken - 1]].centroids) == 1
+    nan_frame = answered[stamps[nan_depth]]
     assert len(nan_frame.centroids) == 1
-    assert nan_frame.centroids[0].z == pytest.approx(2.0) or nan_frame.centroids[0].z == 0.0
+    assert nan_frame.centroids[0].z == pytest.approx(2.0)
     log = (tmp_path / 'out.logs' / 'person_detection.log').read_text()
     for problem in ("encoding 'yuv9' is not supported", 'different aspect ratios',
                     'truncated', 'empty rgb8 image'):
@@ -147,8 +154,10 @@ def test_compressed_input_gives_the_raw_results(tmp_path):
         results[name] = read_bag(tmp_path / name)['/personDetection/data']
     frames = json.loads((tmp_path / 'still_people.truth.json').read_text())['video']['frames']
     assert len(results['raw']) == len(results['compressed']) == len(frames)
-    for raw, compressed in zip(results['raw'], results['compressed']):
-        assert _stamp(raw) == _stamp(compressed) and len(raw.centroids) >= 2
+    for index, (raw, compressed) in enumerate(zip(results['raw'], results['compressed'])):
+        assert _stamp(raw) == _stamp(compressed)
+        # published once the tracker has confirmed the people's tracks
+        assert len(raw.centroids) >= 2 or index < CONFIRMATION_FRAMES - 1
         assert len(compressed.centroids) == len(raw.centroids)
         for a, b in zip(sorted(raw.centroids, key=lambda c: c.x),
                         sorted(compressed.centroids, key=lambda c: c.x)):

@@ -12,8 +12,10 @@ from onnx import TensorProto, helper
 from dec_bags import real_people
 from person_detection.detectors import (COCO_CLASSES, CenterNetDetector, MoveNetMultiPoseDetector,
                                         NanoDetDetector, class_ids_for, load_detector)
+from person_detection.person_detection_parameters import PARAMETERS
 
 MODELS = Path(__file__).resolve().parents[1] / 'person_detection' / 'models'
+TRACK_START = next(spec.default for spec in PARAMETERS if spec.name == 'trackThreshold')
 
 
 @pytest.fixture(scope='module')
@@ -29,20 +31,18 @@ def _found(detector, frame, truth, score):
     return real_people.people_found(truth, people.xyxy, people.confidence)
 
 
-@pytest.mark.parametrize('model, at_low_score, at_new_track_score', [
-    # as measured by scripts/bench detectors: bus, t1 at 0.3; both at 0.5 (where the node
-    # starts a track: trackThreshold + 0.1)
-    ('person_detection_nanodet_m', (2, 6), 4),           # the default, 416x416
-    ('person_detection_nanodet_m_384x512', (3, 6), 5)])
-def test_nanodet_finds_the_people_of_the_group_photos(group_photos, model, at_low_score,
-                                                      at_new_track_score):
+@pytest.mark.parametrize('model, found_at_track_start', [
+    # as measured by scripts/bench detectors: people found in bus (4) and t1 (6) at the score
+    # from which the node starts a track (trackThreshold)
+    ('person_detection_nanodet_m_384x512', (3, 6)),    # the default
+    ('person_detection_nanodet_m', (2, 6))])           # the previous default, 416x416
+def test_nanodet_finds_the_people_of_the_group_photos(group_photos, model,
+                                                      found_at_track_start):
     detector = load_detector(MODELS / f'{model}.onnx', threads=1)
     assert isinstance(detector, NanoDetDetector)
-    bus, t1 = (_found(detector, *group_photos[name], 0.3) for name in ('bus', 't1'))
+    bus, t1 = (_found(detector, *group_photos[name], TRACK_START) for name in ('bus', 't1'))
     # IoU >= 0.5 with the hand-checked boxes, nothing else reported in t1
-    assert (bus[0], t1[0]) == at_low_score and t1[1] == 0
-    assert sum(_found(detector, frame, truth, 0.5)[0]
-               for frame, truth in group_photos.values()) == at_new_track_score
+    assert (bus[0], t1[0]) == found_at_track_start and t1[1] == 0
 
 
 def test_nanodet_at_384x512_takes_the_camera_frame_unsqueezed():

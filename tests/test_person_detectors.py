@@ -14,6 +14,7 @@ from dec_common.depth_sampling import Intrinsics
 from face_test_media import astronaut, cameraman, grace_hopper
 from person_detection.detectors import (COCO_CLASSES, ModelError, class_ids_for, letterbox,
                                         load_detector, nms_per_class)
+from person_detection import tracking
 from person_detection.localization import locate
 from person_detection.tracking import PersonTracker
 
@@ -124,7 +125,8 @@ def test_a_broken_model_file_is_named(tmp_path):
 
 
 def test_tracker_keeps_ids_and_is_updated_on_empty_frames():
-    tracker = PersonTracker(0.25, track_buffer=2, match_iou=0.2, frame_rate=30)
+    tracker = PersonTracker(0.25, track_buffer=2, match_iou=0.2, frame_rate=30,
+                            confirmation_frames=1)
 
     def frame(*boxes):
         return sv.Detections(xyxy=np.array(boxes, np.float32).reshape(-1, 4),
@@ -156,7 +158,8 @@ def test_a_track_is_kept_and_reported_through_a_low_confidence_stretch(
     """BYTETrack's second association: detections between confidenceThreshold (0.1) and
     trackThreshold (0.4) keep the track. Filtered out before it (the old 0.5 gate), the person
     is not reported for the whole stretch."""
-    tracker = PersonTracker(0.4, track_buffer=30, match_iou=0.2, frame_rate=15)
+    tracker = PersonTracker(0.4, track_buffer=30, match_iou=0.2, frame_rate=15,
+                            confirmation_frames=1)
     boxes = _walk(20)
     confidences = [0.8] * 5 + [0.25] * 10 + [0.8] * 5      # blurred or half hidden
     reported = []
@@ -174,7 +177,8 @@ def test_a_track_is_kept_and_reported_through_a_low_confidence_stretch(
 
 
 def test_a_weak_detection_starts_no_track_of_its_own():
-    tracker = PersonTracker(0.4, track_buffer=30, match_iou=0.2, frame_rate=15)
+    tracker = PersonTracker(0.4, track_buffer=30, match_iou=0.2, frame_rate=15,
+                            confirmation_frames=1)
     for box in _walk(5):
         assert len(tracker.update(_detections([box], 0.3))) == 0
 
@@ -182,7 +186,8 @@ def test_a_weak_detection_starts_no_track_of_its_own():
 @pytest.mark.parametrize('match_iou, same_track', [(0.2, True), (0.6, False)])
 def test_match_threshold_is_the_smallest_overlap_that_matches(match_iou, same_track):
     """A box that jumps to IoU 0.28 with its track matches at matchThreshold 0.2, not at 0.6."""
-    tracker = PersonTracker(0.4, track_buffer=30, match_iou=match_iou, frame_rate=15)
+    tracker = PersonTracker(0.4, track_buffer=30, match_iou=match_iou, frame_rate=15,
+                            confirmation_frames=1)
     first = tracker.update(_detections([[100, 50, 180, 300]], 1.0))
     jumped = tracker.update(_detections([[145, 50, 225, 300]], 1.0))   # IoU 35 / 125
     assert len(first) == 1
@@ -190,6 +195,96 @@ def test_match_threshold_is_the_smallest_overlap_that_matches(match_iou, same_tr
         assert list(jumped.tracker_id) == list(first.tracker_id)
     else:
         assert len(jumped) == 0 or list(jumped.tracker_id) != list(first.tracker_id)
+
+
+def test_a_new_track_is_published_once_confirmed_and_a_brief_false_positive_never():
+    """trackConfirmationFrames 3: a person gets an id in his third consecutive frame (and
+    keeps it); a box seen in two frames, or in three with a gap, never gets one."""
+    tracker = PersonTracker(0.3, track_buffer=30, match_iou=0.2, frame_rate=15,
+                            confirmation_frames=3)
+    person = _walk(8)
+    blip = [400, 60, 460, 200]
+    frames = [[person[0], blip], [person[1], blip], [person[2]], [person[3], blip],
+              [person[4]], [person[5], blip], [person[6], blip], [person[7]]]
+    reported = [tracker.update(_detections(boxes, 0.35)) for boxes in frames]
+    assert [len(r) for r in reported] == [0, 0, 1, 1, 1, 1, 1, 1]
+    assert {i for r in reported for i in r.tracker_id} == {reported[2].tracker_id[0]}
+    assert all(r.xyxy[0][0] < 400 for r in reported[2:])   # always the walker's box
+
+
+def _occluded_walk():
+    """A person walking right (6 px a frame), then partly hidden by someone passing in front
+    from the right: for 3 frames only a weak, narrowing sliver of him is detected (his left
+    side, 60 % of his width down to 35 %), then he is hidden for 10 frames and reappears."""
+    frames = []
+    for k in range(31):
+        x1 = 100 + 6 * k
+        if k < 12 or k >= 25:
+            frames.append(_detections([[x1, 50, x1 + 80, 300]], 0.8))
+        elif k < 15:
+            right = 220 - 4 * (k - 12)          # the edge of the person in front
+            frames.append(_detections([[x1, 75, right, 300]], 0.2))
+        else:
+            frames.append(_detections([], 0.8))
+    return frames
+
+
+@pytest.mark.parametrize('size_check', [True, False])
+def test_a_weak_sliver_of_a_hidden_person_does_not_cost_him_his_id(monkeypatch, size_check):
+    """The people_walk case: BYTETrack's second association would match the weak slivers
+    and pull the track into a small box that lags behind him, so that he gets a second id
+    when he reappears. Weak boxes that do not keep the track's confident size are not
+    matched: the track is lost while he is hidden, follows his course, and finds him again."""
+    if not size_check:
+        monkeypatch.setattr(tracking, 'WEAK_BOX_SIZE_RATIO', 0.01)
+    tracker = PersonTracker(0.4, track_buffer=30, match_iou=0.2, frame_rate=15,
+                            confirmation_frames=1)
+    reported = [list(tracker.update(frame).tracker_id) for frame in _occluded_walk()]
+    ids = {i for frame in reported for i in frame}
+    if size_check:
+        assert len(ids) == 1
+        assert all(frame == [] for frame in reported[12:25])   # not reported while hidden
+        assert all(len(frame) == 1 for frame in reported[25:])
+    else:
+        assert len(ids) == 2
+
+
+def test_a_weak_box_of_the_tracks_size_still_keeps_it_in_view():
+    tracker = PersonTracker(0.4, track_buffer=30, match_iou=0.2, frame_rate=15,
+                            confirmation_frames=1)
+    boxes = _walk(10)
+    shrunk = [[x1, y1 + 20, x2 - 10, y2] for x1, y1, x2, y2 in boxes]   # 88 % wide, 92 % high
+    confidences = [0.8] * 3 + [0.2] * 7
+    reported = [list(tracker.update(_detections([box], confidence)).tracker_id)
+                for box, confidence in zip(boxes[:3] + shrunk[3:], confidences)]
+    assert all(frame == reported[0] for frame in reported) and len(reported[0]) == 1
+
+
+def test_a_part_of_a_tracked_person_starts_no_track_of_its_own():
+    """NanoDet-m also reports a head or one side of a person as a weaker box inside the
+    person's: no track of its own. The same box outside the stronger one is a person."""
+    tracker = PersonTracker(0.3, track_buffer=30, match_iou=0.2, frame_rate=15,
+                            confirmation_frames=1)
+    person, head = [100, 50, 300, 450], [170, 40, 230, 120]   # 87 % inside
+    for _ in range(3):
+        detections = sv.Detections(xyxy=np.array([person, head], np.float32),
+                                   confidence=np.array([0.8, 0.4], np.float32),
+                                   class_id=np.zeros(2, int))
+        assert tracker.update(detections).xyxy.tolist() == [person]
+    apart = sv.Detections(xyxy=np.array([person, [400, 40, 460, 120]], np.float32),
+                          confidence=np.array([0.8, 0.4], np.float32), class_id=np.zeros(2, int))
+    assert len(tracker.update(apart)) == 2
+
+
+def test_tracks_match_detections_of_their_own_class_only():
+    tracker = PersonTracker(0.4, track_buffer=30, match_iou=0.2, frame_rate=15,
+                            confirmation_frames=1)
+    person = tracker.update(_detections([[100, 50, 180, 300]], 0.9))
+    same_place = sv.Detections(xyxy=np.array([[102, 50, 182, 300]], np.float32),
+                               confidence=np.array([0.9], np.float32), class_id=np.array([16]))
+    dog = tracker.update(same_place)
+    assert len(person) == 1 and len(dog) == 1
+    assert dog.tracker_id[0] != person.tracker_id[0]
 
 
 def test_locate_gives_exact_positions_for_known_boxes_and_nan_without_depth():

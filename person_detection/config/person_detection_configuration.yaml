@@ -20,20 +20,27 @@ person_detection:
     # COCO class names to detect and track, e.g. [person]; [all] for all 80. Can be set at run
     # time.
     targetClasses: [person]
-    # BYTETrack activation threshold: minimum confidence for the first association (a new track
-    # needs 0.1 more). Range 0.0 to 1.0.
-    trackThreshold: 0.4
-    # Frames a track may stay unmatched before it is removed. Range 1 to 10000.
+    # BYTETrack activation threshold: minimum confidence for a detection to start a track or
+    # to update one in the first association; weaker detections (from confidenceThreshold) only
+    # keep a track in view. Range 0.0 to 1.0.
+    trackThreshold: 0.3
+    # Consecutive frames in which a new track must be matched (by detections from
+    # trackThreshold up) before it gets an id and is published; one miss ends it, so a false
+    # detection in a frame or two never becomes a track. 1: at once. Range 1 to 30.
+    trackConfirmationFrames: 3
+    # Frames a track may stay unmatched before it is removed, counted at 30 fps (BYTETrack's
+    # convention): trackBuffer x frameRate / 30 camera frames. Range 1 to 10000.
     trackBuffer: 30
     # Minimum IoU between a track's predicted box and a detection for BYTETrack to match them
-    # (first association: IoU x confidence). Range 0.0 to 1.0.
+    # (first association; among such pairs it prefers IoU x confidence). Range 0.0 to 1.0.
     matchThreshold: 0.2
-    # Expected camera frame rate in fps; scales the track buffer. Range 1 to 240.
+    # Expected camera frame rate in fps; scales trackBuffer. Range 1 to 240.
     frameRate: 15
     # Detector model: a file name in the package models/ folder or an absolute path.
-    # person_detection_nanodet_m.onnx (embedded default, COCO-80) or the deliverable
+    # person_detection_nanodet_m_384x512.onnx (embedded default, COCO-80, the camera's 4:3),
+    # person_detection_nanodet_m.onnx (the same at 416x416) or the deliverable
     # person_detection_yolov11m.onnx (Ultralytics YOLO layout).
-    modelFile: person_detection_nanodet_m.onnx
+    modelFile: person_detection_nanodet_m_384x512.onnx
     # IoU above which non-maximum suppression merges two boxes of one class. Range 0.05 to 1.0.
     # Can be set at run time.
     nmsThreshold: 0.45

@@ -6,9 +6,7 @@ processed on the camera input's worker thread (newest pair only), so receiving n
 
 import time
 from collections import deque
-from pathlib import Path
 
-from ament_index_python.packages import get_package_share_directory
 from geometry_msgs.msg import Point
 from rclpy.node import Node
 from sensor_msgs.msg import Image
@@ -18,11 +16,11 @@ from dec_common.camera_input import RgbdFrame, RgbdInput, camera_topics
 from dec_common.detections_qos import DETECTIONS_QOS
 from dec_common.diagnostics import OK, WARN, DiagnosticsPublisher, percentiles
 from dec_common.models import resolve_model
-from dec_common.startup_error import StartupError
 from dec_common.onnx_sessions import DeviceError, used_providers
 from dec_common.parameters import declare_parameters, watch_live_parameters
+from dec_common.startup_error import StartupError
 from dec_interfaces.msg import PersonDetection
-from person_detection import debug_view
+from person_detection import debug_view, topics
 from person_detection.detectors import ModelError, class_ids_for, load_detector
 from person_detection.localization import locate
 from person_detection.person_detection_parameters import PARAMETERS
@@ -31,8 +29,9 @@ from person_detection.tracking import PersonTracker
 PACKAGE = 'person_detection'
 HOW_TO_GET_MODEL = ('the embedded default is provisioned by scripts/setup.sh (or '
                     '.venv/bin/python scripts/models/provision.py --only '
-                    'person_detection_nanodet_m); the deliverable person_detection_yolov11m.onnx '
-                    'is the robot\'s model, see the README "Models" section')
+                    'person_detection_nanodet_m_384x512); the deliverable '
+                    'person_detection_yolov11m.onnx is the robot\'s model, see the README '
+                    '"Models" section')
 # /diagnostics warns when a frame takes longer than a camera period at 15 fps
 SLOW_FRAME_S = 1.0 / 15
 
@@ -42,7 +41,6 @@ class PersonDetectionNode(Node):
     def __init__(self):
         super().__init__(PACKAGE)
         self.config = declare_parameters(self, PARAMETERS)
-        share = Path(get_package_share_directory(PACKAGE))
         model_path = resolve_model(PACKAGE, self.config.modelFile, 'modelFile', HOW_TO_GET_MODEL)
         try:
             self._detector = load_detector(model_path, self.config.inferenceThreads,
@@ -63,8 +61,9 @@ class PersonDetectionNode(Node):
             raise StartupError(f"parameter 'targetClasses': {error}") from None
         self._detector.warm_up()
         self._tracker = PersonTracker(self.config.trackThreshold, self.config.trackBuffer,
-                                      self.config.matchThreshold, self.config.frameRate)
-        self._publisher = self.create_publisher(PersonDetection, '/personDetection/data',
+                                      self.config.matchThreshold, self.config.frameRate,
+                                      self.config.trackConfirmationFrames)
+        self._publisher = self.create_publisher(PersonDetection, topics.DATA,
                                                 DETECTIONS_QOS)
         self._debug_publishers = None
         if self.config.verboseMode:
@@ -75,14 +74,13 @@ class PersonDetectionNode(Node):
         self._published = 0
         self._diagnostics = DiagnosticsPublisher(self, self._health,
                                                  hardware_id=f'{model_path.name} on {provider}')
-        topics = camera_topics(self.config.camera, self.config.useCompressed,
-                               share / 'data' / 'pepper_topics.yaml')
+        camera = camera_topics(self.config.camera, self.config.useCompressed)
         watch_live_parameters(self, PARAMETERS, self.config, self._apply_parameters)
         # subscriptions last: a subscribed node is a ready node
-        self._input = RgbdInput(self, topics, self._process, self.config.imageTimeout)
+        self._input = RgbdInput(self, camera, self._process, self.config.imageTimeout)
         self.get_logger().info(
             f'ready: {model_path.name} on {provider}, classes {self.config.targetClasses}, '
-            f'colour {topics.color}, depth {topics.depth}')
+            f'colour {camera.color}, depth {camera.depth}')
 
     def _apply_parameters(self, config, changes) -> None:
         if 'targetClasses' in changes:
@@ -95,8 +93,8 @@ class PersonDetectionNode(Node):
             self._create_debug_publishers()
 
     def _create_debug_publishers(self) -> None:
-        self._debug_publishers = (self.create_publisher(Image, '/personDetection/debug', 1),
-                                  self.create_publisher(Image, '/personDetection/depth_debug', 1))
+        self._debug_publishers = (self.create_publisher(Image, topics.DEBUG, 1),
+                                  self.create_publisher(Image, topics.DEPTH_DEBUG, 1))
 
     def _process(self, frame: RgbdFrame) -> None:
         detections = self._detector.detect(frame.color, self.config.confidenceThreshold,

@@ -24,25 +24,34 @@ PARAMETERS = (
     ParameterSpec('targetClasses', ['person'],
                   'COCO class names to detect and track, e.g. [person]; [all] for all 80.',
                   live=True),
-    ParameterSpec('trackThreshold', 0.4,
-                  'BYTETrack activation threshold: minimum confidence for the first association '
-                  '(a new track needs 0.1 more).',
+    ParameterSpec('trackThreshold', 0.3,
+                  'BYTETrack activation threshold: minimum confidence for a detection to start '
+                  'a track or to update one in the first association; weaker detections (from '
+                  'confidenceThreshold) only keep a track in view.',
                   minimum=0.0, maximum=1.0),
+    ParameterSpec('trackConfirmationFrames', 3,
+                  'Consecutive frames in which a new track must be matched (by detections from '
+                  'trackThreshold up) before it gets an id and is published; one miss ends it, '
+                  'so a false detection in a frame or two never becomes a track. 1: at once.',
+                  minimum=1, maximum=30),
     ParameterSpec('trackBuffer', 30,
-                  'Frames a track may stay unmatched before it is removed.',
+                  'Frames a track may stay unmatched before it is removed, counted at 30 fps '
+                  '(BYTETrack\'s convention): trackBuffer x frameRate / 30 camera frames.',
                   minimum=1, maximum=10000),
     ParameterSpec('matchThreshold', 0.2,
                   'Minimum IoU between a track\'s predicted box and a detection for BYTETrack to '
-                  'match them (first association: IoU x confidence).',
+                  'match them (first association; among such pairs it prefers IoU x '
+                  'confidence).',
                   minimum=0.0, maximum=1.0),
     ParameterSpec('frameRate', 15,
-                  'Expected camera frame rate in fps; scales the track buffer.',
+                  'Expected camera frame rate in fps; scales trackBuffer.',
                   minimum=1, maximum=240),
     # beyond Table 2
-    ParameterSpec('modelFile', 'person_detection_nanodet_m.onnx',
+    ParameterSpec('modelFile', 'person_detection_nanodet_m_384x512.onnx',
                   'Detector model: a file name in the package models/ folder or an absolute '
-                  'path. person_detection_nanodet_m.onnx (embedded default, COCO-80) or the '
-                  'deliverable person_detection_yolov11m.onnx (Ultralytics YOLO layout).'),
+                  'path. person_detection_nanodet_m_384x512.onnx (embedded default, COCO-80, '
+                  'the camera\'s 4:3), person_detection_nanodet_m.onnx (the same at 416x416) '
+                  'or the deliverable person_detection_yolov11m.onnx (Ultralytics YOLO layout).'),
     ParameterSpec('nmsThreshold', 0.45,
                   'IoU above which non-maximum suppression merges two boxes of one class.',
                   minimum=0.05, maximum=1.0, live=True),
