@@ -1,15 +1,18 @@
 """Person detectors on real images: the candidates side by side, all measured in one run.
 
     scripts/bench detectors [--candidates A,B ...] [--threads 2] [--video-frames N]
-                            [--track-threshold T]
+                            [--track-threshold T] [--confirmation-frames N]
 
 Real data only (scripts/dec_bags/real_people.py): photos that packages ship, with
 hand-checked person boxes, and the video_dev video of six people walking one at a time, each
 fitted into 640x480 as the camera would give it. Per candidate:
   - `photos_found`: per photo, people found / people present (+ detections matching nobody),
-    at the score where the node starts a track (trackThreshold + 0.1, BYTETrack's rule) and
-    at 0.3; found = a detection with IoU >= 0.5 against a hand-checked box, each box matched
-    once; `group_recall`, `group_recall_at_0.3`: over the photos of several people;
+    at the score where the node starts a track (trackThreshold) and at 0.3; found = a
+    detection with IoU >= 0.5 against a hand-checked box, each box matched once;
+    `group_recall`, `group_recall_at_0.3`: over the photos of several people;
+  - `photos_tracked`: per photo, people / boxes matching nobody that the node publishes with
+    a track id when the photo is its camera image for 1 s (15 frames, the tracker's
+    confirmation included); `group_recall_tracked` over the group photos;
   - `video_well_in_view`: the share of the frames with a person well in view in which the
     node would publish a person (detections from confidenceThreshold through the project's
     PersonTracker with the node's default parameters), `video_ids` the track ids it gives
@@ -43,6 +46,7 @@ from person_detection.tracking import PersonTracker
 MODELS = Path(__file__).resolve().parents[2] / 'person_detection' / 'models'
 DEFAULTS = {spec.name: spec.default for spec in PARAMETERS}
 LOW_SCORE = 0.3
+STILL_FRAMES = 15   # a photo held in front of the camera for 1 s
 NMS_IOU = DEFAULTS['nmsThreshold']
 
 
@@ -117,8 +121,16 @@ def main(argv=None):
                         help='the first N frames of the video only (default: all 1394)')
     parser.add_argument('--track-threshold', type=float, default=DEFAULTS['trackThreshold'],
                         help='the tracker\'s trackThreshold (default: the node\'s)')
+    parser.add_argument('--confirmation-frames', type=int,
+                        default=DEFAULTS['trackConfirmationFrames'],
+                        help='the tracker\'s trackConfirmationFrames (default: the node\'s)')
     args = parser.parse_args(argv)
-    new_track_score = round(args.track_threshold + 0.1, 3)
+    new_track_score = args.track_threshold
+
+    def tracker():
+        return PersonTracker(args.track_threshold, DEFAULTS['trackBuffer'],
+                             DEFAULTS['matchThreshold'], DEFAULTS['frameRate'],
+                             args.confirmation_frames)
     with tempfile.TemporaryDirectory(prefix='bench_detectors_') as folder:
         chosen = candidates(args.threads, Path(folder))   # sessions keep the models loaded
     if args.candidates:
@@ -130,6 +142,7 @@ def main(argv=None):
 
     photos = real_people.camera_photos()
     photo_results = {n: {} for n in detectors}
+    photo_tracked = {n: {} for n in detectors}
     for photo, (frame, truth) in photos.items():
         for name, detector in detectors.items():
             found = detector.detect(frame, lowest, filters[name], NMS_IOU)
@@ -138,10 +151,14 @@ def main(argv=None):
                     truth, found.xyxy[found.confidence >= score],
                     found.confidence[found.confidence >= score])
                 for score in (new_track_score, LOW_SCORE)}
+            still = tracker()
+            for _ in range(STILL_FRAMES):
+                tracked = still.update(
+                    found[found.confidence >= DEFAULTS['confidenceThreshold']])
+            photo_tracked[name][photo] = real_people.people_found(
+                truth, tracked.xyxy, tracked.confidence)
 
-    trackers = {n: PersonTracker(args.track_threshold, DEFAULTS['trackBuffer'],
-                                 DEFAULTS['matchThreshold'], DEFAULTS['frameRate'])
-                for n in detectors}
+    trackers = {n: tracker() for n in detectors}
     published = {n: [] for n in detectors}       # per frame: the track ids published
     latencies = {n: [] for n in detectors}
     for frame in real_people.video_frames(count=args.video_frames):
@@ -164,14 +181,21 @@ def main(argv=None):
         group_low = [results[p][f'{LOW_SCORE:g}'] for p in real_people.GROUP_PHOTOS
                      if p in results]
         present = sum(len(photos[p][1]) for p in real_people.GROUP_PHOTOS if p in photos)
+        group_tracked = [photo_tracked[name][p] for p in real_people.GROUP_PHOTOS
+                         if p in results]
         row = {
             'benchmark': 'detectors', 'candidate': name, 'threads': args.threads,
-        'track_threshold': args.track_threshold,
+            'track_threshold': args.track_threshold,
+            'confirmation_frames': args.confirmation_frames,
             'photos_found': {p: {s: f'{f}/{len(photos[p][1])} (+{x})' for s, (f, x) in r.items()}
                              for p, r in results.items()},
+            'photos_tracked': {p: f'{f}/{len(photos[p][1])} (+{x})'
+                               for p, (f, x) in photo_tracked[name].items()},
             'group_recall': round(sum(f for f, _ in group) / present, 3) if present else None,
             'group_recall_at_0.3': (round(sum(f for f, _ in group_low) / present, 3)
                                     if present else None),
+            'group_recall_tracked': (round(sum(f for f, _ in group_tracked) / present, 3)
+                                     if present else None),
             'video_frames': frames,
             'video_well_in_view': round(sum(1 for i, _p in well if ids[i]) / len(well), 3)
             if well else None,
@@ -181,8 +205,10 @@ def main(argv=None):
             'latency_p50_ms': round(statistics.median(latencies[name]), 1),
             'latency_p90_ms': round(float(np.percentile(latencies[name], 90)), 1),
         }
-        summary[name] = {k: row[k] for k in ('group_recall', 'video_well_in_view',
-                                              'video_ids', 'latency_p50_ms')}
+        summary[name] = {k: row[k] for k in ('group_recall', 'group_recall_tracked',
+                                              'video_well_in_view', 'video_ids',
+                                              'video_frames_empty_published',
+                                              'latency_p50_ms')}
         print(json.dumps(row), flush=True)
     print(json.dumps({'benchmark': 'detectors', 'summary': summary,
                       'new_track_score': new_track_score, 'missing': missing,

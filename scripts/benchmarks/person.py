@@ -45,7 +45,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from person_detection.detectors import load_detector
 
 MODEL = (Path(__file__).resolve().parents[2] / 'person_detection' / 'models' /
-         'person_detection_nanodet_m.onnx')
+         'person_detection_nanodet_m_384x512.onnx')
 
 
 def percentile(values, fraction):
