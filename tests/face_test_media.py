@@ -92,7 +92,8 @@ def turned_view(image: np.ndarray, mesh: np.ndarray, yaw_deg: float) -> np.ndarr
         src, dst = source[triangle].astype(np.float32), target[triangle, :2].astype(np.float32)
         x0, y0 = np.maximum(np.floor(dst.min(0)).astype(int), 0)
         x1, y1 = np.minimum(np.ceil(dst.max(0)).astype(int) + 1, (width, height))
-        if x1 <= x0 or y1 <= y0 or abs(np.cross(dst[1] - dst[0], dst[2] - dst[0])) < 1e-3:
+        (ax, ay), (bx, by) = dst[1] - dst[0], dst[2] - dst[0]
+        if x1 <= x0 or y1 <= y0 or abs(ax * by - ay * bx) < 1e-3:   # seen edge-on
             continue
         warp = cv2.getAffineTransform(src, dst - np.float32([x0, y0]))
         patch = cv2.warpAffine(image, warp, (x1 - x0, y1 - y0), flags=cv2.INTER_LINEAR,

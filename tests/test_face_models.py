@@ -252,6 +252,21 @@ def test_roll_follows_a_rotation_of_the_face(photo_poses, load, centre):
         assert not is_mutual_gaze(turned, 10.0)
 
 
+@pytest.mark.parametrize('load', [media.astronaut, media.grace_hopper])
+def test_a_face_re_rendered_turned_reads_the_side_it_was_turned_to(centerface, face_mesh, load):
+    image = load()
+    faces = centerface.detect(image)
+    crop = square_crop(image, faces.xyxy[0], CROP_MARGIN, CROP_SIZE,
+                       eye_line_angle_deg(faces.landmarks[0]))
+    mesh = face_mesh.mesh_in_image(crop)
+    for turn in (45, -45):
+        view = media.turned_view(image, mesh, turn)
+        (pose,) = face_mesh.estimate(view, centerface.detect(view))
+        # the models read about half of such a turn (only the face's texture turns)
+        assert np.sign(pose.yaw) == np.sign(turn) and abs(pose.yaw) > 10, (turn, pose)
+        assert not is_mutual_gaze(pose, 10.0)
+
+
 @pytest.mark.parametrize('upscale', [4, 2])
 def test_lfw_faces_read_level_on_average(centerface, face_mesh, upscale):
     # the pitch offset is LFW's mean at 100 px (upscale 4); at 50 px it is a check at another
