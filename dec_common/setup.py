@@ -10,6 +10,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', ['config/fastdds_profile.xml']),
+        ('share/' + package_name + '/data', ['data/pepper_topics.yaml']),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

@@ -13,7 +13,6 @@ setup(
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/launch', glob('launch/*')),
         ('share/' + package_name + '/config', glob('config/*')),
-        ('share/' + package_name + '/data', glob('data/*')),
         # provisioned or supplied models (git-ignored), installed when present at build time
         ('share/' + package_name + '/models', glob('models/*.onnx')),
     ],

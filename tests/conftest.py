@@ -16,6 +16,11 @@ import pytest
 WORKSPACE = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(WORKSPACE / 'scripts'))
 
+if os.environ.get('DEC_TESTS_WITHOUT_ROS') == '1':
+    # the ROS-free tier (scripts/test --unit): a test there that needs ROS fails to import
+    from without_ros import block_ros
+    block_ros()
+
 
 def _isolate_dds() -> None:
     # A domain per test session (pid-based, in the range below 233 that every RMW accepts).

@@ -2,7 +2,6 @@
 
 import math
 import threading
-from pathlib import Path
 
 import cv2
 import numpy as np
@@ -188,8 +187,7 @@ def test_a_frame_that_fails_in_processing_is_counted_and_the_next_ones_go_on(ros
     """An unexpected exception in a node's frame processing (injected here) neither ends
     the worker nor goes unnoticed: it is counted (a /diagnostics value) and later frames
     are processed."""
-    topics = camera_topics('realsense', False, Path(__file__).resolve().parents[1]
-                           / 'person_detection' / 'data' / 'pepper_topics.yaml')
+    topics = camera_topics('realsense', False)
     processed = []
 
     def on_frame(frame):

@@ -13,7 +13,8 @@ from pathlib import Path
 
 import pytest
 
-WORKSPACE = Path(__file__).resolve().parents[1]
+TESTS = Path(__file__).resolve().parent
+WORKSPACE = TESTS.parent
 PACKAGES = ('dec_common', 'person_detection', 'face_detection', 'speech_event', 'launch_all')
 
 SHELL_MODULES = {
@@ -27,11 +28,6 @@ SHELL_MODULES = {
     'launch_all': {'launch_all_application'},
 }
 
-# What a machine without ROS lacks: rclpy and every generated message package the nodes use.
-ROS_ONLY = ('rclpy', 'rcl_interfaces', 'builtin_interfaces', 'std_msgs', 'sensor_msgs',
-            'diagnostic_msgs', 'action_msgs', 'unique_identifier_msgs', 'dec_interfaces',
-            'naoqi_bridge_msgs', 'launch', 'launch_ros', 'rosidl_runtime_py')
-
 
 def core_modules():
     for package in PACKAGES:
@@ -40,17 +36,12 @@ def core_modules():
                 yield f'{package}.{path.stem}'
 
 
+# a fresh Python: nothing of ROS imported before the blocker
 _IMPORT_WITHOUT_ROS = textwrap.dedent('''
-    import importlib, importlib.abc, sys
-    BLOCKED = set(sys.argv[1].split(','))
-
-    class NoRos(importlib.abc.MetaPathFinder):
-        def find_spec(self, name, path=None, target=None):
-            if name.split('.')[0] in BLOCKED:
-                raise ImportError(f'{name} is not available (ROS blocked by the test)')
-            return None
-
-    sys.meta_path.insert(0, NoRos())
+    import importlib, sys
+    sys.path.insert(0, sys.argv[1])
+    from without_ros import block_ros
+    block_ros()
     failed = []
     for module in sys.argv[2:]:
         try:
@@ -66,7 +57,7 @@ def test_every_core_module_imports_with_ros_blocked():
     modules = list(core_modules())
     assert len(modules) > 40, modules
     result = subprocess.run(
-        [sys.executable, '-c', _IMPORT_WITHOUT_ROS, ','.join(ROS_ONLY), *modules],
+        [sys.executable, '-c', _IMPORT_WITHOUT_ROS, str(TESTS), *modules],
         capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, 'core modules that need ROS:\n' + result.stdout + result.stderr
 
@@ -74,10 +65,10 @@ def test_every_core_module_imports_with_ros_blocked():
 def test_the_blocker_catches_a_module_that_needs_ros():
     # the check itself: a shell module does fail under the blocker
     result = subprocess.run(
-        [sys.executable, '-c', _IMPORT_WITHOUT_ROS, ','.join(ROS_ONLY),
-         'dec_common.node_runner'], capture_output=True, text=True, timeout=120)
+        [sys.executable, '-c', _IMPORT_WITHOUT_ROS, str(TESTS), 'dec_common.node_runner'],
+        capture_output=True, text=True, timeout=120)
     assert result.returncode == 1
-    assert 'rclpy is not available' in result.stdout
+    assert 'rclpy is not available (ROS blocked' in result.stdout
 
 
 @pytest.mark.parametrize('package', PACKAGES)

@@ -2,8 +2,9 @@
 sensor-data QoS, approximate-time pairing, decoding and checks, and processing of the newest
 pair on a worker thread so the executor thread only receives.
 
-realsense and pepper select that camera's topics (the package's data/pepper_topics.yaml);
-any other value reads the RealSense topic names, as recorded bags do.
+realsense and pepper select that camera's topics (the robot's topics file,
+dec_common/data/pepper_topics.yaml, one copy for both vision nodes); any other value reads
+the RealSense topic names, as recorded bags do.
 """
 
 import time
@@ -13,6 +14,7 @@ from typing import Callable, Dict, Optional, Type
 
 import numpy as np
 import yaml
+from ament_index_python.packages import get_package_share_directory
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
@@ -29,6 +31,7 @@ from dec_common.stamps import stamp_ns
 # The synchroniser slop of spec D4.2.1: Pepper's two cameras are not synchronised.
 SLOP_S = {'realsense': 0.1, 'pepper': 5.0}
 WARNING_PERIOD_S = 5.0
+TOPICS_FILE = 'pepper_topics.yaml'
 
 
 @dataclass(frozen=True)
@@ -41,8 +44,12 @@ class CameraTopics:
     slop_s: float
 
 
-def camera_topics(camera: str, use_compressed: bool, topics_file: Path) -> CameraTopics:
-    """The topics a node reads for `camera`, from the package's topics file."""
+def camera_topics(camera: str, use_compressed: bool,
+                  topics_file: Optional[Path] = None) -> CameraTopics:
+    """The topics a node reads for `camera`, from the topics file (the installed one by
+    default)."""
+    if topics_file is None:
+        topics_file = Path(get_package_share_directory('dec_common')) / 'data' / TOPICS_FILE
     topics: Dict[str, str] = yaml.safe_load(Path(topics_file).read_text())
     if camera == 'pepper':
         # Pepper's depth camera has no compressedDepth stream (spec Table 2)

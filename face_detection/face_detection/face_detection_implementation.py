@@ -12,7 +12,6 @@ from pathlib import Path
 from typing import Sequence
 
 import numpy as np
-from ament_index_python.packages import get_package_share_directory
 from geometry_msgs.msg import Point
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
@@ -23,21 +22,21 @@ from dec_common.camera_input import WARNING_PERIOD_S, RgbdFrame, RgbdInput, came
 from dec_common.detections_qos import DETECTIONS_QOS
 from dec_common.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, percentiles
 from dec_common.models import resolve_model
-from dec_common.stamps import stamp_ns
-from dec_common.startup_error import StartupError
 from dec_common.onnx_sessions import DeviceError, used_providers
 from dec_common.parameters import declare_parameters, watch_live_parameters
+from dec_common.stamps import stamp_ns
+from dec_common.startup_error import StartupError
 from dec_interfaces.msg import FaceDetection, PersonDetection
-from face_detection import face_debug_view
+from face_detection import face_debug_view, topics
 from face_detection.face_detection_parameters import PARAMETERS
 from face_detection.face_detector import load_face_detector
 from face_detection.face_pipeline import Face, FacePipeline
 from face_detection.head_pose_estimator import load_head_pose_estimator
 from face_detection.model_files import ModelFileError, how_to_get
 from face_detection.person_tracks import PersonBoxes, PersonTracks
+from person_detection import topics as person_topics
 
 PACKAGE = 'face_detection'
-PERSON_TOPIC = '/personDetection/data'
 # Until person_detection's first answer, and for at most this long after start-up, a frame
 # waits for its answer even before DDS discovery has found person_detection (0.1 to 3 s here).
 PERSON_STARTUP_GRACE_S = 5.0
@@ -65,10 +64,10 @@ class FaceDetectionNode(Node):
         self._detector = detector
         self._pipeline = FacePipeline(detector, head_pose, self.config.sixdrepnetHeadposeAngle)
         self._pipeline.warm_up()
-        self._publisher = self.create_publisher(FaceDetection, '/faceDetection/data', 10)
+        self._publisher = self.create_publisher(FaceDetection, topics.DATA, 10)
         self._debug = None
         if self.config.verboseMode:
-            self._debug = self.create_publisher(Image, '/faceDetection/debug', 1)
+            self._debug = self.create_publisher(Image, topics.DEBUG, 1)
         self._latencies = deque(maxlen=300)   # receipt -> publish, seconds
         self.counts = {'published': 0, 'faces': 0, 'frames_without_persons': 0,
                        'bad_person_messages': 0}
@@ -80,20 +79,18 @@ class FaceDetectionNode(Node):
         if self.config.requirePersonDetection:
             self._persons = PersonTracks(
                 self.config.objectDetectionTimeout,
-                source_present=lambda: self.count_publishers(PERSON_TOPIC) > 0,
+                source_present=lambda: self.count_publishers(person_topics.DATA) > 0,
                 startup_grace_s=PERSON_STARTUP_GRACE_S)
-            self.create_subscription(PersonDetection, PERSON_TOPIC, self._on_persons,
+            self.create_subscription(PersonDetection, person_topics.DATA, self._on_persons,
                                      DETECTIONS_QOS,
                                      callback_group=MutuallyExclusiveCallbackGroup())
-        topics = camera_topics(self.config.camera, self.config.useCompressed,
-                               Path(get_package_share_directory(PACKAGE)) / 'data'
-                               / 'pepper_topics.yaml')
+        camera = camera_topics(self.config.camera, self.config.useCompressed)
         watch_live_parameters(self, PARAMETERS, self.config, self._apply_parameters)
-        self._input = RgbdInput(self, topics, self._process, self.config.imageTimeout)
+        self._input = RgbdInput(self, camera, self._process, self.config.imageTimeout)
         self.get_logger().info(
             f'ready: {detector.model_path.name} + {head_pose.model_path.name} on {provider}, '
-            f'colour {topics.color}, depth {topics.depth}, persons '
-            f'{PERSON_TOPIC if self._persons else "not used"}')
+            f'colour {camera.color}, depth {camera.depth}, persons '
+            f'{person_topics.DATA if self._persons else "not used"}')
 
     def _load_model(self, parameter: str, load):
         name = getattr(self.config, parameter)
@@ -111,14 +108,14 @@ class FaceDetectionNode(Node):
         if self._persons is not None:
             self._persons.timeout_s = config.objectDetectionTimeout
         if config.verboseMode and self._debug is None:
-            self._debug = self.create_publisher(Image, '/faceDetection/debug', 1)
+            self._debug = self.create_publisher(Image, topics.DEBUG, 1)
 
     def _on_persons(self, msg: PersonDetection) -> None:
         try:
             self._persons.add(person_boxes(msg))
         except ValueError as error:
             self.counts['bad_person_messages'] += 1
-            self.get_logger().warning(f'{PERSON_TOPIC}: {error}; message skipped',
+            self.get_logger().warning(f'{person_topics.DATA}: {error}; message skipped',
                                       throttle_duration_sec=WARNING_PERIOD_S)
 
     def _process(self, frame: RgbdFrame) -> None:

@@ -11,9 +11,9 @@ so they read the same topics.
 from dataclasses import dataclass
 from typing import Dict, List, Mapping, Sequence
 
-
 from dec_common.launch_support import (NAOQI_PORT, NodeLaunch, camera_driver, configured,
                                        parse_flag)
+from speech_event import topics as speech_topics
 
 
 @dataclass(frozen=True)
@@ -38,7 +38,7 @@ NODES_BY_NAME = {node.name: node for node in STACK_NODES}
 VISION_NODES = ('person_detection', 'face_detection')
 SPEECH_NODES = ('speech_recognition', 'speech_localization')
 DEFAULT_CAMERA = 'realsense'
-DEFAULT_AUDIO_TOPIC = '/naoqi_driver/audio'
+DEFAULT_AUDIO_TOPIC = speech_topics.MICROPHONE
 CONFIG_FILES = {'person_params': ('person_detection', 'person_detection_configuration.yaml'),
                 'face_params': ('face_detection', 'face_detection_configuration.yaml'),
                 'speech_params': ('speech_event', 'speech_event_configuration.yaml')}

@@ -10,6 +10,10 @@ playback.
 from dataclasses import dataclass, field
 from typing import Dict, Tuple, Union
 
+from face_detection import topics as face_topics
+from person_detection import topics as person_topics
+from speech_event import topics as speech_topics
+
 DIAGNOSTICS = {'/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray'}
 # what the vision nodes read with their packaged configuration (camera: realsense, raw)
 REALSENSE_COLOR = '/camera/color/image_raw'
@@ -34,38 +38,38 @@ class NodeSpec:
 NODES = {spec.name: spec for spec in (
     NodeSpec('person_detection', 'person_detection', 'person_detection',
              'person_detection_configuration.yaml',
-             outputs={'/personDetection/data': 'dec_interfaces/msg/PersonDetection',
-                      '/personDetection/debug': 'sensor_msgs/msg/Image',
-                      '/personDetection/depth_debug': 'sensor_msgs/msg/Image',
+             outputs={person_topics.DATA: 'dec_interfaces/msg/PersonDetection',
+                      person_topics.DEBUG: 'sensor_msgs/msg/Image',
+                      person_topics.DEPTH_DEBUG: 'sensor_msgs/msg/Image',
                       **DIAGNOSTICS},
              inputs=RGBD_INPUTS,
-             echoes={REALSENSE_COLOR: ('/personDetection/data',),
-                     REALSENSE_COLOR_JPEG: ('/personDetection/data',)}),
+             echoes={REALSENSE_COLOR: (person_topics.DATA,),
+                     REALSENSE_COLOR_JPEG: (person_topics.DATA,)}),
     NodeSpec('face_detection', 'face_detection', 'face_detection',
              'face_detection_configuration.yaml',
-             outputs={'/faceDetection/data': 'dec_interfaces/msg/FaceDetection',
-                      '/faceDetection/debug': 'sensor_msgs/msg/Image',
+             outputs={face_topics.DATA: 'dec_interfaces/msg/FaceDetection',
+                      face_topics.DEBUG: 'sensor_msgs/msg/Image',
                       **DIAGNOSTICS},
              inputs=RGBD_INPUTS,
-             echoes={REALSENSE_COLOR: ('/faceDetection/data',),
-                     REALSENSE_COLOR_JPEG: ('/faceDetection/data',)}),
+             echoes={REALSENSE_COLOR: (face_topics.DATA,),
+                     REALSENSE_COLOR_JPEG: (face_topics.DATA,)}),
     NodeSpec('speech_recognition', 'speech_event', 'speech_recognition',
              'speech_event_configuration.yaml',
-             outputs={'/speech_event/text': 'std_msgs/msg/String',
-                      '/speech_event/vad_speech_prob': 'std_msgs/msg/Float32',
+             outputs={speech_topics.TEXT: 'std_msgs/msg/String',
+                      speech_topics.VAD_PROBABILITY: 'std_msgs/msg/Float32',
                       **DIAGNOSTICS},
-             inputs=('/naoqi_driver/audio',)),
+             inputs=(speech_topics.MICROPHONE,)),
     NodeSpec('speech_localization', 'speech_event', 'speech_localization',
              'speech_event_configuration.yaml',
-             outputs={'/speech_localization/azimuth': 'std_msgs/msg/Float32',
-                      '/speech_localization/direction': 'geometry_msgs/msg/Vector3Stamped',
-                      '/speech_localization/confidence': 'std_msgs/msg/Float32',
-                      '/speech_localization/source_pose': 'geometry_msgs/msg/PoseStamped',
-                      '/speech_localization/visualization': 'visualization_msgs/msg/Marker',
+             outputs={speech_topics.AZIMUTH: 'std_msgs/msg/Float32',
+                      speech_topics.DIRECTION: 'geometry_msgs/msg/Vector3Stamped',
+                      speech_topics.CONFIDENCE: 'std_msgs/msg/Float32',
+                      speech_topics.SOURCE_POSE: 'geometry_msgs/msg/PoseStamped',
+                      speech_topics.VISUALIZATION: 'visualization_msgs/msg/Marker',
                       **DIAGNOSTICS},
-             inputs=('/naoqi_driver/audio',)),
+             inputs=(speech_topics.MICROPHONE,)),
     NodeSpec('audio_recorder', 'speech_event', 'audio_recorder',
-             'speech_event_configuration.yaml', outputs={}, inputs=('/naoqi_driver/audio',)),
+             'speech_event_configuration.yaml', outputs={}, inputs=(speech_topics.MICROPHONE,)),
 )}
 
 DEFAULT_NODES = ('person_detection', 'face_detection', 'speech_recognition',

@@ -1,4 +1,5 @@
-"""Counters of the speech_recognition node and their /diagnostics form (1 Hz).
+"""Counters of the speech_recognition node and their /diagnostics report (1 Hz, published by
+dec_common.diagnostics).
 
 The counters are cumulative; the published status adds the rates over the last period, so
 a monitor sees both "how much so far" and "what is happening now".
@@ -6,12 +7,9 @@ a monitor sees both "how much so far" and "what is happening now".
 
 import threading
 from dataclasses import dataclass, fields, replace
-from typing import List, Optional, Tuple
+from typing import Optional
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from std_msgs.msg import Header
-
-STATUS_NAME = 'speech_recognition: audio to text'
+from dec_common.diagnostics import OK, WARN, Report
 
 
 @dataclass
@@ -54,14 +52,14 @@ class RecognitionStats:
             return replace(self._counts)
 
 
-def diagnostic_array(now, counts: RecognitionCounts, previous: Optional[RecognitionCounts],
-                     period_s: float, enabled: bool, mode: str) -> DiagnosticArray:
-    """The status message; `previous` is the snapshot one period earlier."""
+def recognition_report(counts: RecognitionCounts, previous: Optional[RecognitionCounts],
+                       period_s: float, enabled: bool, mode: str) -> Report:
+    """Level, message and values; `previous` is the snapshot one period earlier."""
     previous = previous or RecognitionCounts()
     rate = {f.name: (getattr(counts, f.name) - getattr(previous, f.name)) / period_s
             for f in fields(RecognitionCounts)}
     level, message = _level(counts, previous, rate, enabled)
-    values: List[Tuple[str, str]] = [
+    values = dict([
         ('mode', mode),
         ('enabled', str(enabled).lower()),
         ('input messages per s', f"{rate['messages']:.1f}"),
@@ -79,20 +77,17 @@ def diagnostic_array(now, counts: RecognitionCounts, previous: Optional[Recognit
         ('transcription s (mean)',
          f'{counts.transcription_s / max(counts.segments_transcribed, 1):.3f}'),
         ('latency after segment end s (last)', f'{counts.last_latency_s:.3f}'),
-    ]
-    status = DiagnosticStatus(level=level, name=STATUS_NAME, message=message,
-                              hardware_id='pepper_microphones',
-                              values=[KeyValue(key=k, value=v) for k, v in values])
-    return DiagnosticArray(header=Header(stamp=now.to_msg()), status=[status])
+    ])
+    return level, message, values
 
 
 def _level(counts, previous, rate, enabled):
     if not enabled:
-        return DiagnosticStatus.OK, 'paused (/speech_event/set_enabled)'
+        return OK, 'paused (/speech_event/set_enabled)'
     if counts.bad_buffers > previous.bad_buffers:
-        return DiagnosticStatus.WARN, 'unusable audio buffers skipped'
+        return WARN, 'unusable audio buffers skipped'
     if rate['messages'] == 0:
-        return DiagnosticStatus.WARN, 'no audio'
+        return WARN, 'no audio'
     if counts.gaps > previous.gaps:
-        return DiagnosticStatus.WARN, 'gaps in the audio'
-    return DiagnosticStatus.OK, 'listening'
+        return WARN, 'gaps in the audio'
+    return OK, 'listening'

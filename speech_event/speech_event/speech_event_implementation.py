@@ -20,24 +20,25 @@ import time
 from dataclasses import replace
 from typing import Optional
 
-from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.node import Node
 from std_msgs.msg import Float32, String
 from std_srvs.srv import SetBool
 
-from dec_common.stamps import stamp_ns as message_stamp_ns
-from dec_common.startup_error import StartupError
+from dec_common.diagnostics import DiagnosticsPublisher
 from dec_common.parameters import declare_parameters, watch_live_parameters
 from dec_common.problem_log import ProblemLog
+from dec_common.stamps import stamp_ns as message_stamp_ns
+from dec_common.startup_error import StartupError
 from dec_interfaces.action import SpeechRecognition
 from naoqi_bridge_msgs.msg import AudioBuffer
 from speech_event import speech_recognition_setup as setup
+from speech_event import topics
 from speech_event.audio_input import AudioFormatError, decode_buffer
 from speech_event.audio_qos import audio_subscription_qos
 from speech_event.listen_goal import SPEECH, TRANSCRIBING, WAITING, ListenGoal
-from speech_event.recognition_diagnostics import RecognitionStats, diagnostic_array
+from speech_event.recognition_diagnostics import RecognitionStats, recognition_report
 from speech_event.segment_transcriber import SegmentTranscriber
 from speech_event.speech_event_parameters import SPEECH_RECOGNITION_PARAMETERS
 from speech_event.speech_front_end import SpeechFrontEnd
@@ -85,29 +86,27 @@ class SpeechRecognitionNode(Node):
         self._was_listening = False
         self._goal: Optional[ListenGoal] = None
 
-        self._probability_pub = self.create_publisher(Float32, '/speech_event/vad_speech_prob',
-                                                      10)
-        self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        control = MutuallyExclusiveCallbackGroup()
-        self.create_service(SetBool, '/speech_event/set_enabled', self._on_set_enabled,
-                            callback_group=control)
-        self.create_timer(DIAGNOSTICS_PERIOD_S, self._publish_diagnostics, callback_group=control)
+        self._probability_pub = self.create_publisher(Float32, topics.VAD_PROBABILITY, 10)
+        self.create_service(SetBool, topics.SET_ENABLED, self._on_set_enabled,
+                            callback_group=MutuallyExclusiveCallbackGroup())
+        self._diagnostics = DiagnosticsPublisher(self, self._health, DIAGNOSTICS_PERIOD_S,
+                                                 hardware_id='pepper_microphones')
         self._text_pub = None
         self._action_server = None
         if config.action_server:
             self._action_server = ActionServer(
-                self, SpeechRecognition, '/speech_recognition_action', self._execute,
+                self, SpeechRecognition, topics.RECOGNITION_ACTION, self._execute,
                 goal_callback=self._on_goal, cancel_callback=self._on_cancel,
                 callback_group=ReentrantCallbackGroup())
         else:
-            self._text_pub = self.create_publisher(String, '/speech_event/text', 10)
+            self._text_pub = self.create_publisher(String, topics.TEXT, 10)
         watch_live_parameters(self, SPEECH_RECOGNITION_PARAMETERS, config,
                               self._apply_parameters)
         # Last: the node counts as ready once it subscribes, models loaded and warmed up.
         self.create_subscription(AudioBuffer, config.microphone_topic, self._on_audio, AUDIO_QOS,
                                  callback_group=MutuallyExclusiveCallbackGroup())
-        mode = 'action server /speech_recognition_action' if config.action_server else \
-            'continuous, publishing /speech_event/text'
+        mode = f'action server {topics.RECOGNITION_ACTION}' if config.action_server else \
+            f'continuous, publishing {topics.TEXT}'
         notches = ', '.join(f'{f:.0f}' for f in sorted(denoiser.notch_hz)) if denoiser else ''
         self.get_logger().info(
             f'ready: {mode}; channel {config.channel} of {config.microphone_topic}; Whisper '
@@ -338,16 +337,16 @@ class SpeechRecognitionNode(Node):
 
     # --- /diagnostics ----------------------------------------------------------------------
 
-    def _publish_diagnostics(self) -> None:
+    def _health(self):
         cost = self._front_end.cost
         self._stats.set(vad_chunks=cost.chunks, vad_gated=cost.gated, vad_s=cost.seconds,
                         early_results_used=self._transcriber.early_results_used)
         counts = self._stats.snapshot()
         mode = 'action' if self.config.action_server else 'continuous'
-        self._diagnostics_pub.publish(diagnostic_array(
-            self.get_clock().now(), counts, self._previous_counts, DIAGNOSTICS_PERIOD_S,
-            self._enabled, mode))
+        report = recognition_report(counts, self._previous_counts, DIAGNOSTICS_PERIOD_S,
+                                    self._enabled, mode)
         self._previous_counts = counts
+        return report
 
 
 def _segment_number(event) -> int:

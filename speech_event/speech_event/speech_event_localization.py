@@ -28,6 +28,7 @@ from dec_common.parameters import declare_parameters, watch_live_parameters
 from dec_common.problem_log import ProblemLog
 from dec_common.stamps import stamp_ns
 from dec_common.startup_error import StartupError
+from speech_event import topics
 from speech_event.audio_input import (AudioChunk, AudioFormatError, AudioWindow,
                                       WindowScheduler, decode_buffer)
 from speech_event.audio_qos import audio_subscription_qos
@@ -76,14 +77,11 @@ class SpeechLocalizationNode(Node):
                                     name='speech-localization', combine=_keep_break)
 
         self._outputs = {
-            'azimuth': self.create_publisher(Float32, '/speech_localization/azimuth', 10),
-            'direction': self.create_publisher(Vector3Stamped,
-                                               '/speech_localization/direction', 10),
-            'confidence': self.create_publisher(Float32, '/speech_localization/confidence', 10),
-            'source_pose': self.create_publisher(PoseStamped,
-                                                 '/speech_localization/source_pose', 10),
-            'visualization': self.create_publisher(Marker,
-                                                   '/speech_localization/visualization', 10),
+            'azimuth': self.create_publisher(Float32, topics.AZIMUTH, 10),
+            'direction': self.create_publisher(Vector3Stamped, topics.DIRECTION, 10),
+            'confidence': self.create_publisher(Float32, topics.CONFIDENCE, 10),
+            'source_pose': self.create_publisher(PoseStamped, topics.SOURCE_POSE, 10),
+            'visualization': self.create_publisher(Marker, topics.VISUALIZATION, 10),
         }
         self._diagnostics = DiagnosticsPublisher(self, self._health, DIAGNOSTICS_PERIOD_S,
                                                  hardware_id='pepper_head_microphones')

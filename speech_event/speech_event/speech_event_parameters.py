@@ -4,9 +4,10 @@ config/speech_event_configuration.yaml mirrors these tables, one group per node 
 """
 
 from dec_common.parameter_spec import ParameterSpec
+from speech_event import topics
 
 _AUDIO_TOPIC = ParameterSpec(
-    'microphone_topic', '/naoqi_driver/audio',
+    'microphone_topic', topics.MICROPHONE,
     'Topic of the raw audio stream (naoqi_bridge_msgs/AudioBuffer).')
 
 SPEECH_RECOGNITION_PARAMETERS = (

@@ -1,2 +1,0 @@
-# Audio topic on the robot, key = sensor, value = topic.
-Microphone: /naoqi_driver/audio
