@@ -5,7 +5,6 @@ second goal, speech begun before the goal, pausing (cancelling while transcribin
 test_speech_recognition_cancel.py)."""
 
 import signal
-import threading
 
 import pytest
 from action_msgs.msg import GoalStatus

@@ -43,16 +43,15 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-import rclpy
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import CameraInfo, Image
 
 from dec_bags import rgbd_scene
 from dec_bags.node_registry import NODES
 from dec_bags.processes import default_params_file, start_node, stop_node
+from dec_bags.ros_io import spun_node
 from dec_common.image_codec import message_bytes
 from dec_interfaces.msg import FaceDetection
 from face_detection import face_mesh_head_pose
@@ -196,15 +195,15 @@ def run_node_on(bgr, depth, bare: BareInference, frames: int, fps: float, params
                 log_dir: Path) -> dict:
     """The node's latencies on `frames` copies of the frame, each frame preceded by one bare
     inference here, so that both see the same machine load."""
-    rclpy.init()
-    node = rclpy.create_node('face_benchmark')
-    driver = Driver(node)
-    driver.use_frame(bgr, depth)
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    spinner = threading.Thread(target=executor.spin, daemon=True)
-    spinner.start()
-    process = start_node(SPEC, [default_params_file(SPEC), params], log_dir)
+    with spun_node('face_benchmark') as node:
+        driver = Driver(node)
+        driver.use_frame(bgr, depth)
+        return _measure_node(node, driver, bare, frames, fps,
+                             start_node(SPEC, [default_params_file(SPEC), params], log_dir))
+
+
+def _measure_node(node, driver, bare: BareInference, frames: int, fps: float,
+                  process) -> dict:
     try:
         deadline = time.monotonic() + 60
         while min(driver.color.get_subscription_count(),
@@ -237,10 +236,6 @@ def run_node_on(bgr, depth, bare: BareInference, frames: int, fps: float, params
             time.sleep(0.05)
     finally:
         stop_node(process)
-        executor.shutdown()
-        spinner.join(timeout=5.0)
-        node.destroy_node()
-        rclpy.shutdown()
     return {'node_p50_ms': float(driver.health['latency_p50_s']) * 1000,
             'node_p95_ms': float(driver.health['latency_p95_s']) * 1000,
             'round_trip_p50_ms': statistics.median(driver.round_trips) * 1000,

@@ -26,22 +26,21 @@ import argparse
 import json
 import os
 import statistics
-import threading
 import time
 from pathlib import Path
 
 import numpy as np
-import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import CameraInfo, Image
 
 from dec_bags import rgbd_scene
 from dec_bags.node_registry import NODES
 from dec_bags.processes import default_params_file, start_node, stop_node
+from dec_bags.ros_io import spun_node
 from dec_common.image_codec import message_bytes
 from dec_interfaces.msg import PersonDetection
 from diagnostic_msgs.msg import DiagnosticArray
+from person_detection import topics as person_topics
 from person_detection.detectors import load_detector
 
 MODEL = (Path(__file__).resolve().parents[2] / 'person_detection' / 'models' /
@@ -109,68 +108,60 @@ def main(argv=None):
     # before and after the node's run, so that a drift of the machine's speed shows
     inference_before = bare_inference(frames, args.inference_threads, period)
 
-    rclpy.init()
-    node = rclpy.create_node('person_benchmark')
-    sent, answered, reported = {}, [], {}
+    with spun_node('person_benchmark') as node:
+        sent, answered, reported = {}, [], {}
 
-    def on_answer(msg):
-        key = (msg.header.stamp.sec, msg.header.stamp.nanosec)
-        if key in sent:
-            answered.append((time.monotonic(), time.monotonic() - sent[key]))
+        def on_answer(msg):
+            key = (msg.header.stamp.sec, msg.header.stamp.nanosec)
+            if key in sent:
+                answered.append((time.monotonic(), time.monotonic() - sent[key]))
 
-    def on_diagnostics(msg):
-        for status in msg.status:
-            if status.name == 'person_detection':
-                reported.update({kv.key: kv.value for kv in status.values},
-                                models_on=status.hardware_id)
-    node.create_subscription(PersonDetection, '/personDetection/data', on_answer, 100)
-    node.create_subscription(DiagnosticArray, '/diagnostics', on_diagnostics, 10)
-    color_pub = node.create_publisher(Image, '/camera/color/image_raw', qos_profile_sensor_data)
-    depth_pub = node.create_publisher(Image, '/camera/aligned_depth_to_color/image_raw',
-                                      qos_profile_sensor_data)
-    info_pub = node.create_publisher(CameraInfo, '/camera/color/camera_info', 10)
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    spinner = threading.Thread(target=executor.spin, daemon=True)
-    spinner.start()
+        def on_diagnostics(msg):
+            for status in msg.status:
+                if status.name == 'person_detection':
+                    reported.update({kv.key: kv.value for kv in status.values},
+                                    models_on=status.hardware_id)
+        node.create_subscription(PersonDetection, person_topics.DATA, on_answer, 100)
+        node.create_subscription(DiagnosticArray, '/diagnostics', on_diagnostics, 10)
+        color_pub = node.create_publisher(Image, '/camera/color/image_raw',
+                                          qos_profile_sensor_data)
+        depth_pub = node.create_publisher(Image, '/camera/aligned_depth_to_color/image_raw',
+                                          qos_profile_sensor_data)
+        info_pub = node.create_publisher(CameraInfo, '/camera/color/camera_info', 10)
 
-    spec = NODES['person_detection']
-    log_dir = Path('/tmp/person_benchmark_logs')
-    process = start_node(spec, [default_params_file(spec)], log_dir,
-                         ['-p', f'inferenceThreads:={args.inference_threads}'])
-    try:
-        deadline = time.monotonic() + 60
-        while color_pub.get_subscription_count() == 0 or node.count_publishers(
-                '/personDetection/data') == 0:
-            if time.monotonic() > deadline or process.popen.poll() is not None:
-                raise SystemExit(f'person_detection did not start; log {process.log_path}')
-            time.sleep(0.05)
-        messages = image_messages(frames)
-        info = CameraInfo(width=640, height=480,
-                          k=rgbd_scene.Intrinsics().K[0] + rgbd_scene.Intrinsics().K[1] +
-                          rgbd_scene.Intrinsics().K[2])
-        count = int(args.seconds * args.fps)
-        cpu_start, wall_start = cpu_seconds(process.popen.pid), time.monotonic()
-        for index in range(count):
-            color, depth = messages[index % len(messages)]
-            stamp = node.get_clock().now().to_msg()
-            for msg in (color, depth, info):
-                msg.header.stamp = stamp
-                msg.header.frame_id = 'camera_color_optical_frame'
-            sent[(stamp.sec, stamp.nanosec)] = time.monotonic()
-            info_pub.publish(info)
-            depth_pub.publish(depth)
-            color_pub.publish(color)
-            time.sleep(max(0.0, wall_start + (index + 1) * period - time.monotonic()))
-        time.sleep(1.5)   # the last answers and a /diagnostics report
-        elapsed = time.monotonic() - wall_start
-        cpu = (cpu_seconds(process.popen.pid) - cpu_start) / elapsed * 100
-    finally:
-        stop_node(process)
-        executor.shutdown()
-        spinner.join(5.0)
-        node.destroy_node()
-        rclpy.shutdown()
+        spec = NODES['person_detection']
+        log_dir = Path('/tmp/person_benchmark_logs')
+        process = start_node(spec, [default_params_file(spec)], log_dir,
+                             ['-p', f'inferenceThreads:={args.inference_threads}'])
+        try:
+            deadline = time.monotonic() + 60
+            while color_pub.get_subscription_count() == 0 or \
+                    node.count_publishers(person_topics.DATA) == 0:
+                if time.monotonic() > deadline or process.popen.poll() is not None:
+                    raise SystemExit(f'person_detection did not start; log {process.log_path}')
+                time.sleep(0.05)
+            messages = image_messages(frames)
+            info = CameraInfo(width=640, height=480,
+                              k=rgbd_scene.Intrinsics().K[0] + rgbd_scene.Intrinsics().K[1] +
+                              rgbd_scene.Intrinsics().K[2])
+            count = int(args.seconds * args.fps)
+            cpu_start, wall_start = cpu_seconds(process.popen.pid), time.monotonic()
+            for index in range(count):
+                color, depth = messages[index % len(messages)]
+                stamp = node.get_clock().now().to_msg()
+                for msg in (color, depth, info):
+                    msg.header.stamp = stamp
+                    msg.header.frame_id = 'camera_color_optical_frame'
+                sent[(stamp.sec, stamp.nanosec)] = time.monotonic()
+                info_pub.publish(info)
+                depth_pub.publish(depth)
+                color_pub.publish(color)
+                time.sleep(max(0.0, wall_start + (index + 1) * period - time.monotonic()))
+            time.sleep(1.5)   # the last answers and a /diagnostics report
+            elapsed = time.monotonic() - wall_start
+            cpu = (cpu_seconds(process.popen.pid) - cpu_start) / elapsed * 100
+        finally:
+            stop_node(process)
 
     inference_after = bare_inference(frames, args.inference_threads, period)
     inference_ms, back_to_back_ms = (

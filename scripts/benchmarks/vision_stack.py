@@ -19,16 +19,13 @@ import argparse
 import json
 import os
 import statistics
-import threading
 import time
 from pathlib import Path
-
-import rclpy
-from rclpy.executors import SingleThreadedExecutor
 
 from dec_bags.camera_feed import CameraFeed
 from dec_bags.node_registry import NODES
 from dec_bags.processes import default_params_file, start_node, stop_node
+from dec_bags.ros_io import spun_node
 from dec_interfaces.msg import FaceDetection, PersonDetection
 
 # answers still arriving after the last frame are waited for this long
@@ -102,24 +99,13 @@ def main(argv=None):
     args = parser.parse_args(argv)
     log_dir = Path('/tmp/vision_stack_benchmark_logs')
     log_dir.mkdir(parents=True, exist_ok=True)
-    rclpy.init()
-    node = rclpy.create_node('vision_stack_benchmark')
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    spinner = threading.Thread(target=executor.spin, daemon=True)
-    spinner.start()
     result = {'benchmark': 'vision_stack', 'fps': args.fps, 'seconds': args.seconds,
               'cpu_count': os.cpu_count(), 'params_files': [str(p) for p in args.params_file]}
-    try:
+    with spun_node('vision_stack_benchmark') as node:
         feed = CameraFeed(node, start=False)
         for phase, names in PHASES.items():
             result[phase] = run_phase(node, feed, names, args.seconds, args.fps, log_dir,
                                       args.params_file)
-    finally:
-        executor.shutdown()
-        spinner.join(timeout=5.0)
-        node.destroy_node()
-        rclpy.shutdown()
     print(json.dumps(result))
 
 

@@ -12,19 +12,16 @@ message on any failure.
 
 import argparse
 import sys
-import threading
 import time
 from pathlib import Path
-from typing import Dict, List, Sequence
-
-import rclpy
-from rclpy.executors import SingleThreadedExecutor
+from typing import Dict, List, Sequence, Tuple
 
 from dec_bags.node_registry import DEFAULT_NODES, DIAGNOSTICS, NODES, NodeSpec
 from dec_bags.player import BagPlayer, EchoTracker
 from dec_bags.processes import (NodeProcess, NodeProcessError, default_params_file,
                                 start_node, start_stack, stop_node)
 from dec_bags.recorder import BagRecorder
+from dec_bags.ros_io import spun_node
 
 
 class ReplayError(RuntimeError):
@@ -132,11 +129,18 @@ def run(args: argparse.Namespace) -> Dict[str, int]:
     log_dir = args.out.with_name(args.out.name + '.logs')
     outputs = {topic: msgtype for spec in args.node_specs
                for topic, msgtype in spec.outputs.items()}
-    rclpy.init()
-    node = rclpy.create_node('dec_replay')
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    spin_thread = threading.Thread(target=executor.spin, daemon=True)
+    with spun_node('dec_replay') as node:
+        exit_codes, counts = _play_and_record(node, args, log_dir, outputs)
+    failed = {name: code for name, code in exit_codes.items() if code != 0}
+    if failed:
+        details = '; '.join(f'{name} exited with code {code}' for name, code in failed.items())
+        raise ReplayError(f'{details}; logs in {log_dir}')
+    return counts
+
+
+def _play_and_record(node, args: argparse.Namespace, log_dir: Path,
+                     outputs: Dict[str, str]) -> Tuple[Dict[str, int], Dict[str, int]]:
+    """The nodes' exit codes, and the recorded message count per topic."""
     tracker = EchoTracker()
     processes: List[NodeProcess] = []
     recorder = player = None
@@ -151,7 +155,6 @@ def run(args: argparse.Namespace) -> Dict[str, int]:
                            lockstep_timeout=args.lockstep_timeout)
         record = dict(outputs, **(player.topics if args.record_inputs else {}))
         recorder = BagRecorder(node, args.out, record, on_message=tracker.notify)
-        spin_thread.start()
         if args.in_one_process:
             processes.append(start_stack(args.node_specs, args.params_file, log_dir))
         else:
@@ -179,16 +182,7 @@ def run(args: argparse.Namespace) -> Dict[str, int]:
             recorder.close()
         if player is not None:
             player.close()
-        executor.shutdown()
-        if spin_thread.is_alive():
-            spin_thread.join(timeout=60.0)   # destroying the node under a running spin crashes
-        node.destroy_node()
-        rclpy.shutdown()
-    failed = {name: code for name, code in exit_codes.items() if code != 0}
-    if failed:
-        details = '; '.join(f'{name} exited with code {code}' for name, code in failed.items())
-        raise ReplayError(f'{details}; logs in {log_dir}')
-    return dict(recorder.counts)
+    return exit_codes, dict(recorder.counts)
 
 
 def main(argv: Sequence[str] = None) -> int:

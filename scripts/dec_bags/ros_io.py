@@ -2,9 +2,40 @@
 
 import importlib
 import struct
-from typing import Optional, Tuple
+import threading
+from contextlib import contextmanager
+from typing import Iterator, Optional, Tuple
 
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+# Destroying a node under a spin that is still running crashes in rcl: the spin thread is
+# always joined first, for as long as a loaded machine may need.
+SPIN_JOIN_TIMEOUT_S = 60.0
+
+
+@contextmanager
+def spun_node(name: str) -> Iterator[Node]:
+    """rclpy initialised and a node spun on a background thread, for the tools and the
+    benchmarks; on exit the spin stops, then the node is destroyed and rclpy shut down."""
+    rclpy.init()
+    node = rclpy.create_node(name)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    spinner = threading.Thread(target=executor.spin, name=f'{name}-spin', daemon=True)
+    spinner.start()
+    try:
+        yield node
+    finally:
+        executor.shutdown()
+        spinner.join(timeout=SPIN_JOIN_TIMEOUT_S)
+        if spinner.is_alive():
+            raise RuntimeError(f'{name}: the spin thread did not stop within '
+                               f'{SPIN_JOIN_TIMEOUT_S:.0f} s')
+        node.destroy_node()
+        rclpy.shutdown()
 
 
 def message_class(msgtype: str):

@@ -12,20 +12,18 @@ import json
 import os
 import sys
 import tempfile
-import threading
 import time
 from pathlib import Path
 from typing import Optional, Sequence
 
-import rclpy
 from ament_index_python.packages import get_package_share_directory
-from rclpy.executors import SingleThreadedExecutor
 
 from dec_bags.generate import SCENARIOS, write_bag
 from dec_bags.node_registry import DEFAULT_NODES, NODES
 from dec_bags.player import BagPlayer
 from dec_bags.processes import default_params_file, start_stack, stop_node
 from dec_bags.replay import wait_until_ready
+from dec_bags.ros_io import spun_node
 
 CLOCK_TICKS = os.sysconf('SC_CLK_TCK')
 CRASH_MARKERS = ('Traceback (most recent call last)', 'Exception in callback')
@@ -48,12 +46,12 @@ def soak(minutes: float, work: Path, scenario: str = 'sample') -> dict:
     specs = [NODES[name] for name in DEFAULT_NODES]
     params = list(dict.fromkeys(default_params_file(spec) for spec in specs)) + [
         Path(get_package_share_directory('launch_all')) / 'config' / 'continuous_speech.yaml']
-    rclpy.init()
-    node = rclpy.create_node('dec_soak')
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    spinner = threading.Thread(target=executor.spin, daemon=True)
-    spinner.start()
+    with spun_node('dec_soak') as node:
+        return _soak_stack(node, bag, specs, params, minutes, work, scenario)
+
+
+def _soak_stack(node, bag: Path, specs, params, minutes: float, work: Path,
+                scenario: str) -> dict:
     process = start_stack(specs, params, work / 'logs')
     player = BagPlayer(node, bag, rate=1.0)
     try:
@@ -75,11 +73,6 @@ def soak(minutes: float, work: Path, scenario: str = 'sample') -> dict:
     finally:
         exit_code = stop_node(process)
         player.close()
-        executor.shutdown()
-        # a spin thread still waiting in rcl at interpreter exit aborts the process
-        spinner.join(5.0)
-        node.destroy_node()
-        rclpy.shutdown()
     log = process.log_path.read_text(errors='replace')
     return {'minutes': round(elapsed / 60, 2), 'loops': loops, 'scenario': scenario,
             'rss_warm_mb': round(warm_mb, 1), 'rss_final_mb': round(final_mb, 1),
