@@ -23,7 +23,7 @@ from face_detection.face_mesh_head_pose import (CROP_MARGIN, CROP_SIZE, TURNED_Y
                                                 FaceMeshHeadPose, combined_pose)
 from face_detection.landmark_head_pose import (LANDMARK_MODEL, LANDMARK_PITCH_OFFSET_DEG,
                                                pose_from_landmarks)
-from face_detection.model_files import ModelFileError
+from dec_common.onnx_sessions import ModelLoadError
 from face_detection.sixdrepnet_head_pose import SixDRepNetHeadPose
 
 CONFIDENCE = 0.5
@@ -382,7 +382,7 @@ def test_sixdrepnet_with_no_faces_runs_nothing(sixdrepnet):
 
 def test_a_missing_default_model_says_how_to_provision_it(tmp_path):
     missing = tmp_path / 'face_detection_centerface.onnx'
-    with pytest.raises(ModelFileError, match='not found') as error:
+    with pytest.raises(ModelLoadError, match='not found') as error:
         load_face_detector(missing, CONFIDENCE)
     assert str(missing) in str(error.value)
     assert 'scripts/models/provision.py --only face_detection_centerface' in str(error.value)
@@ -391,24 +391,24 @@ def test_a_missing_default_model_says_how_to_provision_it(tmp_path):
 def test_a_truncated_model_fails_clearly(tmp_path):
     truncated = tmp_path / 'face_detection_face_mesh.onnx'
     truncated.write_bytes(media.FACE_MESH.read_bytes()[:200_000])
-    with pytest.raises(ModelFileError, match='corrupt or truncated') as error:
+    with pytest.raises(ModelLoadError, match='corrupt or truncated') as error:
         load_head_pose_estimator(truncated)
     assert str(truncated) in str(error.value) and 'scripts/setup.sh' in str(error.value)
 
 
 def test_a_missing_robot_model_points_at_the_readme(tmp_path):
-    with pytest.raises(ModelFileError, match="robot's own models") as error:
+    with pytest.raises(ModelLoadError, match="robot's own models") as error:
         load_head_pose_estimator(tmp_path / 'face_detection_sixdrepnet360.onnx')
     assert 'face_detection/README.md' in str(error.value)
 
 
 def test_a_model_of_another_kind_is_refused_by_name(tmp_path):
     other = media.identity_graph(tmp_path / 'other.onnx')
-    with pytest.raises(ModelFileError, match='not a face detector'):
+    with pytest.raises(ModelLoadError, match='not a face detector'):
         load_face_detector(other, CONFIDENCE)
-    with pytest.raises(ModelFileError, match='not a head-pose model'):
+    with pytest.raises(ModelLoadError, match='not a head-pose model'):
         load_head_pose_estimator(other)
-    with pytest.raises(ModelFileError, match='not a head-pose model'):
+    with pytest.raises(ModelLoadError, match='not a head-pose model'):
         load_head_pose_estimator(media.CENTERFACE)
 
 

@@ -11,8 +11,9 @@ import supervision as sv
 from onnx import TensorProto, helper
 
 from dec_common.depth_sampling import Intrinsics
+from dec_common.onnx_sessions import ModelLoadError
 from face_test_media import astronaut, cameraman, grace_hopper
-from person_detection.detectors import (COCO_CLASSES, ModelError, class_ids_for, letterbox,
+from person_detection.detectors import (COCO_CLASSES, class_ids_for, letterbox,
                                         load_detector, nms_per_class)
 from person_detection import tracking
 from person_detection.localization import locate
@@ -118,9 +119,9 @@ def test_yolo11_layout_decodes_filters_and_maps_to_the_image(tmp_path):
 def test_a_broken_model_file_is_named(tmp_path):
     truncated = tmp_path / 'person_detection_nanodet_m.onnx'
     truncated.write_bytes(NANODET.read_bytes()[:100_000])
-    with pytest.raises(ModelError, match='does not load'):
+    with pytest.raises(ModelLoadError, match='does not load'):
         load_detector(truncated)
-    with pytest.raises(ModelError, match='not found'):
+    with pytest.raises(ModelLoadError, match='not found'):
         load_detector(tmp_path / 'missing.onnx')
 
 

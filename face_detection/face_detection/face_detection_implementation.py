@@ -22,7 +22,7 @@ from dec_common.camera_input import WARNING_PERIOD_S, RgbdFrame, RgbdInput, came
 from dec_common.detections_qos import DETECTIONS_QOS
 from dec_common.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, percentiles
 from dec_common.models import resolve_model
-from dec_common.onnx_sessions import DeviceError, used_providers
+from dec_common.onnx_sessions import DeviceError, ModelLoadError, used_providers
 from dec_common.parameters import declare_parameters, watch_live_parameters
 from dec_common.stamps import stamp_ns
 from dec_common.startup_error import StartupError
@@ -32,7 +32,7 @@ from face_detection.face_detection_parameters import PARAMETERS
 from face_detection.face_detector import load_face_detector
 from face_detection.face_pipeline import Face, FacePipeline
 from face_detection.head_pose_estimator import load_head_pose_estimator
-from face_detection.model_files import ModelFileError, how_to_get
+from face_detection.model_files import how_to_get
 from face_detection.person_tracks import PersonBoxes, PersonTracks
 from person_detection import topics as person_topics
 
@@ -97,10 +97,10 @@ class FaceDetectionNode(Node):
         path = resolve_model(PACKAGE, name, parameter, how_to_get(Path(name)))
         try:
             return load(path)
-        except ModelFileError as error:
-            raise StartupError(f"parameter '{parameter}': {error}") from None
-        except DeviceError as error:
+        except DeviceError as error:   # names its own parameter
             raise StartupError(str(error)) from None
+        except ModelLoadError as error:
+            raise StartupError(f"parameter '{parameter}': {error}") from None
 
     def _apply_parameters(self, config, _changes) -> None:
         self._detector.confidence_threshold = config.sixdrepnetConfidence

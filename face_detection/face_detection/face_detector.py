@@ -13,7 +13,8 @@ import numpy as np
 from face_detection.centerface_detector import CenterFaceDetector
 from face_detection.face_boxes import FaceBoxes
 from face_detection.goldyolo_detector import GoldYoloDetector
-from face_detection.model_files import ModelFileError, describe, open_session, signature
+from dec_common.onnx_sessions import ModelLoadError
+from face_detection.model_files import describe, open_session, signature
 
 
 class FaceDetector(Protocol):
@@ -34,7 +35,7 @@ def load_face_detector(path: Union[str, Path], confidence_threshold: float,
     for backend in (CenterFaceDetector, GoldYoloDetector):
         if backend.accepts(layout):
             return backend(session, Path(path), confidence_threshold)
-    raise ModelFileError(
+    raise ModelLoadError(
         f'model file {path} is not a face detector this node knows ({describe(layout)}); '
         'expected CenterFace (input [N,3,H,W], outputs heatmap, scale, offset, landmarks) or '
         'GoldYOLO (input [1,3,480,640], output rows [batch, class, x1, y1, x2, y2, score])')

@@ -13,7 +13,8 @@ import numpy as np
 from face_detection.face_boxes import FaceBoxes
 from face_detection.face_mesh_head_pose import FaceMeshHeadPose
 from face_detection.head_pose import HeadPose
-from face_detection.model_files import ModelFileError, describe, open_session, signature
+from dec_common.onnx_sessions import ModelLoadError
+from face_detection.model_files import describe, open_session, signature
 from face_detection.sixdrepnet_head_pose import SixDRepNetHeadPose
 
 
@@ -34,7 +35,7 @@ def load_head_pose_estimator(path: Union[str, Path], threads: int = 1, device: s
     for backend in (FaceMeshHeadPose, SixDRepNetHeadPose):
         if backend.accepts(layout):
             return backend(session, Path(path))
-    raise ModelFileError(
+    raise ModelLoadError(
         f'model file {path} is not a head-pose model this node knows ({describe(layout)}); '
         'expected the MediaPipe face mesh (input [1,192,192,3], 1404 landmark values) or '
         'SixDRepNet360 (input "input" [N,3,224,224], output [N,3] yaw, pitch, roll)')

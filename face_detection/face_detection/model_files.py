@@ -15,10 +15,6 @@ from dec_common import onnx_sessions
 DELIVERABLE_MODELS = ('face_detection_goldYOLO.onnx', 'face_detection_sixdrepnet360.onnx')
 
 
-class ModelFileError(Exception):
-    """A model file is missing, truncated or not the model the code expects."""
-
-
 def how_to_get(path: Path) -> str:
     """What to do about a missing or broken model file."""
     if path.name in DELIVERABLE_MODELS:
@@ -32,14 +28,15 @@ def how_to_get(path: Path) -> str:
 def open_session(path: Union[str, Path], threads: int = 1, device: str = 'cpu',
                  allow_fallback: bool = True) -> onnxruntime.InferenceSession:
     """An onnxruntime session on `path` (see dec_common.onnx_sessions for `device`);
-    ModelFileError when the file is unusable, DeviceError when the device cannot be had."""
+    ModelLoadError, saying how to get the file, when it is unusable; DeviceError when the
+    device cannot be had."""
     path = Path(path)
     try:
         return onnx_sessions.open_session(path, threads, device, allow_fallback)
     except onnx_sessions.DeviceError:
         raise   # names its own parameter
     except onnx_sessions.ModelLoadError as error:
-        raise ModelFileError(f'{error}; {how_to_get(path)}') from None
+        raise onnx_sessions.ModelLoadError(f'{error}; {how_to_get(path)}') from None
 
 
 Signature = Tuple[Dict[str, List], Dict[str, List]]

@@ -24,7 +24,7 @@ import numpy as np
 import onnxruntime
 import supervision as sv
 
-from dec_common import onnx_sessions
+from dec_common.onnx_sessions import ModelLoadError, open_session
 
 COCO_CLASSES = (
     'person', 'bicycle', 'car', 'motorcycle', 'airplane', 'bus', 'train', 'truck', 'boat',
@@ -46,10 +46,6 @@ CENTERNET_TOP = [100, 6]
 MOVENET_OUTPUT = [6, 56]
 # (height, width): multiples of 32 near the 4:3 camera frame; measured in scripts/bench detectors
 MOVENET_INPUT = (256, 320)
-
-
-class ModelError(RuntimeError):
-    """A model file that is missing, unreadable or of an unknown layout."""
 
 
 @dataclass(frozen=True)
@@ -127,18 +123,6 @@ def _rows_reaching(scores: np.ndarray, threshold: float) -> np.ndarray:
     One comparison over all scores, much faster than a per-row max (numpy reduces short
     rows slowly: 0.27 ms against 0.04 ms for NanoDet's 2704 x 80)."""
     return np.unique(np.flatnonzero(scores.ravel() >= threshold) // scores.shape[1])
-
-
-def load_session(path: Path, threads: int = 0, device: str = 'cpu',
-                 allow_fallback: bool = True) -> onnxruntime.InferenceSession:
-    """An ONNX Runtime session on `device` (dec_common.onnx_sessions); a missing or broken
-    file raises ModelError naming it, a device that cannot be had DeviceError."""
-    try:
-        return onnx_sessions.open_session(path, threads, device, allow_fallback)
-    except onnx_sessions.DeviceError:
-        raise   # names its own parameter
-    except onnx_sessions.ModelLoadError as error:
-        raise ModelError(str(error)) from None
 
 
 class Detector:
@@ -286,7 +270,7 @@ class MoveNetMultiPoseDetector(Detector):
 def load_detector(path: Path, threads: int = 0, device: str = 'cpu',
                   allow_fallback: bool = True) -> Detector:
     """The detector for the model file at `path` on `device`, chosen by its output layout."""
-    session = load_session(path, threads, device, allow_fallback)
+    session = open_session(path, threads, device, allow_fallback)
     outputs = session.get_outputs()
     if len(outputs) == 1 and outputs[0].shape[1:] == MOVENET_OUTPUT:
         return MoveNetMultiPoseDetector(session, ('person',), MOVENET_INPUT)
@@ -295,12 +279,12 @@ def load_detector(path: Path, threads: int = 0, device: str = 'cpu',
     if len(outputs) == 1 and len(outputs[0].shape) == 3:
         names = session.get_modelmeta().custom_metadata_map.get('names')
         if names is None:
-            raise ModelError(f'{path}: a YOLO-layout model without class names in its '
+            raise ModelLoadError(f'{path}: a YOLO-layout model without class names in its '
                              f'metadata (names); export it with Ultralytics')
         class_map = ast.literal_eval(names)
         return YoloDetector(session, [class_map[i] for i in sorted(class_map)])
     if len(outputs) == 2 * len(NANODET_STRIDES):
         return NanoDetDetector(session, COCO_CLASSES)
-    raise ModelError(f'{path}: unknown detector layout (outputs '
+    raise ModelLoadError(f'{path}: unknown detector layout (outputs '
                      f'{[(o.name, o.shape) for o in outputs]}); expected an Ultralytics YOLO '
                      f'export or NanoDet-m')

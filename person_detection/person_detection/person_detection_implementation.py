@@ -16,12 +16,12 @@ from dec_common.camera_input import RgbdFrame, RgbdInput, camera_topics
 from dec_common.detections_qos import DETECTIONS_QOS
 from dec_common.diagnostics import OK, WARN, DiagnosticsPublisher, percentiles
 from dec_common.models import resolve_model
-from dec_common.onnx_sessions import DeviceError, used_providers
+from dec_common.onnx_sessions import DeviceError, ModelLoadError, used_providers
 from dec_common.parameters import declare_parameters, watch_live_parameters
 from dec_common.startup_error import StartupError
 from dec_interfaces.msg import PersonDetection
 from person_detection import debug_view, topics
-from person_detection.detectors import ModelError, class_ids_for, load_detector
+from person_detection.detectors import class_ids_for, load_detector
 from person_detection.localization import locate
 from person_detection.person_detection_parameters import PARAMETERS
 from person_detection.tracking import PersonTracker
@@ -46,10 +46,10 @@ class PersonDetectionNode(Node):
             self._detector = load_detector(model_path, self.config.inferenceThreads,
                                            self.config.inferenceDevice,
                                            self.config.allowDeviceFallback)
-        except ModelError as error:
-            raise StartupError(f"parameter 'modelFile': {error}; {HOW_TO_GET_MODEL}") from None
-        except DeviceError as error:
+        except DeviceError as error:   # names its own parameter
             raise StartupError(str(error)) from None
+        except ModelLoadError as error:
+            raise StartupError(f"parameter 'modelFile': {error}; {HOW_TO_GET_MODEL}") from None
         provider, device_warning = used_providers(self.config.inferenceDevice,
                                                   (self._detector.session,))
         if device_warning:

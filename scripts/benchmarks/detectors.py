@@ -38,8 +38,9 @@ import numpy as np
 import supervision as sv
 
 from dec_bags import real_people
-from person_detection.detectors import (COCO_CLASSES, Detector, ModelError, NanoDetDetector,
-                                        load_detector, load_session, nms_per_class)
+from dec_common.onnx_sessions import ModelLoadError, open_session
+from person_detection.detectors import (COCO_CLASSES, Detector, NanoDetDetector, load_detector,
+                                        nms_per_class)
 from person_detection.person_detection_parameters import PARAMETERS
 from person_detection.tracking import PersonTracker
 
@@ -57,7 +58,7 @@ def nanodet_at(height: int, width: int, threads: int, folder: Path) -> Detector:
     subprocess.run([sys.executable, str(Path(__file__).resolve().parents[1] / 'models' /
                                         'free_input_dims.py'), str(source), str(target),
                     '1', '3', str(height), str(width)], check=True)
-    return NanoDetDetector(load_session(target, threads), COCO_CLASSES)
+    return NanoDetDetector(open_session(target, threads), COCO_CLASSES)
 
 
 class Tiled:
@@ -87,7 +88,7 @@ def candidates(threads: int, folder: Path):
     def provisioned(entry):
         try:
             return load_detector(MODELS / f'{entry}.onnx', threads), ''
-        except ModelError as error:
+        except ModelLoadError as error:
             return None, (f'{error}; .venv/bin/python scripts/models/provision.py --only '
                           f'{entry}')
     # NanoDet-m at its training size 416x416 (the previous default) and at larger inputs,
