@@ -28,6 +28,11 @@ export FASTDDS_DEFAULT_PROFILES_FILE="${FASTDDS_DEFAULT_PROFILES_FILE:-$_dec_roo
 # the bag and test tooling under scripts/
 export PYTHONPATH="$_dec_root/scripts${PYTHONPATH:+:$PYTHONPATH}"
 export DEC_WORKSPACE="$_dec_root"
+# a private, localhost-only DDS domain for what this shell starts next: no other ROS graph on
+# the machine or network reaches it, and it disturbs none (dec_bags.dds_isolation in Python)
+dec_private_domain() {
+  export ROS_DOMAIN_ID=$((150 + $$ % 80)) ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_LOCALHOST_ONLY=1
+}
 
 [ "$_dec_nounset" = 1 ] && set -u
 unset _dec_root _dec_ros _dec_nounset

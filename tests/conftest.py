@@ -21,17 +21,11 @@ if os.environ.get('DEC_TESTS_WITHOUT_ROS') == '1':
     from without_ros import block_ros
     block_ros()
 
+from dec_bags.dds_isolation import isolate_dds  # noqa: E402 (after the blocker)
 
-def _isolate_dds() -> None:
-    # A domain per test session (pid-based, in the range below 233 that every RMW accepts).
-    os.environ['ROS_DOMAIN_ID'] = str(100 + os.getpid() % 100)
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'   # Kilted
-    os.environ['ROS_LOCALHOST_ONLY'] = '1'                      # Humble
-    os.environ['ROS_PYTHON_CHECK_FIELDS'] = '1'                 # Humble always checks
-    os.environ['PYTHONUNBUFFERED'] = '1'
-
-
-_isolate_dds()
+isolate_dds()   # a domain per test session, localhost only
+os.environ['ROS_PYTHON_CHECK_FIELDS'] = '1'                 # Humble always checks
+os.environ['PYTHONUNBUFFERED'] = '1'
 
 
 def _fan_recording_present() -> bool:

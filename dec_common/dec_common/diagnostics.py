@@ -6,6 +6,8 @@ from typing import Callable, Dict, Iterable, Tuple
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 
+from dec_common.percentile import percentile
+
 OK, WARN, ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR
 Report = Tuple[bytes, str, Dict[str, object]]   # level, message, values
 
@@ -42,4 +44,4 @@ def percentiles(samples: Iterable[float]) -> Tuple[float, float]:
     ordered = sorted(samples)
     if not ordered:
         return 0.0, 0.0
-    return statistics.median(ordered), ordered[int(0.95 * (len(ordered) - 1))]
+    return statistics.median(ordered), percentile(ordered, 0.95)

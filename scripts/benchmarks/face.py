@@ -53,6 +53,7 @@ from dec_bags.node_registry import NODES
 from dec_bags.processes import default_params_file, start_node, stop_node
 from dec_bags.ros_io import spun_node
 from dec_common.image_codec import message_bytes
+from dec_common.percentile import percentile
 from dec_interfaces.msg import FaceDetection
 from face_detection import face_mesh_head_pose
 from face_detection.face_crops import eye_line_angle_deg, square_crop
@@ -88,11 +89,6 @@ def scene_frame(placements):
               for index, (photo, column, depth) in enumerate(placements)]
     frame = next(rgbd_scene.render(rgbd_scene.RgbdScenario(actors)))
     return frame.rgb[:, :, ::-1].copy(), frame.depth
-
-
-def percentile(values, fraction):
-    ordered = sorted(values)
-    return ordered[int(fraction * (len(ordered) - 1))] if ordered else float('nan')
 
 
 class BareInference:

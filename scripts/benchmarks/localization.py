@@ -39,6 +39,7 @@ import pyroomacoustics as pra
 import yaml
 
 from dec_bags import audio_scene
+from dec_bags.dds_isolation import private_domain
 from dec_bags.generate import BagScenario, write_bag
 from dec_bags.typestore import typestore
 from dec_common.stamps import stamp_ns
@@ -137,8 +138,7 @@ def replayed_estimates(bag: Path, out: Path):
          '--nodes', 'speech_localization', '--params-file', str(CONFIG), '--rate', '1',
          '--settle', '2'], capture_output=True, text=True, timeout=300,
         # a private localhost domain: no other ROS graph on the machine mixes in
-        env=dict(os.environ, ROS_DOMAIN_ID=str(100 + os.getpid() % 100),
-                 ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_LOCALHOST_ONLY='1'))
+        env=dict(os.environ, **private_domain()))
     if result.returncode:
         raise RuntimeError(result.stdout + result.stderr)
     directions, azimuths, diagnostics = [], [], {}

@@ -26,6 +26,7 @@ from dec_bags.camera_feed import CameraFeed
 from dec_bags.node_registry import NODES
 from dec_bags.processes import default_params_file, start_node, stop_node
 from dec_bags.ros_io import spun_node
+from dec_common.percentile import percentile
 from dec_interfaces.msg import FaceDetection, PersonDetection
 
 # answers still arriving after the last frame are waited for this long
@@ -39,11 +40,6 @@ PHASES = {'person_alone': ('person_detection',), 'face_alone': ('face_detection'
 def cpu_seconds(pid):
     fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
-
-
-def percentile(values, fraction):
-    ordered = sorted(values)
-    return ordered[int(fraction * (len(ordered) - 1))] if ordered else float('nan')
 
 
 def run_phase(node, feed, names, seconds, fps, log_dir, extra_params):
