@@ -7,7 +7,7 @@ import signal
 import pytest
 
 from conftest import WORKSPACE, log_text, wait_for
-from dec_bags.node_registry import LAUNCH_ALL, NODES
+from launch_all.nodes import LAUNCH_ALL, NODES
 from dec_bags.processes import executable_path
 from dec_bags.replay import is_ready
 from launch_all.launch_all_application import node_arguments

@@ -8,32 +8,15 @@ launch argument, else the person_detection configuration's; both vision nodes ar
 so they read the same topics.
 """
 
-from dataclasses import dataclass
 from typing import Dict, List, Mapping, Sequence
 
 from dec_common.launch_support import (NAOQI_PORT, NodeLaunch, camera_driver, configured,
                                        parse_flag)
+from launch_all.nodes import DEFAULT_NODES, NODES, NodeSpec
 from speech_event import topics as speech_topics
 
 
-@dataclass(frozen=True)
-class StackNode:
-    name: str
-    package: str
-    params_argument: str      # the launch argument naming its parameters file
-    node_class: str           # 'module:Class', for the in-one-process stack
-
-
-STACK_NODES = (
-    StackNode('person_detection', 'person_detection', 'person_params',
-              'person_detection.person_detection_implementation:PersonDetectionNode'),
-    StackNode('face_detection', 'face_detection', 'face_params',
-              'face_detection.face_detection_implementation:FaceDetectionNode'),
-    StackNode('speech_recognition', 'speech_event', 'speech_params',
-              'speech_event.speech_event_implementation:SpeechRecognitionNode'),
-    StackNode('speech_localization', 'speech_event', 'speech_params',
-              'speech_event.speech_event_localization:SpeechLocalizationNode'),
-)
+STACK_NODES = tuple(NODES[name] for name in DEFAULT_NODES)
 NODES_BY_NAME = {node.name: node for node in STACK_NODES}
 VISION_NODES = ('person_detection', 'face_detection')
 SPEECH_NODES = ('speech_recognition', 'speech_localization')
@@ -44,7 +27,7 @@ CONFIG_FILES = {'person_params': ('person_detection', 'person_detection_configur
                 'speech_params': ('speech_event', 'speech_event_configuration.yaml')}
 
 
-def chosen_nodes(names: str) -> List[StackNode]:
+def chosen_nodes(names: str) -> List[NodeSpec]:
     """The stack's nodes named in a comma-separated list, in start order; 'all' for all."""
     wanted = [name.strip() for name in names.split(',') if name.strip()]
     if wanted == ['all']:
@@ -67,7 +50,7 @@ def microphone_topic(speech_params: Sequence[str]) -> str:
     return topics.pop()
 
 
-def stack_plan(params_files: Mapping[str, Sequence[str]], nodes: Sequence[StackNode] = STACK_NODES,
+def stack_plan(params_files: Mapping[str, Sequence[str]], nodes: Sequence[NodeSpec] = STACK_NODES,
                camera: str = '', launch_camera: str = 'true', audio_topic: str = '',
                robot_ip: str = '', robot_port: int = NAOQI_PORT,
                network_interface: str = 'eth0') -> List[NodeLaunch]:

@@ -24,7 +24,7 @@ import onnxruntime
 import yaml
 
 from dec_bags import rgbd_scene
-from dec_bags.node_registry import NODES
+from launch_all.nodes import NODES
 from dec_bags.processes import default_params_file
 from dec_common.onnx_sessions import CUDA
 from face_detection.face_detector import load_face_detector

@@ -1,4 +1,7 @@
-"""What replay needs to know of each node: how to start it, what it reads and writes.
+"""Every node of the workspace, described once: how to start it (package, executable, its
+parameters file and the launch argument that names one, its class for the in-one-process
+stack) and what it reads and writes. The launch files, launch_all's in-one-process stack,
+the bag tools (replay, soak), the benchmarks and the tests all read it from here.
 
 `inputs` are the topics a node subscribes once it is ready (nodes create their
 subscriptions last, after their models are loaded); an entry that is a tuple is satisfied by
@@ -33,6 +36,9 @@ class NodeSpec:
     outputs: Dict[str, str]
     inputs: Tuple[Union[str, Tuple[str, ...]], ...] = ()
     echoes: Dict[str, Tuple[str, ...]] = field(default_factory=dict)
+    # in the whole stack: the launch argument naming its parameters file, and 'module:Class'
+    params_argument: str = ''
+    node_class: str = ''
 
 
 NODES = {spec.name: spec for spec in (
@@ -44,7 +50,9 @@ NODES = {spec.name: spec for spec in (
                       **DIAGNOSTICS},
              inputs=RGBD_INPUTS,
              echoes={REALSENSE_COLOR: (person_topics.DATA,),
-                     REALSENSE_COLOR_JPEG: (person_topics.DATA,)}),
+                     REALSENSE_COLOR_JPEG: (person_topics.DATA,)},
+             params_argument='person_params',
+             node_class='person_detection.person_detection_implementation:PersonDetectionNode'),
     NodeSpec('face_detection', 'face_detection', 'face_detection',
              'face_detection_configuration.yaml',
              outputs={face_topics.DATA: 'dec_interfaces/msg/FaceDetection',
@@ -52,13 +60,16 @@ NODES = {spec.name: spec for spec in (
                       **DIAGNOSTICS},
              inputs=RGBD_INPUTS,
              echoes={REALSENSE_COLOR: (face_topics.DATA,),
-                     REALSENSE_COLOR_JPEG: (face_topics.DATA,)}),
+                     REALSENSE_COLOR_JPEG: (face_topics.DATA,)},
+             params_argument='face_params',
+             node_class='face_detection.face_detection_implementation:FaceDetectionNode'),
     NodeSpec('speech_recognition', 'speech_event', 'speech_recognition',
              'speech_event_configuration.yaml',
              outputs={speech_topics.TEXT: 'std_msgs/msg/String',
                       speech_topics.VAD_PROBABILITY: 'std_msgs/msg/Float32',
                       **DIAGNOSTICS},
-             inputs=(speech_topics.MICROPHONE,)),
+             inputs=(speech_topics.MICROPHONE,), params_argument='speech_params',
+             node_class='speech_event.speech_event_implementation:SpeechRecognitionNode'),
     NodeSpec('speech_localization', 'speech_event', 'speech_localization',
              'speech_event_configuration.yaml',
              outputs={speech_topics.AZIMUTH: 'std_msgs/msg/Float32',
@@ -67,7 +78,8 @@ NODES = {spec.name: spec for spec in (
                       speech_topics.SOURCE_POSE: 'geometry_msgs/msg/PoseStamped',
                       speech_topics.VISUALIZATION: 'visualization_msgs/msg/Marker',
                       **DIAGNOSTICS},
-             inputs=(speech_topics.MICROPHONE,)),
+             inputs=(speech_topics.MICROPHONE,), params_argument='speech_params',
+             node_class='speech_event.speech_event_localization:SpeechLocalizationNode'),
     NodeSpec('audio_recorder', 'speech_event', 'audio_recorder',
              'speech_event_configuration.yaml', outputs={}, inputs=(speech_topics.MICROPHONE,)),
 )}
