@@ -96,6 +96,28 @@ def test_a_lone_blip_is_discarded_under_its_utterance_number():
     assert events[1].number == 1
 
 
+def test_a_blip_is_discarded_only_once_the_pause_is_over():
+    # the segmenter drops it after 400 ms of silence; the joiner waits out its 700 ms
+    events, joiner = run(quiet(0.5) + speech(0.1) + quiet(0.6))
+    assert not of_type(events, SegmentDiscarded) and joiner.open_utterance == 1
+    events, _ = run(quiet(0.5) + speech(0.1) + quiet(0.75))
+    assert len(of_type(events, SegmentDiscarded)) == 1
+
+
+def test_a_blip_followed_by_speech_within_the_pause_begins_the_utterance():
+    """A turn's first words scored as a blip (after digital silence Silero fires late and
+    briefly), the rest of the turn within the pause: one utterance, from the blip's lead-in."""
+    probabilities = quiet(0.5) + speech(0.15) + quiet(0.5) + speech(1.0) + quiet(1.0)
+    events, _ = run(probabilities)
+    assert [type(e) for e in events] == [SpeechStarted, SpeechResumed, SpeechPaused,
+                                         SegmentEnded]
+    utterance = of_type(events, SegmentEnded)[0].segment
+    assert utterance.number == 1 and utterance.speech_s == pytest.approx(1.15, abs=0.07)
+    assert utterance.end_sample - len(utterance.audio) == chunks(0.5) * CHUNK_SAMPLES - 3200
+    traced = utterance.audio[::CHUNK_SAMPLES]
+    assert np.all(np.diff(utterance.audio) >= 0) and np.all(np.diff(traced) <= 1)
+
+
 def test_an_utterance_of_max_speech_takes_no_more_segments():
     # the first utterance's audio (lead-in, speech, pad) is over 2 s when the next begins
     probabilities = quiet(0.5) + speech(1.9) + quiet(0.5) + speech(1.0) + quiet(1.0)

@@ -61,6 +61,19 @@ def test_a_segment_spans_the_pre_speech_buffer_to_the_trailing_pad():
     assert of_type(events, SpeechPaused)[0].segment.key == segment.key
 
 
+def test_the_lead_in_reaches_back_to_likely_speech_within_the_lookback():
+    # first words between the thresholds (0.5), a dip, the onset 0.48 s later
+    probabilities = [0.1] * 20 + [0.5] * 5 + [0.1] * 10 + [0.9] * chunks(1.0) + [0.1] * 20
+    for lookback_ms, first_chunk in ((0, 35 - 7), (1000, 20 - 7), (300, 35 - 7)):
+        segmenter = SpeechSegmenter(config(onset_lookback_ms=lookback_ms))
+        (segment,) = [e.segment for e in run(segmenter, probabilities)
+                      if isinstance(e, SegmentEnded)]
+        # 200 ms before the earliest likely chunk (or the onset): from inside chunk 13 or 28
+        assert segment.audio[0] == first_chunk, lookback_ms
+        assert segment.audio[round(0.2 * RATE)] == first_chunk + 7
+        assert segment.speech_s == pytest.approx(chunks(1.0) * CHUNK_S)   # from the onset
+
+
 def test_probabilities_between_the_thresholds_neither_start_nor_end_silence():
     segmenter = SpeechSegmenter(config())
     assert run(segmenter, [0.5] * 50) == []                   # no onset below 0.7

@@ -43,6 +43,10 @@ speech_recognition:
     max_speech_duration_s: 10.0
     # Audio (ms) before the onset prepended to each segment. Range 0 to 5000.
     pre_speech_buffer_ms: 200
+    # The pre-speech buffer is taken before the earliest chunk of this many ms before the onset
+    # whose probability reached neg_threshold (a turn's first, soft words, which Silero scores
+    # between the thresholds in steady fan noise); 0: before the onset chunk. Range 0 to 5000.
+    onset_lookback_ms: 1000
     # RMS gate (full scale 1.0): quieter chunks skip the VAD. Range 0.0 to 1.0.
     # Can be set at run time.
     intensity_threshold: 0.001

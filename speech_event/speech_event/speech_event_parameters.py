@@ -56,6 +56,12 @@ SPEECH_RECOGNITION_PARAMETERS = (
     ParameterSpec('pre_speech_buffer_ms', 200,
                   'Audio (ms) before the onset prepended to each segment.',
                   minimum=0, maximum=5000),
+    ParameterSpec('onset_lookback_ms', 1000,
+                  'The pre-speech buffer is taken before the earliest chunk of this many ms '
+                  'before the onset whose probability reached neg_threshold (a turn\'s first, '
+                  'soft words, which Silero scores between the thresholds in steady fan noise); '
+                  '0: before the onset chunk.',
+                  minimum=0, maximum=5000),
     ParameterSpec('intensity_threshold', 0.001,
                   'RMS gate (full scale 1.0): quieter chunks skip the VAD.',
                   minimum=0.0, maximum=1.0, live=True),

@@ -46,7 +46,7 @@ def segmenter_config(config) -> SegmenterConfig:
         sample_rate=config.sample_rate, speech_threshold=config.speech_threshold,
         neg_threshold=config.neg_threshold, min_silence_ms=config.min_silence_duration_ms,
         min_speech_s=config.min_speech_duration, max_speech_s=config.max_speech_duration_s,
-        pre_speech_ms=config.pre_speech_buffer_ms)
+        pre_speech_ms=config.pre_speech_buffer_ms, onset_lookback_ms=config.onset_lookback_ms)
 
 
 def load_vad() -> SileroVad:

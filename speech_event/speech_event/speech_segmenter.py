@@ -1,7 +1,11 @@
 """Speech segments from per-chunk VAD probabilities: the two-threshold state machine.
 
 A segment opens on the first chunk whose probability reaches `speech_threshold`; the
-`pre_speech_ms` of audio before it are prepended, so the onset is not clipped. Silence
+`pre_speech_ms` of audio before it are prepended, so the onset is not clipped. With
+`onset_lookback_ms`, that buffer is taken before the earliest chunk of the last
+`onset_lookback_ms` that already reached `neg_threshold`: after a while of steady fan noise
+Silero scores a turn's first, soft words between the two thresholds and fires only on
+later ones, up to a second after the real onset. Silence
 starts at the first chunk below `neg_threshold` and is cancelled by a chunk reaching
 `speech_threshold` again; chunks between the two thresholds change nothing (the
 hysteresis, as in Silero's own VADIterator). After `min_silence_ms` of silence the segment
@@ -14,6 +18,7 @@ to be kept) is announced (`SpeechPaused`), so that transcription can start while
 waits to be sure the speaker has finished; `SpeechResumed` withdraws it.
 """
 
+from collections import deque
 from dataclasses import dataclass
 from typing import List, Optional
 
@@ -34,6 +39,7 @@ class SegmenterConfig:
     min_speech_s: float
     max_speech_s: float
     pre_speech_ms: int
+    onset_lookback_ms: int = 0
 
 
 @dataclass(frozen=True)
@@ -75,6 +81,7 @@ class SegmentEnded:
 class SegmentDiscarded:
     number: int
     speech_s: float
+    segment: Segment       # what it was: the utterance joiner may still make it one's start
 
 
 class _RecentAudio:
@@ -103,6 +110,7 @@ class SpeechSegmenter:
         self._max_speech = round(config.max_speech_s * rate)
         self._min_speech = round(config.min_speech_s * rate)
         self._pre_speech = round(config.pre_speech_ms * rate / 1000)
+        self._lookback = round(config.onset_lookback_ms * rate / 1000)
         self._segments_opened = 0
         self.reset()
 
@@ -114,7 +122,8 @@ class SpeechSegmenter:
     def reset(self) -> None:
         """Forget the stream (a gap, a pause): the open segment is dropped."""
         self._position = 0                        # stream samples seen
-        self._recent = _RecentAudio(self._pre_speech)
+        self._recent = _RecentAudio(self._pre_speech + self._lookback)
+        self._likely_speech = deque()             # starts of recent chunks >= neg_threshold
         self._chunks: Optional[List[np.ndarray]] = None
         self._audio_start = 0                     # stream position of the segment's audio
         self._onset = 0
@@ -127,6 +136,7 @@ class SpeechSegmenter:
         if self._chunks is None:
             if probability < self.config.speech_threshold:
                 self._recent.push(chunk)
+                self._note_likely_speech(start, probability)
                 return []
             return [self._open(chunk, start)]
         self._chunks.append(chunk)
@@ -154,9 +164,18 @@ class SpeechSegmenter:
         """End the open segment now (processing paused, audio interrupted): its events."""
         return [self._close('forced')] if self._chunks is not None else []
 
+    def _note_likely_speech(self, start: int, probability: float) -> None:
+        if self._lookback and probability >= self.config.neg_threshold:
+            self._likely_speech.append(start)
+        while self._likely_speech and self._likely_speech[0] < start - self._lookback:
+            self._likely_speech.popleft()
+
     def _open(self, chunk: np.ndarray, start: int) -> SpeechStarted:
         self._segments_opened += 1
+        earliest = self._likely_speech[0] if self._likely_speech else start
+        self._likely_speech.clear()
         lead_in = self._recent.take()
+        lead_in = lead_in[max(0, len(lead_in) - (start - earliest) - self._pre_speech):]
         self._chunks = [lead_in, chunk]
         self._audio_start = start - len(lead_in)
         self._onset = start
@@ -179,5 +198,5 @@ class SpeechSegmenter:
         self._recent.push(np.concatenate(self._chunks)[segment.end_sample - self._audio_start:])
         self._chunks = None
         if segment.speech_s < self.config.min_speech_s:
-            return SegmentDiscarded(segment.number, segment.speech_s)
+            return SegmentDiscarded(segment.number, segment.speech_s, segment)
         return SegmentEnded(segment, cause)

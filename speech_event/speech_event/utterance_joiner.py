@@ -9,8 +9,13 @@ the utterance ends. The early transcription still starts at each pause (the join
 utterance so far is announced, `SpeechPaused`), so with Whisper busy for about as long as
 the pause anyway, the wait costs little latency.
 
-Events in and out are the segmenter's, numbered by utterance. A segment too short to keep
-(`SegmentDiscarded`) inside an utterance's pause is ignored; an utterance of
+A segment too short to keep (`SegmentDiscarded`) is held the same way: if speech follows
+within `pause_ms`, it is the utterance's beginning (in fan noise Silero often scores the
+first, softest words of a turn below the onset threshold but for a blip, then fires on the
+words after); otherwise it is discarded once the pause is over. Inside an utterance's pause
+such a segment is only part of the pause's audio.
+
+Events in and out are the segmenter's, numbered by utterance; an utterance of
 `max_speech_s` or more takes no further segment; a segment cut at `max_speech_s` or by
 `finish()` ends its utterance at once.
 """
@@ -43,6 +48,7 @@ class UtteranceJoiner:
         """A new stream: what is held is dropped."""
         self._position = 0
         self._held: Optional[Segment] = None     # the utterance so far, its last segment ended
+        self._held_too_short = False             # what is held is one segment too short to keep
         self._recent = np.zeros(0, np.float32)   # the stream's last samples, up to _position
         self._since_held = self._recent          # from the held one's end to a new onset
         self._segment_open = False
@@ -84,9 +90,12 @@ class UtteranceJoiner:
             return [SpeechResumed(self._utterances)]
         self._segment_open = False
         if isinstance(event, SegmentDiscarded):
-            return [] if self._held is not None else [SegmentDiscarded(self._utterances,
-                                                                       event.speech_s)]
+            if self._held is None:
+                self._held = replace(event.segment, number=self._utterances)
+                self._held_too_short = True
+            return []
         utterance = self._joined(event.segment)
+        self._held_too_short = False
         if event.cause == 'silence':
             self._held = utterance
             return []
@@ -103,6 +112,9 @@ class UtteranceJoiner:
                        held.speech_s + segment.speech_s, segment.end_sample,
                        segment.speech_end_sample)
 
-    def _end_held(self) -> SegmentEnded:
+    def _end_held(self):
         held, self._held = self._held, None
+        if self._held_too_short:
+            self._held_too_short = False
+            return SegmentDiscarded(held.number, held.speech_s, held)
         return SegmentEnded(held, 'silence')
