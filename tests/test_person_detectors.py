@@ -139,7 +139,8 @@ def test_tracker_keeps_ids_and_is_updated_on_empty_frames():
     for _ in range(5):                  # longer than the buffer: the tracks end
         assert len(tracker.update(sv.Detections.empty())) == 0
     again = tracker.update(frame([12, 10, 52, 90]))
-    assert len(again) == 0 or again.tracker_id[0] not in first.tracker_id
+    # a track of its own at once (confirmation_frames=1), with a new id
+    assert len(again) == 1 and again.tracker_id[0] not in first.tracker_id
 
 
 def _detections(boxes, confidence):
@@ -195,7 +196,8 @@ def test_match_threshold_is_the_smallest_overlap_that_matches(match_iou, same_tr
     if same_track:
         assert list(jumped.tracker_id) == list(first.tracker_id)
     else:
-        assert len(jumped) == 0 or list(jumped.tracker_id) != list(first.tracker_id)
+        # no match: a new track at once (confirmation_frames=1), with a new id
+        assert len(jumped) == 1 and list(jumped.tracker_id) != list(first.tracker_id)
 
 
 def test_a_new_track_is_published_once_confirmed_and_a_brief_false_positive_never():
