@@ -108,12 +108,8 @@ class NodeUnderTest:
 
     def play(self, audio: np.ndarray, speed: float = 1.0) -> float:
         """Send `audio` as the driver would, each message when it arrives there and stamped
-        then (naoqi-like stamps); return the time its first sample was 'recorded'.
-        Whole messages only: a last one padded with zeros would put digital silence between
-        two recordings, which the robot's stream never has (Silero fires up to a second late
-        on the speech after it)."""
-        whole = audio.shape[1] // audio_scene.CHUNK_SAMPLES * audio_scene.CHUNK_SAMPLES
-        chunks = audio_scene.naoqi_chunks(audio[:, :whole])
+        then (naoqi-like stamps); return the time its first sample was 'recorded'."""
+        chunks = audio_scene.naoqi_chunks(audio)
         self._recordings += 1
         stamps = arrival_stamps(len(chunks), MESSAGE_S, self._start_ns, 'naoqi',
                                 seed=self._recordings)
