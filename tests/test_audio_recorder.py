@@ -14,7 +14,7 @@ from scipy.io import wavfile
 from audio_signals import CHANNEL_MAP, CHUNK, FS, PEPPER, interleave, plane_wave, send_until
 from conftest import WORKSPACE, log_text, wait_for
 from dec_bags.generate import SCENARIOS, write_bag
-from launch_all.nodes import NODES
+from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file, executable_path
 from dec_bags.typestore import typestore
 from speech_event.audio_input import deinterleave

@@ -1,9 +1,11 @@
-"""The functional core imports without ROS: every module but the ROS shell loads in a Python
-where rclpy and the ROS message packages cannot be imported.
+"""The functional core imports without ROS: every module in a package's core/ folder, and
+the ROS API tables beside the shell (parameters, topic names), load in a Python where rclpy
+and the ROS message packages cannot be imported.
 
-The shell is what binds the core to ROS: node classes, entry points, QoS, diagnostics
-messages, launch actions. A new module is core unless it is listed here, so a core module that
-picks up an rclpy import by accident fails this test.
+The layout is the architecture: `<pkg>/<pkg>/core/` holds the algorithms (plain Python and
+numpy); the top of the package holds the ROS shell (entry point, node classes, QoS,
+diagnostics, launch actions) and the tables of the node's ROS API. A core module that picks
+up a ROS import, or a top-level module that is neither shell nor table, fails here.
 """
 
 import subprocess
@@ -17,6 +19,7 @@ TESTS = Path(__file__).resolve().parent
 WORKSPACE = TESTS.parent
 PACKAGES = ('dec_common', 'person_detection', 'face_detection', 'speech_event', 'launch_all')
 
+# the top level of each package: the ROS shell, and the ROS API tables (also ROS-free)
 SHELL_MODULES = {
     'dec_common': {'camera_input', 'detections_qos', 'diagnostics', 'launch_actions',
                    'node_runner', 'parameters'},
@@ -27,13 +30,24 @@ SHELL_MODULES = {
                      'recognition_diagnostics'},
     'launch_all': {'launch_all_application'},
 }
+API_TABLES = {
+    'person_detection': {'person_detection_parameters', 'topics'},
+    'face_detection': {'face_detection_parameters', 'topics'},
+    'speech_event': {'speech_event_parameters', 'topics'},
+}
 
 
 def core_modules():
     for package in PACKAGES:
-        for path in sorted((WORKSPACE / package / package).glob('*.py')):
-            if path.stem != '__init__' and path.stem not in SHELL_MODULES[package]:
-                yield f'{package}.{path.stem}'
+        folder = WORKSPACE / package / package
+        for path in sorted((folder / 'core').glob('*.py')):
+            yield f'{package}.core.{path.stem}'
+        for name in sorted(API_TABLES.get(package, ())):
+            yield f'{package}.{name}'
+
+
+def top_level_modules(package):
+    return {path.stem for path in (WORKSPACE / package / package).glob('*.py')} - {'__init__'}
 
 
 # a fresh Python: nothing of ROS imported before the blocker
@@ -55,7 +69,7 @@ _IMPORT_WITHOUT_ROS = textwrap.dedent('''
 
 def test_every_core_module_imports_with_ros_blocked():
     modules = list(core_modules())
-    assert len(modules) > 40, modules
+    assert len(modules) > 60, modules
     result = subprocess.run(
         [sys.executable, '-c', _IMPORT_WITHOUT_ROS, str(TESTS), *modules],
         capture_output=True, text=True, timeout=120)
@@ -72,6 +86,5 @@ def test_the_blocker_catches_a_module_that_needs_ros():
 
 
 @pytest.mark.parametrize('package', PACKAGES)
-def test_the_shell_list_names_existing_modules(package):
-    present = {path.stem for path in (WORKSPACE / package / package).glob('*.py')}
-    assert SHELL_MODULES[package] <= present
+def test_the_top_of_each_package_is_the_shell_and_its_api_tables(package):
+    assert top_level_modules(package) == SHELL_MODULES[package] | API_TABLES.get(package, set())

@@ -1,11 +1,11 @@
-"""The face launch file's decisions (face_detection.launch_plan); the launch file itself runs
+"""The face launch file's decisions (face_detection.core.launch_plan); the launch file itself runs
 with ros2 launch in test_ros2_launch.py."""
 
 import pytest
 
 from conftest import WORKSPACE
 from dec_common.launch_support import camera_driver
-from face_detection.launch_plan import configured_camera, launch_plan
+from face_detection.core.launch_plan import configured_camera, launch_plan
 
 FACE_CONFIG = WORKSPACE / 'face_detection' / 'config' / 'face_detection_configuration.yaml'
 PERSON_CONFIG = WORKSPACE / 'person_detection' / 'config' / 'person_detection_configuration.yaml'

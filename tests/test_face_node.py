@@ -12,9 +12,9 @@ import pytest
 import face_test_bags as bags
 from conftest import WORKSPACE, log_text
 from dec_bags.generate import COLOR, SCENARIOS, write_bag
-from launch_all.nodes import NODES
+from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file, executable_path
-from face_detection.face_ids import OWN_ID_BASE
+from face_detection.core.face_ids import OWN_ID_BASE
 
 REPLAY = WORKSPACE / 'scripts' / 'replay'
 FACE_CONFIG = default_params_file(NODES['face_detection'])

@@ -8,14 +8,14 @@ import pytest
 
 import face_test_media as media
 from dec_common.depth_sampling import Intrinsics
-from face_detection.face_boxes import FaceBoxes
-from face_detection.face_debug_view import annotate
-from face_detection.face_detector import load_face_detector
-from face_detection.face_ids import OWN_ID_BASE
-from face_detection.face_pipeline import MIN_POSE_FACE_PX, FacePipeline
-from face_detection.head_pose import HeadPose
-from face_detection.head_pose_estimator import load_head_pose_estimator
-from face_detection.person_tracks import PersonBoxes
+from face_detection.core.face_boxes import FaceBoxes
+from face_detection.core.face_debug_view import annotate
+from face_detection.core.face_detector import load_face_detector
+from face_detection.core.face_ids import OWN_ID_BASE
+from face_detection.core.face_pipeline import MIN_POSE_FACE_PX, FacePipeline
+from face_detection.core.head_pose import HeadPose
+from face_detection.core.head_pose_estimator import load_head_pose_estimator
+from face_detection.core.person_tracks import PersonBoxes
 
 INTRINSICS = Intrinsics(fx=500.0, fy=500.0, cx=255.5, cy=255.5)
 

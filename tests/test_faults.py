@@ -14,7 +14,7 @@ import pytest
 
 from conftest import log_text, wait_for
 from dec_bags.camera_feed import CameraFeed
-from launch_all.nodes import NODES
+from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file, executable_path
 from dec_bags.replay import is_ready
 from dec_interfaces.msg import FaceDetection, PersonDetection

@@ -11,7 +11,7 @@ import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 
 from conftest import WORKSPACE, log_text, wait_for
-from launch_all.nodes import NODES
+from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file, executable_path
 from dec_common.onnx_sessions import CUDA
 

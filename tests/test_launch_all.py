@@ -1,4 +1,4 @@
-"""The whole stack: launch_all.launch.py's decisions (launch_all.stack), and the launch_all
+"""The whole stack: launch_all.launch.py's decisions (launch_all.core.stack), and the launch_all
 executable running the nodes in one process with each node's own parameters. The launch file
 itself runs with ros2 launch in test_ros2_launch.py."""
 
@@ -7,11 +7,11 @@ import signal
 import pytest
 
 from conftest import WORKSPACE, log_text, wait_for
-from launch_all.nodes import LAUNCH_ALL, NODES
+from launch_all.core.nodes import LAUNCH_ALL, NODES
 from dec_bags.processes import executable_path
 from dec_bags.replay import is_ready
 from launch_all.launch_all_application import node_arguments
-from launch_all.stack import (CONFIG_FILES, STACK_NODES, chosen_nodes, configured,
+from launch_all.core.stack import (CONFIG_FILES, STACK_NODES, chosen_nodes, configured,
                               stack_plan)
 
 CONFIGS = {argument: [str(WORKSPACE / package / 'config' / file_name)]

@@ -8,7 +8,7 @@ import sys
 import pytest
 
 from conftest import log_text, wait_for
-from launch_all.nodes import NODES
+from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file, executable_path
 from dec_bags.replay import is_ready
 from dec_common import exit_codes

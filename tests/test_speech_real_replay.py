@@ -10,7 +10,7 @@ import pytest
 from conftest import needs_fan_recording
 from dec_bags import audio_scene
 from dec_bags.generate import SCENARIOS, write_bag
-from launch_all.nodes import NODES
+from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file
 from dec_bags.word_error_rate import word_error_rate
 from test_replay import read_bag, replay

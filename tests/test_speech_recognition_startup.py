@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from conftest import log_text, wait_for
-from launch_all.nodes import NODES
+from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file, executable_path
 
 SPEC = NODES['speech_recognition']

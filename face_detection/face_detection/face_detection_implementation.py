@@ -27,13 +27,14 @@ from dec_common.parameters import declare_parameters, watch_live_parameters
 from dec_common.stamps import stamp_ns
 from dec_common.startup_error import StartupError
 from dec_interfaces.msg import FaceDetection, PersonDetection
-from face_detection import face_debug_view, topics
+from face_detection import topics
+from face_detection.core import face_debug_view
 from face_detection.face_detection_parameters import PARAMETERS
-from face_detection.face_detector import load_face_detector
-from face_detection.face_pipeline import Face, FacePipeline
-from face_detection.head_pose_estimator import load_head_pose_estimator
-from face_detection.model_files import how_to_get
-from face_detection.person_tracks import PersonBoxes, PersonTracks
+from face_detection.core.face_detector import load_face_detector
+from face_detection.core.face_pipeline import Face, FacePipeline
+from face_detection.core.head_pose_estimator import load_head_pose_estimator
+from face_detection.core.model_files import how_to_get
+from face_detection.core.person_tracks import PersonBoxes, PersonTracks
 from person_detection import topics as person_topics
 
 PACKAGE = 'face_detection'

@@ -3,7 +3,7 @@
     ros2 launch face_detection face_detection_launch_robot.launch.py [launch_camera:=false]
         [robot_ip:=<Pepper's address>] [launch_person_detection:=false]
 
-What starts is decided by face_detection.launch_plan (tested where launch cannot run); this
+What starts is decided by face_detection.core.launch_plan (tested where launch cannot run); this
 file only turns its plan into launch actions. face_detection starts once person_detection's
 process has started, so that person tracks are there for its first frames. Both are
 restarted after a crash, not after a start-up failure (dec_common.launch_actions).
@@ -20,7 +20,7 @@ from launch.substitutions import LaunchConfiguration
 
 from dec_common.launch_actions import node_action, respawning_node, ros2_daemon_start
 from dec_common.launch_support import NAOQI_PORT, fastdds_profile
-from face_detection.launch_plan import launch_plan
+from face_detection.core.launch_plan import launch_plan
 
 RESPAWNED = ('person_detection', 'face_detection')   # not the camera driver
 ARGUMENTS = (

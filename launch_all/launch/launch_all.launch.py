@@ -4,7 +4,7 @@
         [launch_camera:=false] [robot_ip:=<Pepper's address>] [nodes:=all|a,b,...]
         [person_params:=<yaml>] [face_params:=<yaml>] [speech_params:=<yaml>]
 
-What starts, in which order and with which parameters is decided by launch_all.stack
+What starts, in which order and with which parameters is decided by launch_all.core.stack
 (tested where launch cannot run): the camera driver, person_detection, then face_detection
 once person_detection's process has started, then both speech nodes on one audio stream.
 Every node but the driver is restarted after a crash at run time, at most
@@ -24,7 +24,7 @@ from launch.substitutions import LaunchConfiguration
 from dec_common.launch_actions import node_action, respawning_node, ros2_daemon_start
 from dec_common.launch_support import NAOQI_PORT
 from dec_common.launch_support import fastdds_profile
-from launch_all.stack import CONFIG_FILES, NODES_BY_NAME, chosen_nodes, stack_plan
+from launch_all.core.stack import CONFIG_FILES, NODES_BY_NAME, chosen_nodes, stack_plan
 
 
 def _config(package, file_name):

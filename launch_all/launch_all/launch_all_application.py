@@ -21,7 +21,7 @@ from rclpy.node import Node
 
 from dec_common.launch_support import NodeLaunch
 from dec_common.node_runner import run_nodes
-from launch_all.stack import CONFIG_FILES, NODES_BY_NAME, chosen_nodes, stack_plan
+from launch_all.core.stack import CONFIG_FILES, NODES_BY_NAME, chosen_nodes, stack_plan
 
 
 def node_arguments(launch: NodeLaunch) -> List[str]:

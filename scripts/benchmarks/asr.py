@@ -57,7 +57,7 @@ from std_msgs.msg import String
 
 from dec_bags import audio_scene
 from dec_bags.audio_stamps import arrival_stamps
-from launch_all.nodes import NODES
+from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file, start_node, stop_node
 from dec_bags.replay import wait_until_ready
 from dec_bags.word_error_rate import word_error_rate

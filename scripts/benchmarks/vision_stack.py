@@ -23,7 +23,7 @@ import time
 from pathlib import Path
 
 from dec_bags.camera_feed import CameraFeed
-from launch_all.nodes import NODES
+from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file, start_node, stop_node
 from dec_bags.ros_io import spun_node
 from dec_common.percentile import percentile

@@ -9,7 +9,7 @@ from typing import List, Optional, Sequence, Tuple
 
 from ament_index_python.packages import PackageNotFoundError, get_package_prefix
 
-from launch_all.nodes import LAUNCH_ALL, NodeSpec
+from launch_all.core.nodes import LAUNCH_ALL, NodeSpec
 
 
 class NodeProcessError(RuntimeError):

@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 from typing import Dict, List, Sequence, Tuple
 
-from launch_all.nodes import DEFAULT_NODES, DIAGNOSTICS, NODES, NodeSpec
+from launch_all.core.nodes import DEFAULT_NODES, DIAGNOSTICS, NODES, NodeSpec
 from dec_bags.player import BagPlayer, EchoTracker
 from dec_bags.processes import (NodeProcess, NodeProcessError, default_params_file,
                                 start_node, start_stack, stop_node)

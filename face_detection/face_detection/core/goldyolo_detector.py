@@ -12,8 +12,8 @@ import cv2
 import numpy as np
 import onnxruntime
 
-from face_detection.face_boxes import FaceBoxes, clip_to_image, resize_into
-from face_detection.model_files import Signature, dims_match
+from face_detection.core.face_boxes import FaceBoxes, clip_to_image, resize_into
+from face_detection.core.model_files import Signature, dims_match
 
 _ROW_LENGTH = 7
 _BOX_COLUMNS = slice(2, 6)

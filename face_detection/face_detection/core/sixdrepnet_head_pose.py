@@ -14,10 +14,10 @@ import cv2
 import numpy as np
 import onnxruntime
 
-from face_detection.face_boxes import FaceBoxes
-from face_detection.face_crops import expanded_box_crop
-from face_detection.head_pose import HeadPose
-from face_detection.model_files import Signature, dims_match
+from face_detection.core.face_boxes import FaceBoxes
+from face_detection.core.face_crops import expanded_box_crop
+from face_detection.core.head_pose import HeadPose
+from face_detection.core.model_files import Signature, dims_match
 
 INPUT_NAME = 'input'
 CROP_SIZE = 224

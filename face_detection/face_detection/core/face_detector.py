@@ -10,11 +10,11 @@ from typing import Protocol, Union
 
 import numpy as np
 
-from face_detection.centerface_detector import CenterFaceDetector
-from face_detection.face_boxes import FaceBoxes
-from face_detection.goldyolo_detector import GoldYoloDetector
+from face_detection.core.centerface_detector import CenterFaceDetector
+from face_detection.core.face_boxes import FaceBoxes
+from face_detection.core.goldyolo_detector import GoldYoloDetector
 from dec_common.onnx_sessions import ModelLoadError
-from face_detection.model_files import describe, open_session, signature
+from face_detection.core.model_files import describe, open_session, signature
 
 
 class FaceDetector(Protocol):

@@ -11,9 +11,9 @@ import cv2
 import numpy as np
 import onnxruntime
 
-from face_detection.face_boxes import (FaceBoxes, clip_to_image, non_maximum_suppression,
+from face_detection.core.face_boxes import (FaceBoxes, clip_to_image, non_maximum_suppression,
                                        resize_into)
-from face_detection.model_files import Signature, dims_match
+from face_detection.core.model_files import Signature, dims_match
 
 _STRIDE = 4
 _SIZE_MULTIPLE = 32

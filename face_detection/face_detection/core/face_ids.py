@@ -11,7 +11,7 @@ from typing import List
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from face_detection.face_boxes import iou_matrix
+from face_detection.core.face_boxes import iou_matrix
 
 OWN_ID_BASE = 1_000_000
 MIN_IOU = 0.3

@@ -6,8 +6,8 @@ from typing import Sequence
 import cv2
 import numpy as np
 
-from face_detection.face_pipeline import Face
-from face_detection.head_pose import axes_from_pose
+from face_detection.core.face_pipeline import Face
+from face_detection.core.head_pose import axes_from_pose
 
 GAZE_COLOUR = (0, 200, 0)        # BGR
 NO_GAZE_COLOUR = (0, 140, 255)

@@ -25,11 +25,11 @@ import cv2
 import numpy as np
 import onnxruntime
 
-from face_detection.face_boxes import FaceBoxes
-from face_detection.face_crops import FaceCrop, eye_line_angle_deg, square_crop
-from face_detection.head_pose import HeadPose, pose_from_axes
-from face_detection.landmark_head_pose import pose_from_landmarks
-from face_detection.model_files import Signature, dims_match
+from face_detection.core.face_boxes import FaceBoxes
+from face_detection.core.face_crops import FaceCrop, eye_line_angle_deg, square_crop
+from face_detection.core.head_pose import HeadPose, pose_from_axes
+from face_detection.core.landmark_head_pose import pose_from_landmarks
+from face_detection.core.model_files import Signature, dims_match
 
 CROP_SIZE = 192
 CROP_MARGIN = 1.5

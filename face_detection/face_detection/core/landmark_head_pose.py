@@ -12,7 +12,7 @@ import math
 import cv2
 import numpy as np
 
-from face_detection.head_pose import HeadPose, axes_from_pose, pose_from_axes
+from face_detection.core.head_pose import HeadPose, axes_from_pose, pose_from_axes
 
 # The five points in the head's frame (x toward the left ear, y toward the chin, z out of the
 # back of the head), in eye-centre distances: the face mesh's own 3-D points (eye centres as

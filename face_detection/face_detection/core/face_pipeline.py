@@ -11,13 +11,13 @@ from typing import List, Optional, Sequence, Tuple
 import numpy as np
 
 from dec_common.depth_sampling import NAN3, Intrinsics, roi_depth
-from face_detection.face_association import associate
-from face_detection.face_boxes import FaceBoxes
-from face_detection.face_detector import FaceDetector
-from face_detection.face_ids import OwnFaceIds
-from face_detection.head_pose import HeadPose, is_mutual_gaze
-from face_detection.head_pose_estimator import HeadPoseEstimator
-from face_detection.person_tracks import PersonBoxes
+from face_detection.core.face_association import associate
+from face_detection.core.face_boxes import FaceBoxes
+from face_detection.core.face_detector import FaceDetector
+from face_detection.core.face_ids import OwnFaceIds
+from face_detection.core.head_pose import HeadPose, is_mutual_gaze
+from face_detection.core.head_pose_estimator import HeadPoseEstimator
+from face_detection.core.person_tracks import PersonBoxes
 
 # Below this box side (pixels) a face is too small for its head pose to mean anything
 # (a face of 16 px is 5 m or more from the camera): its pose is unknown, never mutual gaze.

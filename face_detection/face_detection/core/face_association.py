@@ -13,7 +13,7 @@ from typing import List, Optional
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from face_detection.face_boxes import areas, intersections
+from face_detection.core.face_boxes import areas, intersections
 
 # a face belongs to the upper part of its person's box (standing or seated, cut off below)
 TOP_SHARE = 0.5

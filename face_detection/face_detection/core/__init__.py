@@ -1,0 +1,1 @@
+"""face_detection's functional core: plain Python/numpy, no ROS imports (tested)."""
