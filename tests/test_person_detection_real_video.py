@@ -1,7 +1,7 @@
 """person_detection as a process on real video: an excerpt of video_dev (one person leaving,
 nobody, the next person entering), fitted into 640x480 with a constant depth plane, made into
-a bag here and replayed lock-step through the node with its packaged configuration, and with
-NanoDet-m at 384x512 in place of the default model."""
+a bag here and replayed lock-step through the node with its packaged configuration (NanoDet-m
+at 384x512), and with the previous default, NanoDet-m at 416x416, in its place."""
 
 import numpy as np
 import pytest
@@ -17,8 +17,8 @@ CONFIGURATION = (real_people.WORKSPACE / 'person_detection' / 'config' /
                  'person_detection_configuration.yaml')
 
 
-@pytest.fixture(scope='module', params=[None, 'person_detection_nanodet_m_384x512.onnx'],
-                ids=['default', 'nanodet_384x512'])
+@pytest.fixture(scope='module', params=[None, 'person_detection_nanodet_m.onnx'],
+                ids=['default', 'nanodet_416x416'])
 def answers(request, tmp_path_factory):
     """{frame index: the node's answer}, with the packaged model or the one named."""
     if not real_people.VIDEO.is_file():
@@ -42,7 +42,7 @@ def answers(request, tmp_path_factory):
                     '--nodes', 'person_detection', *model, '--lockstep', timeout=600)
     assert result.returncode == 0, result.stdout + result.stderr
     log = (folder / 'out.logs' / 'person_detection.log').read_text()
-    assert f'ready: {request.param or "person_detection_nanodet_m.onnx"}' in log
+    assert f'ready: {request.param or "person_detection_nanodet_m_384x512.onnx"}' in log
     by_stamp = {m.header.stamp.sec * 10**9 + m.header.stamp.nanosec: m
                 for m in read_bag(folder / 'out')['/personDetection/data']}
     return {FIRST + index: by_stamp.get(stamp) for index, stamp in enumerate(stamps)}
@@ -56,10 +56,10 @@ def test_people_well_in_view_are_found_with_one_id_each(answers):
     well = real_people.well_in_view(FIRST, LAST)
     assert {person for _index, person in well} == {0, 1}
     found = [index for index, _person in well if answers[index].person_label_id]
-    # measured: 93 of 101 with the default NanoDet-m at 416x416, 95 at 384x512. The misses
-    # are the second person's first frames: scores under the new-track 0.5, then BYTETrack
-    # confirming the new track. Over the whole video: 97.0 / 98.4 % (scripts/bench detectors)
-    assert len(found) >= 0.92 * len(well), f'{len(found)} of {len(well)} frames'
+    # measured: 99 of 101 with either model, the misses the excerpt's first two frames, before
+    # the tracker confirms the first person's track (trackConfirmationFrames 3). Over the
+    # whole video: 100 % (384x512) and 99.3 % (416x416) (scripts/bench detectors)
+    assert len(found) >= 0.95 * len(well), f'{len(found)} of {len(well)} frames'
     ids = {}
     for index, person in well:
         ids.setdefault(person, set()).update(answers[index].person_label_id)
