@@ -82,7 +82,7 @@ def test_a_late_burst_is_not_a_gap():
 def test_samples_counted_twice_are_a_negative_gap_at_once():
     stamps = arrival_stamps(30, CHUNK_S, START_NS, 'exact')
     clock = StreamClock(FS)
-    readings = _readings(stamps[:20], clock)
+    assert all(r.gap is None for r in _readings(stamps[:20], clock))
     gap = clock.observe(stamps[20], 2 * CHUNK).gap    # a repeated buffer's worth more
     assert gap is not None and clock.observe(stamps[21], CHUNK).gap is None
     assert gap.missing_s == pytest.approx(-CHUNK_S, abs=1e-3) and gap.retimed_buffers == 0
