@@ -279,8 +279,9 @@ def test_a_part_of_a_tracked_person_starts_no_track_of_its_own():
     assert len(tracker.update(apart)) == 2
 
 
-def test_tracks_match_detections_of_their_own_class_only():
-    tracker = PersonTracker(0.4, track_buffer=30, match_iou=0.2, frame_rate=15,
+@pytest.mark.parametrize('match_iou', [0.2, 0.0])
+def test_tracks_match_detections_of_their_own_class_only(match_iou):
+    tracker = PersonTracker(0.4, track_buffer=30, match_iou=match_iou, frame_rate=15,
                             confirmation_frames=1)
     person = tracker.update(_detections([[100, 50, 180, 300]], 0.9))
     same_place = sv.Detections(xyxy=np.array([[102, 50, 182, 300]], np.float32),

@@ -208,7 +208,7 @@ class PersonTracker:
                                        (ratio <= 1.0 / WEAK_BOX_SIZE_RATIO), axis=1)
         else:
             similarity = iou * scores[candidates][None, :]
-            allowed = iou >= self._match_iou
+            allowed = (iou >= self._match_iou) & (iou > 0)   # even at matchThreshold 0
         pairs = _assign(similarity, allowed)
         for row, column in pairs:
             track, index = tracks[row], candidates[column]
