@@ -1,0 +1,152 @@
+"""The ros4hri_bridge node: the stack's faces and person tracks as REP-155 (ROS4HRI) topics.
+
+Wiring only; the mapping is in core/ (hri_records, rep155_ids, normalized_roi, face_frames,
+id_registry). The stack's own topics are read, never changed.
+"""
+
+import time
+from typing import Dict, Tuple
+
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import CameraInfo
+from std_msgs.msg import Bool, String
+
+from dec_common.camera_input import camera_topics
+from dec_common.detections_qos import DETECTIONS_QOS
+from dec_common.parameters import declare_parameters
+from dec_interfaces.msg import FaceDetection, PersonDetection
+from face_detection import topics as face_topics
+from hri_bridge import topics
+from hri_bridge.core.hri_records import bodies_from, faces_from, persons_from
+from hri_bridge.core.id_registry import IdRegistry
+from hri_bridge.core.rep155_ids import is_valid_topic_token
+from hri_bridge.hri_bridge_parameters import PARAMETERS
+from hri_msgs.msg import IdsList, NormalizedRegionOfInterest2D
+from person_detection import topics as person_topics
+
+try:   # not among this machine's ROS wheels; on a ROS install it is
+    from geometry_msgs.msg import TransformStamped
+    from tf2_msgs.msg import TFMessage
+except ImportError:
+    TFMessage = None
+
+NODE_NAME = 'ros4hri_bridge'
+# REP-155's latched topics; a volatile subscriber (libhri's default) matches them too
+LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# face_detection publishes reliable and volatile
+FACES_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                       reliability=ReliabilityPolicy.RELIABLE)
+
+
+class HriBridgeNode(Node):
+
+    def __init__(self):
+        super().__init__(NODE_NAME)
+        self.config = declare_parameters(self, PARAMETERS)
+        self._image_size = (self.config.imageWidth, self.config.imageHeight)
+        self._faces, self._bodies = (), ()
+        self._registries = {kind: IdRegistry(self.config.lostIdGrace)
+                            for kind in ('face', 'body', 'person')}
+        self._per_id: Dict[Tuple[str, str], list] = {}   # (kind, id) -> its publishers
+        self._person_links: Dict[str, Tuple[str, str]] = {}   # person -> (face, body)
+        self._tracked = {kind: self.create_publisher(IdsList, topic, LATCHED_QOS)
+                         for kind, topic in (('face', topics.FACES_TRACKED),
+                                             ('body', topics.BODIES_TRACKED),
+                                             ('person', topics.PERSONS_TRACKED))}
+        self._tf = None
+        if self.config.publishTf:
+            if TFMessage is None:
+                self.get_logger().warning(
+                    'tf2_msgs is not installed: no face_<id>/gaze_<id> frames on /tf')
+            else:
+                self._tf = self.create_publisher(TFMessage, topics.TF, 100)
+        # subscriptions last: a subscribed node is a ready node
+        info_topic = camera_topics(self.config.camera, False).color_info
+        self.create_subscription(CameraInfo, info_topic, self._on_camera_info, 1)
+        self.create_subscription(PersonDetection, person_topics.DATA, self._on_persons,
+                                 DETECTIONS_QOS)
+        self.create_subscription(FaceDetection, face_topics.DATA, self._on_faces, FACES_QOS)
+        self.get_logger().info(f'ready: image size from {info_topic}, REP-155 under /humans')
+
+    def _on_camera_info(self, msg: CameraInfo) -> None:
+        if msg.width > 0 and msg.height > 0:
+            self._image_size = (msg.width, msg.height)
+
+    def _on_persons(self, msg: PersonDetection) -> None:
+        self._bodies = bodies_from(msg, self._image_size)
+        self._publish_kind('body', msg.header, {b.id: b.roi for b in self._bodies})
+        self._publish_persons(msg.header)
+
+    def _on_faces(self, msg: FaceDetection) -> None:
+        self._faces = faces_from(msg, self._image_size)
+        self._publish_kind('face', msg.header, {f.id: f.roi for f in self._faces})
+        self._publish_persons(msg.header)
+        if self._tf is not None:
+            self._publish_frames(msg.header)
+
+    def _publish_kind(self, kind: str, header, rois) -> None:
+        """The tracked list and each id's roi."""
+        for rep_id in self._track(kind, header, rois):
+            roi = rois[rep_id]
+            self._per_id[(kind, rep_id)][0].publish(NormalizedRegionOfInterest2D(
+                header=header, xmin=roi.xmin, ymin=roi.ymin, xmax=roi.xmax, ymax=roi.ymax,
+                c=roi.confidence))
+
+    def _publish_persons(self, header) -> None:
+        persons = persons_from(self._bodies, self._faces)
+        self._track('person', header, [p.id for p in persons])
+        for person in persons:
+            links = (person.face_id, person.body_id)
+            if self._person_links.get(person.id) == links:
+                continue   # latched: published on change only
+            self._person_links[person.id] = links
+            face_pub, body_pub, _ = self._per_id[('person', person.id)]
+            face_pub.publish(String(data=person.face_id))
+            body_pub.publish(String(data=person.body_id))
+
+    def _track(self, kind: str, header, ids) -> list:
+        """Publish the tracked list, create and destroy per-id publishers; the ids that
+        have them now, of those given."""
+        ids = [rep_id for rep_id in ids if is_valid_topic_token(rep_id)]
+        self._tracked[kind].publish(IdsList(header=header, ids=sorted(ids)))
+        appeared, expired = self._registries[kind].update(ids, time.monotonic())
+        for rep_id in appeared:
+            self._per_id[(kind, rep_id)] = self._create_per_id(kind, rep_id)
+        for rep_id in expired:
+            for publisher in self._per_id.pop((kind, rep_id)):
+                self.destroy_publisher(publisher)
+            self._person_links.pop(rep_id, None)
+        return ids
+
+    def _create_per_id(self, kind: str, rep_id: str) -> list:
+        if kind == 'face':
+            return [self.create_publisher(NormalizedRegionOfInterest2D,
+                                          topics.face_roi(rep_id), LATCHED_QOS)]
+        if kind == 'body':
+            return [self.create_publisher(NormalizedRegionOfInterest2D,
+                                          topics.body_roi(rep_id), LATCHED_QOS)]
+        anonymous = self.create_publisher(Bool, topics.person_anonymous(rep_id), LATCHED_QOS)
+        anonymous.publish(Bool(data=True))   # nothing here identifies people
+        return [self.create_publisher(String, topics.person_face_id(rep_id), LATCHED_QOS),
+                self.create_publisher(String, topics.person_body_id(rep_id), LATCHED_QOS),
+                anonymous]
+
+    def _publish_frames(self, header) -> None:
+        transforms = []
+        for face in self._faces:
+            if face.frames is None:
+                continue
+            for prefix, frame in zip(('face_', 'gaze_'), face.frames):
+                transform = TransformStamped()
+                transform.header = header
+                transform.child_frame_id = prefix + face.id
+                (transform.transform.translation.x, transform.transform.translation.y,
+                 transform.transform.translation.z) = frame.translation
+                (transform.transform.rotation.x, transform.transform.rotation.y,
+                 transform.transform.rotation.z, transform.transform.rotation.w) = frame.rotation
+                transforms.append(transform)
+        if transforms:
+            self._tf.publish(TFMessage(transforms=transforms))
