@@ -16,6 +16,7 @@
   <exec_depend>person_detection</exec_depend>
   <exec_depend>face_detection</exec_depend>
   <exec_depend>speech_event</exec_depend>
+  <exec_depend>hri_bridge</exec_depend>
 
   <export>
     <build_type>ament_python</build_type>

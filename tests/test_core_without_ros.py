@@ -17,7 +17,8 @@ import pytest
 
 TESTS = Path(__file__).resolve().parent
 WORKSPACE = TESTS.parent
-PACKAGES = ('dec_common', 'person_detection', 'face_detection', 'speech_event', 'launch_all')
+PACKAGES = ('dec_common', 'person_detection', 'face_detection', 'speech_event', 'launch_all',
+            'hri_bridge')
 
 # the top level of each package: the ROS shell, and the ROS API tables (also ROS-free)
 SHELL_MODULES = {
@@ -29,11 +30,13 @@ SHELL_MODULES = {
                      'speech_event_localization', 'speech_event_recorder', 'audio_qos',
                      'recognition_diagnostics'},
     'launch_all': {'launch_all_application'},
+    'hri_bridge': {'hri_bridge_application', 'hri_bridge_implementation'},
 }
 API_TABLES = {
     'person_detection': {'person_detection_parameters', 'topics'},
     'face_detection': {'face_detection_parameters', 'topics'},
     'speech_event': {'speech_event_parameters', 'topics'},
+    'hri_bridge': {'hri_bridge_parameters', 'topics'},
 }
 
 

@@ -1,4 +1,5 @@
-"""The message types the bags hold: ROS 2 Humble's, plus naoqi_bridge_msgs and dec_interfaces.
+"""The message types the bags hold: ROS 2 Humble's, plus naoqi_bridge_msgs, dec_interfaces
+and the hri_msgs subset.
 
 The custom types are registered from the workspace's own .msg files, so bags and nodes can
 never disagree about a definition.
@@ -15,6 +16,9 @@ _MSG_FILES = {
         WORKSPACE / 'scripts/underlay/naoqi_bridge_msgs/msg/AudioBuffer.msg',
     'dec_interfaces/msg/PersonDetection': WORKSPACE / 'dec_interfaces/msg/PersonDetection.msg',
     'dec_interfaces/msg/FaceDetection': WORKSPACE / 'dec_interfaces/msg/FaceDetection.msg',
+    'hri_msgs/msg/IdsList': WORKSPACE / 'hri_msgs/msg/IdsList.msg',
+    'hri_msgs/msg/NormalizedRegionOfInterest2D':
+        WORKSPACE / 'hri_msgs/msg/NormalizedRegionOfInterest2D.msg',
 }
 
 

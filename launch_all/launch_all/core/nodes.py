@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from typing import Dict, Tuple, Union
 
 from face_detection import topics as face_topics
+from hri_bridge import topics as hri_topics
 from person_detection import topics as person_topics
 from speech_event import topics as speech_topics
 
@@ -82,6 +83,14 @@ NODES = {spec.name: spec for spec in (
              node_class='speech_event.speech_event_localization:SpeechLocalizationNode'),
     NodeSpec('audio_recorder', 'speech_event', 'audio_recorder',
              'speech_event_configuration.yaml', outputs={}, inputs=(speech_topics.MICROPHONE,)),
+    # optional ROS4HRI (REP-155) output, off by default; its per-id topics come and go
+    NodeSpec('ros4hri_bridge', 'hri_bridge', 'ros4hri_bridge',
+             'hri_bridge_configuration.yaml',
+             outputs={hri_topics.FACES_TRACKED: 'hri_msgs/msg/IdsList',
+                      hri_topics.BODIES_TRACKED: 'hri_msgs/msg/IdsList',
+                      hri_topics.PERSONS_TRACKED: 'hri_msgs/msg/IdsList'},
+             inputs=(person_topics.DATA, face_topics.DATA), params_argument='hri_params',
+             node_class='hri_bridge.hri_bridge_implementation:HriBridgeNode'),
 )}
 
 DEFAULT_NODES = ('person_detection', 'face_detection', 'speech_recognition',
