@@ -14,9 +14,10 @@ import pytest
 import yaml
 
 import face_test_bags as bags
-from conftest import WORKSPACE, wait_for
+from conftest import WORKSPACE, log_text, wait_for
 from dec_bags.generate import SCENARIOS, write_bag
-from dec_bags.processes import default_params_file
+from dec_bags.processes import default_params_file, executable_path
+from dec_bags.replay import is_ready
 from hri_bridge import topics
 from hri_bridge.core import rep155_ids
 from hri_bridge.core.face_frames import face_and_gaze_frames, face_rotation, quaternion
@@ -191,15 +192,15 @@ def test_the_bridge_is_registered_but_not_started_by_default():
 
 # --- the node behind person_detection and face_detection, on a replayed scene --------------
 
-class PerIdRecorder:
-    """Subscribes to every per-id /humans/ topic as it appears, and keeps what comes."""
+class HumansRecorder:
+    """Subscribes to every /humans/ topic as it appears, and keeps what comes."""
 
     def __init__(self, node):
-        from hri_msgs.msg import NormalizedRegionOfInterest2D
+        from hri_msgs.msg import IdsList, NormalizedRegionOfInterest2D
         from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
         from std_msgs.msg import Bool, String
         self._classes = {'hri_msgs/msg/NormalizedRegionOfInterest2D':
-                         NormalizedRegionOfInterest2D,
+                         NormalizedRegionOfInterest2D, 'hri_msgs/msg/IdsList': IdsList,
                          'std_msgs/msg/String': String, 'std_msgs/msg/Bool': Bool}
         self._qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                                durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -214,8 +215,8 @@ class PerIdRecorder:
     def _watch(self):
         while not self._stop.wait(0.02):
             for topic, types in self._node.get_topic_names_and_types():
-                if (topic.startswith('/humans/') and not topic.endswith('/tracked')
-                        and topic not in self._subscriptions and types[0] in self._classes):
+                if (topic.startswith('/humans/') and topic not in self._subscriptions
+                        and types[0] in self._classes):
                     self._subscriptions[topic] = self._node.create_subscription(
                         self._classes[types[0]], topic,
                         lambda msg, topic=topic: self._keep(topic, msg), self._qos)
@@ -224,10 +225,23 @@ class PerIdRecorder:
         with self._lock:
             self.messages.setdefault(topic, []).append(msg)
 
+    def received(self, topic):
+        with self._lock:
+            return list(self.messages.get(topic, []))
+
+    def topics(self):
+        with self._lock:
+            return list(self.messages)
+
+    def published(self, topic):
+        """Whether a publisher of `topic` is in the graph."""
+        return bool(self._node.get_publishers_info_by_topic(topic))
+
     def close(self):
         self._stop.set()
         self._thread.join(timeout=10)
-        return dict(self.messages)
+        with self._lock:
+            return dict(self.messages)
 
 
 def _stamp_ns(msg):
@@ -244,36 +258,57 @@ def _corners(roi):
     return [roi.xmin, roi.ymin, roi.xmax, roi.ymax]
 
 
-def test_still_people_through_the_stack_and_the_bridge(tmp_path, ros):
+def test_still_people_through_the_stack_and_the_bridge(tmp_path, ros, process_runner):
     bag = write_bag(SCENARIOS['still_people'](), tmp_path)
     truth = json.loads(bag.with_name(bag.name + '.truth.json').read_text())
     size = (truth['video']['intrinsics']['width'], truth['video']['intrinsics']['height'])
-    recorder = PerIdRecorder(ros.node)
+    bridge_spec = NODES['ros4hri_bridge']
+    # no grace: an id's topics go with the first message without it
+    no_grace = tmp_path / 'no_grace.yaml'
+    no_grace.write_text('ros4hri_bridge:\n  ros__parameters:\n    lostIdGrace: 0.0\n')
+    recorder = HumansRecorder(ros.node)
+    # the bridge runs beyond the replay, so that what it leaves in the graph can be seen
+    bridge = process_runner([executable_path(bridge_spec), '--ros-args', '--params-file',
+                             default_params_file(bridge_spec), '--params-file', no_grace],
+                            name='ros4hri_bridge')
     try:
-        params = [default_params_file(NODES[name])
-                  for name in ('person_detection', 'face_detection', 'ros4hri_bridge')]
+        wait_for(lambda: bridge.poll() is not None or is_ready(ros.node, bridge_spec), 60,
+                 what='ros4hri_bridge subscribing to its inputs')
+        assert bridge.poll() is None, log_text(bridge)
         command = [WORKSPACE / 'scripts' / 'replay', '--bag', bag, '--out', tmp_path / 'out',
-                   '--nodes', 'person_detection,face_detection,ros4hri_bridge', '--lockstep']
-        for path in params:
-            command += ['--params-file', path]
+                   '--nodes', 'person_detection,face_detection', '--lockstep']
+        for name in ('person_detection', 'face_detection'):
+            command += ['--params-file', default_params_file(NODES[name])]
         result = subprocess.run([str(c) for c in command], capture_output=True, text=True,
                                 timeout=300)
         assert result.returncode == 0, result.stdout + result.stderr
+        recorded = bags.read_messages(tmp_path / 'out')
+        last_faces = recorded['/faceDetection/data'][-1]
+        last_persons = recorded['/personDetection/data'][-1]
+        wait_for(lambda: any(_stamp_ns(m) == _stamp_ns(last_faces)
+                             for m in recorder.received(topics.FACES_TRACKED)), 30,
+                 what='the bridge answering the last face message')
+        # per-id topics: those of the last ids are there, those of ids gone are destroyed
+        last_face_ids = {'f' + label for label in last_faces.face_label_id}
+        roi_topics = [t for t in recorder.topics() if t.endswith('/roi')]
+        gone = [t for t in roi_topics if t.split('/')[3] not in last_face_ids
+                and t.startswith('/humans/faces/')]
+        assert all(recorder.published(topics.face_roi(f)) for f in last_face_ids)
+        wait_for(lambda: not any(recorder.published(t) for t in gone), 30,
+                 what=f'the topics of the ids gone, {gone}, destroyed')
     finally:
         per_id = recorder.close()
-    recorded = bags.read_messages(tmp_path / 'out')
     faces_by_stamp = {_stamp_ns(m): m for m in recorded['/faceDetection/data']}
     persons_by_stamp = {_stamp_ns(m): m for m in recorded['/personDetection/data']}
-    faces_tracked = recorded[topics.FACES_TRACKED]
-    bodies_tracked = recorded[topics.BODIES_TRACKED]
-    # the bridge answers every face message it receives (the first few may go out before
-    # discovery joins it to face_detection's volatile publisher), the last one included
-    assert _stamp_ns(faces_tracked[-1]) == _stamp_ns(recorded['/faceDetection/data'][-1])
+    faces_tracked = per_id[topics.FACES_TRACKED]
+    # the bridge answers every face message it gets (the first may go out before discovery
+    # has joined it to face_detection's volatile publisher) with that message's face ids
     for tracked in faces_tracked:
         faces = faces_by_stamp[_stamp_ns(tracked)]
+        assert tracked.header.frame_id == faces.header.frame_id
         assert tracked.ids == sorted('f' + label for label in faces.face_label_id)
         assert len(tracked.ids) == 3
-    for tracked in bodies_tracked:
+    for tracked in per_id[topics.BODIES_TRACKED]:
         persons = persons_by_stamp[_stamp_ns(tracked)]
         assert tracked.ids == sorted('b' + track for track, name in
                                      zip(persons.person_label_id, persons.class_names)
@@ -281,12 +316,10 @@ def test_still_people_through_the_stack_and_the_bridge(tmp_path, ros):
     # every face and body roi is the stack's box over the image size, at its frame's stamp;
     # the last frame's are all there (an id's first ones may go out before this test's
     # subscription has joined its new topic)
-    last_faces = recorded['/faceDetection/data'][-1]
     _check_rois(per_id, faces_by_stamp, 'f', topics.face_roi, size)
     assert all(_stamp_ns(last_faces) in {_stamp_ns(r) for r in per_id[topics.face_roi('f' + l)]}
                for l in last_faces.face_label_id)
     _check_rois(per_id, persons_by_stamp, 'b', topics.body_roi, size)
-    last_persons = recorded['/personDetection/data'][-1]
     assert len(last_persons.person_label_id) >= 2
     assert all(_stamp_ns(last_persons) in {_stamp_ns(r) for r in per_id[topics.body_roi('b' + t)]}
                for t in last_persons.person_label_id)
@@ -295,7 +328,7 @@ def test_still_people_through_the_stack_and_the_bridge(tmp_path, ros):
     owned = [(label, owner) for label, owner in
              zip(last_faces.face_label_id, last_faces.person_label_id) if owner]
     assert len(owned) >= 2     # the two frontal people
-    persons_tracked = recorded[topics.PERSONS_TRACKED][-1].ids
+    persons_tracked = per_id[topics.PERSONS_TRACKED][-1].ids
     for label, owner in zip(last_faces.face_label_id, last_faces.person_label_id):
         person = 'p' + (owner or label)
         assert person in persons_tracked
