@@ -317,8 +317,8 @@ def test_still_people_through_the_stack_and_the_bridge(tmp_path, ros, process_ru
     # the last frame's are all there (an id's first ones may go out before this test's
     # subscription has joined its new topic)
     _check_rois(per_id, faces_by_stamp, 'f', topics.face_roi, size)
-    assert all(_stamp_ns(last_faces) in {_stamp_ns(r) for r in per_id[topics.face_roi('f' + l)]}
-               for l in last_faces.face_label_id)
+    assert all(_stamp_ns(last_faces) in {_stamp_ns(r) for r in per_id[topics.face_roi('f' + label)]}
+               for label in last_faces.face_label_id)
     _check_rois(per_id, persons_by_stamp, 'b', topics.body_roi, size)
     assert len(last_persons.person_label_id) >= 2
     assert all(_stamp_ns(last_persons) in {_stamp_ns(r) for r in per_id[topics.body_roi('b' + t)]}

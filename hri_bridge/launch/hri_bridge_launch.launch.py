@@ -21,7 +21,7 @@ from dec_common.launch_support import NodeLaunch, fastdds_profile
 
 def _nodes(context):
     params_file = LaunchConfiguration('params_file').perform(context)
-    return respawning_node(NodeLaunch('ros4hri_bridge', 'hri_bridge', 'ros4hri_bridge',
+    return respawning_node(NodeLaunch('hri_bridge', 'ros4hri_bridge', 'ros4hri_bridge',
                                       parameters=(params_file,)))
 
 
