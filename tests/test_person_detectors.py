@@ -209,10 +209,23 @@ def test_a_new_track_is_published_once_confirmed_and_a_brief_false_positive_neve
     blip = [400, 60, 460, 200]
     frames = [[person[0], blip], [person[1], blip], [person[2]], [person[3], blip],
               [person[4]], [person[5], blip], [person[6], blip], [person[7]]]
+    tracker.update(sv.Detections.empty())      # the stream has begun: no first-frame rule
     reported = [tracker.update(_detections(boxes, 0.35)) for boxes in frames]
     assert [len(r) for r in reported] == [0, 0, 1, 1, 1, 1, 1, 1]
     assert {i for r in reported for i in r.tracker_id} == {reported[2].tracker_id[0]}
     assert all(r.xyxy[0][0] < 400 for r in reported[2:])   # always the walker's box
+
+
+def test_whoever_is_in_the_first_frame_has_an_id_at_once():
+    """BYTETrack's own rule: tracks born in the first frame are confirmed there, so the
+    people in view when the node starts are answered with ids from its first frame."""
+    tracker = PersonTracker(0.3, track_buffer=30, match_iou=0.2, frame_rate=15,
+                            confirmation_frames=3)
+    first = tracker.update(_detections([[100, 50, 180, 300], [300, 50, 380, 300]], 0.35))
+    second = tracker.update(_detections([[102, 50, 182, 300], [302, 50, 382, 300]], 0.35))
+    assert len(first) == 2 and list(second.tracker_id) == list(first.tracker_id)
+    newcomer = tracker.update(_detections([[104, 50, 184, 300], [500, 50, 580, 300]], 0.35))
+    assert list(newcomer.tracker_id) == [first.tracker_id[0]]   # the newcomer waits
 
 
 def _occluded_walk():

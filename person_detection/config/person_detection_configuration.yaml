@@ -26,7 +26,8 @@ person_detection:
     trackThreshold: 0.3
     # Consecutive frames in which a new track must be matched (by detections from
     # trackThreshold up) before it gets an id and is published; one miss ends it, so a false
-    # detection in a frame or two never becomes a track. 1: at once. Range 1 to 30.
+    # detection in a frame or two never becomes a track. 1: at once. Tracks born in the first
+    # frame are confirmed there (BYTETrack). Range 1 to 30.
     trackConfirmationFrames: 3
     # Frames a track may stay unmatched before it is removed, counted at 30 fps (BYTETrack's
     # convention): trackBuffer x frameRate / 30 camera frames. Range 1 to 10000.

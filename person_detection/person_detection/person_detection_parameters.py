@@ -32,7 +32,8 @@ PARAMETERS = (
     ParameterSpec('trackConfirmationFrames', 3,
                   'Consecutive frames in which a new track must be matched (by detections from '
                   'trackThreshold up) before it gets an id and is published; one miss ends it, '
-                  'so a false detection in a frame or two never becomes a track. 1: at once.',
+                  'so a false detection in a frame or two never becomes a track. 1: at once. '
+                  'Tracks born in the first frame are confirmed there (BYTETrack).',
                   minimum=1, maximum=30),
     ParameterSpec('trackBuffer', 30,
                   'Frames a track may stay unmatched before it is removed, counted at 30 fps '

@@ -12,7 +12,9 @@ Every detection that reaches the tracker (from confidenceThreshold up) is used:
      ones, except those lying mostly inside a stronger box of their class (NanoDet-m also
      reports parts of a person: a head, one side). A tentative track gets its id once it
      has been matched in `confirmation_frames` consecutive frames; missing one frame ends
-     it, so a single-frame false positive never becomes a track.
+     it, so a single-frame false positive never becomes a track. Tracks born in the first
+     frame are confirmed at once (BYTETrack's own rule): whoever is in view when the node
+     starts has an id from its first answer.
 Confirmed tracks left unmatched are lost: kept, moving on their predicted course, for
 track_buffer x frame_rate / 30 frames (BYTETrack's convention: the buffer is counted at 30 fps).
 A detection is published with its track's id only in the frames it was matched in.
@@ -227,7 +229,7 @@ class PersonTracker:
                 [i for c, i in enumerate(candidates) if c not in matched_columns])
 
     def _confirm(self, track: _Track, index: int, matched_ids: np.ndarray) -> None:
-        if track.hits >= self._confirmation_frames:
+        if track.hits >= self._confirmation_frames or self._frame == 1:
             track.track_id = self._next_id
             self._next_id += 1
             matched_ids[index] = track.track_id
