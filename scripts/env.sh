@@ -25,7 +25,7 @@ if [ -f "$_dec_root/.ros2-humble/local_setup.bash" ]; then
 fi
 # camera-rate images between processes need a large shared-memory segment (see the profile)
 export FASTDDS_DEFAULT_PROFILES_FILE="${FASTDDS_DEFAULT_PROFILES_FILE:-$_dec_root/dec_common/config/fastdds_profile.xml}"
-# the bag and test tooling under scripts/
+# the benchmarks under scripts/ (python -m benchmarks.NAME; the bag tools are the dec_bags package)
 export PYTHONPATH="$_dec_root/scripts${PYTHONPATH:+:$PYTHONPATH}"
 export DEC_WORKSPACE="$_dec_root"
 # a private, localhost-only DDS domain for what this shell starts next: no other ROS graph on

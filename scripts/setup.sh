@@ -161,7 +161,7 @@ fi
   || die "model provisioning failed (see above); the nodes that need those models will not start"
 
 # --- the workspace ----------------------------------------------------------------------------
-packages=(dec_interfaces dec_common person_detection face_detection speech_event launch_all hri_msgs hri_bridge)
+packages=(dec_interfaces dec_common person_detection face_detection speech_event launch_all hri_msgs hri_bridge dec_bags)
 # the package files, and the models installed with them (git-ignored: name, size, time)
 workspace_hash=$(cd "$ROOT" && { git ls-files -co --exclude-standard -- "${packages[@]}" colcon.meta \
   | sort | xargs -r sha256sum; find "${packages[@]}" -path '*/models/*' -type f ! -name .gitignore \

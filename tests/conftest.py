@@ -6,7 +6,6 @@ see (or disturb) another ROS graph on the machine or the network.
 
 import os
 import subprocess
-import sys
 import threading
 import time
 from pathlib import Path
@@ -14,7 +13,6 @@ from pathlib import Path
 import pytest
 
 WORKSPACE = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(WORKSPACE / 'scripts'))
 
 if os.environ.get('DEC_TESTS_WITHOUT_ROS') == '1':
     # the ROS-free tier (scripts/test --unit): a test there that needs ROS fails to import

@@ -20,11 +20,12 @@ import yaml
 from scipy.io import wavfile
 from scipy.signal import resample_poly
 
+from dec_bags.workspace import WORKSPACE
+
 FS = 48000
 CHUNK_SAMPLES = 4096  # samples per channel in one /naoqi_driver/audio message
 # AudioBuffer.CHANNEL_* ids in the order naoqi_driver interleaves them.
 CHANNEL_MAP = [3, 5, 0, 2]
-WORKSPACE = Path(__file__).resolve().parents[2]
 # Pepper's microphone geometry, shared with the speech_event nodes.
 GEOMETRY_PATH = WORKSPACE / 'speech_event' / 'data' / 'pepper_microphones.yaml'
 

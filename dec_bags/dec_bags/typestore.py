@@ -6,11 +6,11 @@ never disagree about a definition.
 """
 
 import functools
-from pathlib import Path
 
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-WORKSPACE = Path(__file__).resolve().parents[2]
+from dec_bags.workspace import WORKSPACE
+
 _MSG_FILES = {
     'naoqi_bridge_msgs/msg/AudioBuffer':
         WORKSPACE / 'scripts/underlay/naoqi_bridge_msgs/msg/AudioBuffer.msg',

@@ -20,7 +20,8 @@ from typing import Callable, Dict, Iterator, List, Optional, Sequence, Tuple
 import cv2
 import numpy as np
 
-WORKSPACE = Path(__file__).resolve().parents[2]
+from dec_bags.workspace import WORKSPACE
+
 CACHE = Path(os.environ.get('DEC_MEDIA_CACHE', Path.home() / '.cache' / 'cssr4africa-media'))
 CAMERA_SIZE = (640, 480)
 DARKNET_DATA = Path('/usr/share/darknet/data')
