@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from speech_event.microphone_array import load_microphone_array
+from speech_event.core.microphone_array import load_microphone_array
 
 WORKSPACE = Path(__file__).resolve().parents[1]
 PEPPER = load_microphone_array(WORKSPACE / 'speech_event' / 'data' / 'pepper_microphones.yaml')

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from audio_signals import CHANNEL_MAP, CHUNK, FS, PEPPER, interleave, plane_wave
-from speech_event.audio_input import (AudioChunk, AudioFormatError, WindowScheduler,
+from speech_event.core.audio_input import (AudioChunk, AudioFormatError, WindowScheduler,
                                       decode_buffer, deinterleave, rms)
 
 START_NS = 1_700_000_000 * 10**9

@@ -17,8 +17,8 @@ from dec_bags.generate import SCENARIOS, write_bag
 from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file, executable_path
 from dec_bags.typestore import typestore
-from speech_event.audio_input import deinterleave
-from speech_event.wav_recording import WavRecording, recording_paths
+from speech_event.core.audio_input import deinterleave
+from speech_event.core.wav_recording import WavRecording, recording_paths
 
 SPEC = NODES['audio_recorder']
 MICROPHONE_FILES = ['front_left', 'front_right', 'rear_left', 'rear_right']

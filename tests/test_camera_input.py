@@ -10,12 +10,12 @@ import pytest
 from conftest import wait_for
 from dec_bags.camera_feed import CameraFeed
 from dec_common.camera_input import RgbdInput, camera_topics, check_sizes
-from dec_common.depth_sampling import Intrinsics, roi_depth
-from dec_common.image_codec import (COMPRESSED_DEPTH_HEADER, ImageFormatError,
+from dec_common.core.depth_sampling import Intrinsics, roi_depth
+from dec_common.core.image_codec import (COMPRESSED_DEPTH_HEADER, ImageFormatError,
                                     decode_color, decode_compressed_color,
                                     decode_compressed_depth, decode_depth, message_bytes)
-from dec_common.latest_worker import LatestWorker
-from dec_common.rgbd_pairing import DepthWatch, RgbdPairer
+from dec_common.core.latest_worker import LatestWorker
+from dec_common.core.rgbd_pairing import DepthWatch, RgbdPairer
 
 RGB = np.random.default_rng(0).integers(0, 255, (4, 5, 3), dtype=np.uint8)
 

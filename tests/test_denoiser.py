@@ -11,9 +11,9 @@ from scipy.signal import resample_poly
 from conftest import WORKSPACE, needs_fan_recording
 from dec_bags import audio_scene
 from dec_bags.generate import SCENARIOS, write_bag
-from speech_event.noise_profile import (NoiseProfileError, compute_noise_profile,
+from speech_event.core.noise_profile import (NoiseProfileError, compute_noise_profile,
                                         load_noise_profile, save_noise_profile)
-from speech_event.speech_event_denoiser import SpeechDenoiser
+from speech_event.core.speech_event_denoiser import SpeechDenoiser
 
 MAKE_PROFILE = WORKSPACE / 'scripts' / 'make_noise_profile'
 COMMITTED_PROFILE = WORKSPACE / 'speech_event' / 'data' / 'noise_profile.npy'

@@ -4,7 +4,7 @@ with ros2 launch in test_ros2_launch.py."""
 import pytest
 
 from conftest import WORKSPACE
-from dec_common.launch_support import camera_driver
+from dec_common.core.launch_support import camera_driver
 from face_detection.core.launch_plan import configured_camera, launch_plan
 
 FACE_CONFIG = WORKSPACE / 'face_detection' / 'config' / 'face_detection_configuration.yaml'

@@ -23,7 +23,7 @@ from face_detection.core.face_mesh_head_pose import (CROP_MARGIN, CROP_SIZE, TUR
                                                 FaceMeshHeadPose, combined_pose)
 from face_detection.core.landmark_head_pose import (LANDMARK_MODEL, LANDMARK_PITCH_OFFSET_DEG,
                                                pose_from_landmarks)
-from dec_common.onnx_sessions import ModelLoadError
+from dec_common.core.onnx_sessions import ModelLoadError
 from face_detection.core.sixdrepnet_head_pose import SixDRepNetHeadPose
 
 CONFIDENCE = 0.5

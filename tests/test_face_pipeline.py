@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import face_test_media as media
-from dec_common.depth_sampling import Intrinsics
+from dec_common.core.depth_sampling import Intrinsics
 from face_detection.core.face_boxes import FaceBoxes
 from face_detection.core.face_debug_view import annotate
 from face_detection.core.face_detector import load_face_detector

@@ -1,8 +1,8 @@
-"""The robot launch files' shared decisions (dec_common.launch_support), without ROS launch."""
+"""The robot launch files' shared decisions (dec_common.core.launch_support), without ROS launch."""
 
 import pytest
 
-from dec_common.launch_support import (MAX_RESPAWNS, camera_driver, configured, fastdds_profile,
+from dec_common.core.launch_support import (MAX_RESPAWNS, camera_driver, configured, fastdds_profile,
                                        parse_flag, respawn_decision)
 
 

@@ -16,7 +16,7 @@ from std_msgs.msg import Float32
 
 from conftest import log_text, needs_ros2_cli, wait_for
 from dec_bags.camera_feed import CameraFeed
-from dec_common.parameter_spec import ParameterSpec
+from dec_common.core.parameter_spec import ParameterSpec
 from dec_common.parameters import declare_parameters, watch_live_parameters
 from dec_interfaces.msg import PersonDetection
 from speech_feed import CLEAR_SNR_DB, AudioFeed, scene, start_node

@@ -9,7 +9,7 @@ import onnxruntime
 import pytest
 from onnx import TensorProto, helper
 
-from dec_common.onnx_sessions import (CPU, CUDA, TENSORRT, DeviceError, ModelLoadError,
+from dec_common.core.onnx_sessions import (CPU, CUDA, TENSORRT, DeviceError, ModelLoadError,
                                       fallback_warning, open_session, providers_for,
                                       used_providers)
 

@@ -10,7 +10,7 @@ import pytest
 from onnx import TensorProto, helper
 
 from dec_bags import real_people
-from person_detection.detectors import (COCO_CLASSES, CenterNetDetector, MoveNetMultiPoseDetector,
+from person_detection.core.detectors import (COCO_CLASSES, CenterNetDetector, MoveNetMultiPoseDetector,
                                         NanoDetDetector, class_ids_for, load_detector)
 from person_detection.person_detection_parameters import PARAMETERS
 

@@ -10,14 +10,14 @@ import pytest
 import supervision as sv
 from onnx import TensorProto, helper
 
-from dec_common.depth_sampling import Intrinsics
-from dec_common.onnx_sessions import ModelLoadError
+from dec_common.core.depth_sampling import Intrinsics
+from dec_common.core.onnx_sessions import ModelLoadError
 from face_test_media import astronaut, cameraman, grace_hopper
-from person_detection.detectors import (COCO_CLASSES, class_ids_for, letterbox,
+from person_detection.core.detectors import (COCO_CLASSES, class_ids_for, letterbox,
                                         load_detector, nms_per_class)
-from person_detection import tracking
-from person_detection.localization import locate
-from person_detection.tracking import PersonTracker
+from person_detection.core import tracking
+from person_detection.core.localization import locate
+from person_detection.core.tracking import PersonTracker
 
 WORKSPACE = Path(__file__).resolve().parents[1]
 NANODET = WORKSPACE / 'person_detection' / 'models' / 'person_detection_nanodet_m.onnx'

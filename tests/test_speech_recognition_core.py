@@ -10,11 +10,11 @@ from scipy.signal import resample_poly
 from conftest import WORKSPACE, wait_for
 from dec_bags import audio_scene
 from dec_bags.word_error_rate import word_error_rate, word_errors, words
-from speech_event.listen_goal import SPEECH, TRANSCRIBING, WAITING, ListenGoal
-from speech_event.segment_transcriber import Context, SegmentTranscriber, WhisperTranscriber
-from speech_event.speech_segmenter import (Segment, SegmentEnded, SpeechPaused,
+from speech_event.core.listen_goal import SPEECH, TRANSCRIBING, WAITING, ListenGoal
+from speech_event.core.segment_transcriber import Context, SegmentTranscriber, WhisperTranscriber
+from speech_event.core.speech_segmenter import (Segment, SegmentEnded, SpeechPaused,
                                            SpeechResumed)
-from speech_event.streaming_resampler import StreamingResampler
+from speech_event.core.streaming_resampler import StreamingResampler
 
 WHISPER_TINY = WORKSPACE / 'speech_event' / 'models' / 'faster-whisper-tiny.en'
 

@@ -6,7 +6,7 @@ import pyroomacoustics as pra
 import pytest
 
 from audio_signals import FS, PEPPER, incoherent_noise, plane_wave
-from speech_event.srp_phat import (CircularSmoother, Localizer, SettingsError, SrpPhat,
+from speech_event.core.srp_phat import (CircularSmoother, Localizer, SettingsError, SrpPhat,
                                    SrpPhatSettings, wrap_degrees)
 
 WINDOW = 6 * 4096   # the node's default: 6 messages

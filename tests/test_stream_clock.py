@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from dec_bags.audio_stamps import arrival_stamps
-from speech_event.stream_clock import StreamClock
+from speech_event.core.stream_clock import StreamClock
 
 FS = 48000
 CHUNK = 4096

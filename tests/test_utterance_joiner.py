@@ -7,10 +7,10 @@ import pytest
 
 from conftest import needs_fan_recording
 from dec_bags import audio_scene
-from speech_event.silero_vad import CHUNK_SAMPLES
-from speech_event.speech_segmenter import (SegmentDiscarded, SegmentEnded, SpeechPaused,
+from speech_event.core.silero_vad import CHUNK_SAMPLES
+from speech_event.core.speech_segmenter import (SegmentDiscarded, SegmentEnded, SpeechPaused,
                                            SpeechResumed, SpeechSegmenter, SpeechStarted)
-from speech_event.utterance_joiner import UtteranceJoiner
+from speech_event.core.utterance_joiner import UtteranceJoiner
 from test_vad_segmenter import RATE, _segments, chunks, config, of_type, vad  # noqa: F401
 
 needs_speech_dev = pytest.mark.skipif(

@@ -6,10 +6,10 @@ import pytest
 
 from conftest import WORKSPACE, needs_fan_recording
 from dec_bags import audio_scene
-from speech_event.silero_vad import CHUNK_SAMPLES, SileroVad
+from speech_event.core.silero_vad import CHUNK_SAMPLES, SileroVad
 from speech_event.speech_event_parameters import SPEECH_RECOGNITION_PARAMETERS
-from speech_event.speech_front_end import SpeechFrontEnd
-from speech_event.speech_segmenter import (TRAILING_PAD_MS, SegmentDiscarded, SegmentEnded,
+from speech_event.core.speech_front_end import SpeechFrontEnd
+from speech_event.core.speech_segmenter import (TRAILING_PAD_MS, SegmentDiscarded, SegmentEnded,
                                            SegmenterConfig, SpeechPaused, SpeechResumed,
                                            SpeechSegmenter, SpeechStarted)
 

@@ -15,7 +15,7 @@ from rclpy.time import Time
 from sensor_msgs.msg import CameraInfo, CompressedImage, Image
 
 from dec_bags import rgbd_scene
-from dec_common.image_codec import COMPRESSED_DEPTH_HEADER, message_bytes
+from dec_common.core.image_codec import COMPRESSED_DEPTH_HEADER, message_bytes
 
 PERIOD_S = 0.1
 

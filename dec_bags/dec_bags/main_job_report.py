@@ -23,7 +23,7 @@ from dec_bags.compare import score_against_truth
 from dec_bags.generate import COLOR
 from dec_bags.run_outputs import RunOutputs, read_outputs
 from dec_bags.typestore import typestore
-from dec_common.stamps import stamp_ns
+from dec_common.core.stamps import stamp_ns
 
 PERSON_COLOUR = (255, 160, 0)     # BGR
 GAZE_COLOUR = (0, 220, 0)

@@ -10,7 +10,7 @@ from typing import Dict, List, Optional, Tuple
 from rosbags.highlevel import AnyReader
 
 from dec_bags.typestore import typestore
-from dec_common.stamps import stamp_ns
+from dec_common.core.stamps import stamp_ns
 
 
 @dataclass(frozen=True)

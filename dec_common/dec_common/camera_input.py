@@ -21,12 +21,12 @@ from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import CameraInfo, CompressedImage, Image
 from std_msgs.msg import Header
 
-from dec_common import image_codec
-from dec_common.depth_sampling import Intrinsics
-from dec_common.latest_worker import LatestWorker
-from dec_common.problem_log import ProblemLog
-from dec_common.rgbd_pairing import DepthWatch, RgbdPairer
-from dec_common.stamps import stamp_ns
+from dec_common.core import image_codec
+from dec_common.core.depth_sampling import Intrinsics
+from dec_common.core.latest_worker import LatestWorker
+from dec_common.core.problem_log import ProblemLog
+from dec_common.core.rgbd_pairing import DepthWatch, RgbdPairer
+from dec_common.core.stamps import stamp_ns
 
 # The synchroniser slop of spec D4.2.1: Pepper's two cameras are not synchronised.
 SLOP_S = {'realsense': 0.1, 'pepper': 5.0}

@@ -6,7 +6,7 @@ from typing import Callable, Dict, Iterable, Tuple
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 
-from dec_common.percentile import percentile
+from dec_common.core.percentile import percentile
 
 OK, WARN, ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR
 Report = Tuple[bytes, str, Dict[str, object]]   # level, message, values

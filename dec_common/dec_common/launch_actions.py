@@ -17,7 +17,7 @@ from launch.actions import ExecuteProcess, LogInfo, RegisterEventHandler, TimerA
 from launch.event_handlers import OnProcessExit
 from launch_ros.actions import Node
 
-from dec_common.launch_support import NodeLaunch, respawn_decision
+from dec_common.core.launch_support import NodeLaunch, respawn_decision
 
 RESPAWN_DELAY_S = 2.0
 

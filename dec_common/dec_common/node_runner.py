@@ -21,8 +21,8 @@ from rclpy.executors import (Executor, ExternalShutdownException, MultiThreadedE
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
-from dec_common import exit_codes
-from dec_common.startup_error import StartupError
+from dec_common.core import exit_codes
+from dec_common.core.startup_error import StartupError
 
 
 # How often the spin loop looks at the stop flag; bounds the delay of a SIGTERM shutdown.
@@ -41,7 +41,7 @@ def run_node(node_factory: Callable[[], Node], args: Optional[List[str]] = None)
     `on_stop_requested()`: it is called when the stop is requested, before the executor
     shuts down (which waits for running callbacks), so that such work can end at once.
 
-    Returns the process exit code (dec_common.exit_codes): 0 after a clean shutdown (also
+    Returns the process exit code (dec_common.core.exit_codes): 0 after a clean shutdown (also
     when stopped while still starting, e.g. loading models), 1 when start-up failed (the
     reason is printed on stderr), 70 when a callback raised at run time (a crash, which the
     launch files restart).

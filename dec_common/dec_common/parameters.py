@@ -22,8 +22,8 @@ from rclpy.exceptions import (
 )
 from rclpy.node import Node
 
-from dec_common.parameter_spec import ParameterSpec
-from dec_common.startup_error import StartupError
+from dec_common.core.parameter_spec import ParameterSpec
+from dec_common.core.startup_error import StartupError
 
 
 def _descriptor(spec: ParameterSpec) -> ParameterDescriptor:

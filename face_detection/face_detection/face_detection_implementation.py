@@ -17,15 +17,15 @@ from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 from sensor_msgs.msg import Image
 
-from dec_common import image_codec
+from dec_common.core import image_codec
 from dec_common.camera_input import WARNING_PERIOD_S, RgbdFrame, RgbdInput, camera_topics
 from dec_common.detections_qos import DETECTIONS_QOS
 from dec_common.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, percentiles
-from dec_common.models import resolve_model
-from dec_common.onnx_sessions import DeviceError, ModelLoadError, used_providers
+from dec_common.core.models import resolve_model
+from dec_common.core.onnx_sessions import DeviceError, ModelLoadError, used_providers
 from dec_common.parameters import declare_parameters, watch_live_parameters
-from dec_common.stamps import stamp_ns
-from dec_common.startup_error import StartupError
+from dec_common.core.stamps import stamp_ns
+from dec_common.core.startup_error import StartupError
 from dec_interfaces.msg import FaceDetection, PersonDetection
 from face_detection import topics
 from face_detection.core import face_debug_view

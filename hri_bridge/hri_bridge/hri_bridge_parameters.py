@@ -3,8 +3,8 @@
 config/hri_bridge_configuration.yaml mirrors this table.
 """
 
-from dec_common.camera_parameters import CAMERA_PARAMETER
-from dec_common.parameter_spec import ParameterSpec
+from dec_common.core.camera_parameters import CAMERA_PARAMETER
+from dec_common.core.parameter_spec import ParameterSpec
 
 PARAMETERS = (
     CAMERA_PARAMETER,

@@ -16,7 +16,7 @@ from launch.actions import DeclareLaunchArgument, OpaqueFunction, SetEnvironment
 from launch.substitutions import LaunchConfiguration
 
 from dec_common.launch_actions import respawning_node, ros2_daemon_start
-from dec_common.launch_support import NodeLaunch, fastdds_profile
+from dec_common.core.launch_support import NodeLaunch, fastdds_profile
 
 
 def _nodes(context):

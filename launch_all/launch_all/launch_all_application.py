@@ -19,7 +19,7 @@ from typing import Callable, Dict, List, Optional, Sequence
 from ament_index_python.packages import get_package_share_directory
 from rclpy.node import Node
 
-from dec_common.launch_support import NodeLaunch
+from dec_common.core.launch_support import NodeLaunch
 from dec_common.node_runner import run_nodes
 from launch_all.core.stack import CONFIG_FILES, NODES_BY_NAME, chosen_nodes, stack_plan
 

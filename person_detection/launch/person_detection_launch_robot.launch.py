@@ -3,7 +3,7 @@
     ros2 launch person_detection person_detection_launch_robot.launch.py \
         [params_file:=<yaml>] [launch_camera:=true|false] [robot_ip:=<Pepper's address>]
 
-The `camera` value of the params file picks the driver (dec_common.launch_support): the
+The `camera` value of the params file picks the driver (dec_common.core.launch_support): the
 RealSense driver, naoqi_driver for Pepper, or none for any other value (bag replay).
 person_detection is restarted after a crash, not after a start-up failure
 (dec_common.launch_actions).
@@ -17,7 +17,7 @@ from launch.actions import DeclareLaunchArgument, OpaqueFunction, SetEnvironment
 from launch.substitutions import LaunchConfiguration
 
 from dec_common.launch_actions import node_action, respawning_node, ros2_daemon_start
-from dec_common.launch_support import (NAOQI_PORT, NodeLaunch, camera_driver, configured,
+from dec_common.core.launch_support import (NAOQI_PORT, NodeLaunch, camera_driver, configured,
                                        fastdds_profile)
 
 

@@ -3,11 +3,11 @@
 config/person_detection_configuration.yaml mirrors this table.
 """
 
-from dec_common.camera_parameters import (CAMERA_PARAMETER, IMAGE_TIMEOUT_PARAMETER,
+from dec_common.core.camera_parameters import (CAMERA_PARAMETER, IMAGE_TIMEOUT_PARAMETER,
                                          USE_COMPRESSED_PARAMETER)
-from dec_common.inference_parameters import (ALLOW_DEVICE_FALLBACK_PARAMETER,
+from dec_common.core.inference_parameters import (ALLOW_DEVICE_FALLBACK_PARAMETER,
                                              INFERENCE_DEVICE_PARAMETER)
-from dec_common.parameter_spec import ParameterSpec
+from dec_common.core.parameter_spec import ParameterSpec
 
 PARAMETERS = (
     CAMERA_PARAMETER,

@@ -61,8 +61,8 @@ from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file, start_node, stop_node
 from dec_bags.replay import wait_until_ready
 from dec_bags.word_error_rate import word_error_rate
-from speech_event.segment_transcriber import WhisperTranscriber
-from speech_event.silero_vad import SAMPLE_RATE
+from speech_event.core.segment_transcriber import WhisperTranscriber
+from speech_event.core.silero_vad import SAMPLE_RATE
 
 SPEC = NODES['speech_recognition']
 MESSAGE_S = audio_scene.CHUNK_SAMPLES / audio_scene.FS

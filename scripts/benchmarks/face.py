@@ -52,8 +52,8 @@ from dec_bags import rgbd_scene
 from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file, start_node, stop_node
 from dec_bags.ros_io import spun_node
-from dec_common.image_codec import message_bytes
-from dec_common.percentile import percentile
+from dec_common.core.image_codec import message_bytes
+from dec_common.core.percentile import percentile
 from dec_interfaces.msg import FaceDetection
 from face_detection.core import face_mesh_head_pose
 from face_detection.core.face_crops import eye_line_angle_deg, square_crop

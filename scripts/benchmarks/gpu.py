@@ -26,10 +26,10 @@ import yaml
 from dec_bags import rgbd_scene
 from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file
-from dec_common.onnx_sessions import CUDA
+from dec_common.core.onnx_sessions import CUDA
 from face_detection.core.face_detector import load_face_detector
 from face_detection.core.head_pose_estimator import load_head_pose_estimator
-from person_detection.detectors import class_ids_for, load_detector
+from person_detection.core.detectors import class_ids_for, load_detector
 
 WORKSPACE = Path(__file__).resolve().parents[2]
 SPEECH_CLIP = (WORKSPACE.parent / 'shared' / 'data' / 'speech_dev'
@@ -90,7 +90,7 @@ def vision_cases(frame):
 
 
 def whisper_case(audio):
-    from speech_event.segment_transcriber import WhisperTranscriber   # heavy import
+    from speech_event.core.segment_transcriber import WhisperTranscriber   # heavy import
     model = WORKSPACE / 'speech_event' / 'models' / packaged('speech_recognition')[
         'whisper_model_id']
 

@@ -8,7 +8,7 @@ between the points of the default 10-degree grid), in an anechoic and in a rever
 (num_chunks_for_localization messages, stepping one message) that lies at least half inside
 a sentence is localised by
 
-  - `node`: speech_event.srp_phat with the packaged configuration (as the node runs it);
+  - `node`: speech_event.core.srp_phat with the packaged configuration (as the node runs it);
   - `pra_default`: `pra.doa.algorithms['SRP']` with its default settings (360-point grid,
     500-4000 Hz), on pyroomacoustics' own STFT;
   - `pra_node_settings`: the same at the node's grid size and band.
@@ -42,9 +42,9 @@ from dec_bags import audio_scene
 from dec_bags.dds_isolation import private_domain
 from dec_bags.generate import BagScenario, write_bag
 from dec_bags.typestore import typestore
-from dec_common.stamps import stamp_ns
-from speech_event.microphone_array import load_microphone_array
-from speech_event.srp_phat import SrpPhat, SrpPhatSettings, wrap_degrees
+from dec_common.core.stamps import stamp_ns
+from speech_event.core.microphone_array import load_microphone_array
+from speech_event.core.srp_phat import SrpPhat, SrpPhatSettings, wrap_degrees
 
 CONFIG = audio_scene.WORKSPACE / 'speech_event' / 'config' / 'speech_event_configuration.yaml'
 

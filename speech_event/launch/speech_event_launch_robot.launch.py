@@ -12,7 +12,7 @@ from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 
 from dec_common.launch_actions import respawning_node, ros2_daemon_start
-from dec_common.launch_support import NodeLaunch
+from dec_common.core.launch_support import NodeLaunch
 
 NODES = ('speech_recognition', 'speech_localization')
 

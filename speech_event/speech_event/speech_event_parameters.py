@@ -3,7 +3,7 @@
 config/speech_event_configuration.yaml mirrors these tables, one group per node name.
 """
 
-from dec_common.parameter_spec import ParameterSpec
+from dec_common.core.parameter_spec import ParameterSpec
 from speech_event import topics
 
 _AUDIO_TOPIC = ParameterSpec(

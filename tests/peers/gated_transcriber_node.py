@@ -9,7 +9,7 @@ import sys
 import time
 from pathlib import Path
 
-from speech_event import speech_recognition_setup
+from speech_event.core import speech_recognition_setup
 from speech_event.speech_event_application import main_speech_recognition
 
 GATE = Path(os.environ['DEC_TRANSCRIPTION_GATE'])

@@ -10,7 +10,7 @@ from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from dec_common.depth_sampling import NAN3, Intrinsics, roi_depth
+from dec_common.core.depth_sampling import NAN3, Intrinsics, roi_depth
 from face_detection.core.face_association import associate
 from face_detection.core.face_boxes import FaceBoxes
 from face_detection.core.face_detector import FaceDetector

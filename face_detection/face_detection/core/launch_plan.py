@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import List, Union
 
 
-from dec_common.launch_support import (NAOQI_PORT, NodeLaunch, camera_driver, configured,
+from dec_common.core.launch_support import (NAOQI_PORT, NodeLaunch, camera_driver, configured,
                                        parse_flag)
 
 DEFAULT_CAMERA = 'realsense'

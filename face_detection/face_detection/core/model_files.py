@@ -9,7 +9,7 @@ from typing import Dict, List, Sequence, Tuple, Union
 
 import onnxruntime
 
-from dec_common import onnx_sessions
+from dec_common.core import onnx_sessions
 
 # The robot's models: not obtainable from a package registry, so set-up cannot fetch them.
 DELIVERABLE_MODELS = ('face_detection_goldYOLO.onnx', 'face_detection_sixdrepnet360.onnx')
@@ -27,7 +27,7 @@ def how_to_get(path: Path) -> str:
 
 def open_session(path: Union[str, Path], threads: int = 1, device: str = 'cpu',
                  allow_fallback: bool = True) -> onnxruntime.InferenceSession:
-    """An onnxruntime session on `path` (see dec_common.onnx_sessions for `device`);
+    """An onnxruntime session on `path` (see dec_common.core.onnx_sessions for `device`);
     ModelLoadError, saying how to get the file, when it is unusable; DeviceError when the
     device cannot be had."""
     path = Path(path)

@@ -10,7 +10,7 @@ so they read the same topics.
 
 from typing import Dict, List, Mapping, Sequence
 
-from dec_common.launch_support import (NAOQI_PORT, NodeLaunch, camera_driver, configured,
+from dec_common.core.launch_support import (NAOQI_PORT, NodeLaunch, camera_driver, configured,
                                        parse_flag)
 from launch_all.core.nodes import DEFAULT_NODES, NODES, NodeSpec
 from speech_event import topics as speech_topics

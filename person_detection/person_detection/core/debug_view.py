@@ -5,7 +5,7 @@ from typing import Sequence
 import cv2
 import numpy as np
 
-from person_detection.localization import LocatedObject
+from person_detection.core.localization import LocatedObject
 
 DEPTH_RANGE_M = 5.0
 

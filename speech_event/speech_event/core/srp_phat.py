@@ -18,7 +18,7 @@ from numpy.lib.stride_tricks import sliding_window_view
 from scipy.fft import rfft
 from scipy.signal import get_window
 
-from speech_event.audio_input import rms
+from speech_event.core.audio_input import rms
 
 # pyroomacoustics' floor on spectral magnitudes before the phase transform
 _PHAT_FLOOR = 1e-14

@@ -13,11 +13,11 @@ from typing import Callable, List, Optional
 
 import numpy as np
 
-from speech_event.audio_input import rms
-from speech_event.silero_vad import CHUNK_SAMPLES, SAMPLE_RATE, SileroVad
-from speech_event.speech_segmenter import SegmenterConfig, SpeechSegmenter
-from speech_event.streaming_resampler import StreamingResampler
-from speech_event.utterance_joiner import UtteranceJoiner
+from speech_event.core.audio_input import rms
+from speech_event.core.silero_vad import CHUNK_SAMPLES, SAMPLE_RATE, SileroVad
+from speech_event.core.speech_segmenter import SegmenterConfig, SpeechSegmenter
+from speech_event.core.streaming_resampler import StreamingResampler
+from speech_event.core.utterance_joiner import UtteranceJoiner
 
 
 @dataclass

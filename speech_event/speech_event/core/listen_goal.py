@@ -11,7 +11,7 @@ import threading
 from concurrent.futures import Future
 from typing import Optional
 
-from speech_event.speech_segmenter import Segment
+from speech_event.core.speech_segmenter import Segment
 
 WAITING, SPEECH, TRANSCRIBING = 'waiting', 'speech', 'transcribing'   # the feedback statuses
 

@@ -23,8 +23,8 @@ from typing import Callable, Optional
 
 import numpy as np
 
-from speech_event.silero_vad import SAMPLE_RATE
-from speech_event.speech_segmenter import Segment, SegmentEnded, SpeechPaused, SpeechResumed
+from speech_event.core.silero_vad import SAMPLE_RATE
+from speech_event.core.speech_segmenter import Segment, SegmentEnded, SpeechPaused, SpeechResumed
 
 
 # Whisper hears at most 30 s at once; the context is left out where both would not fit.

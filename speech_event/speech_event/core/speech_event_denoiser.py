@@ -15,7 +15,7 @@ from typing import Optional
 import numpy as np
 from scipy.signal import butter, iirnotch, istft, sosfiltfilt, sosfreqz, stft, tf2sos
 
-from speech_event.noise_profile import NoiseProfile
+from speech_event.core.noise_profile import NoiseProfile
 
 BAND_HZ = (80.0, 7500.0)
 NOTCH_Q = 30.0                 # bandwidth f / Q: 6 Hz at Pepper's 182 Hz fundamental

@@ -9,12 +9,12 @@ from pathlib import Path
 
 from ament_index_python.packages import get_package_share_directory
 
-from dec_common.startup_error import StartupError
-from speech_event.noise_profile import NoiseProfileError, load_noise_profile
-from speech_event.segment_transcriber import UnsupportedLanguage, WhisperTranscriber
-from speech_event.silero_vad import SAMPLE_RATE, SileroVad
-from speech_event.speech_event_denoiser import SpeechDenoiser
-from speech_event.speech_segmenter import SegmenterConfig
+from dec_common.core.startup_error import StartupError
+from speech_event.core.noise_profile import NoiseProfileError, load_noise_profile
+from speech_event.core.segment_transcriber import UnsupportedLanguage, WhisperTranscriber
+from speech_event.core.silero_vad import SAMPLE_RATE, SileroVad
+from speech_event.core.speech_event_denoiser import SpeechDenoiser
+from speech_event.core.speech_segmenter import SegmenterConfig
 
 PACKAGE = 'speech_event'
 VAD_MODEL = 'silero_vad_v6.onnx'

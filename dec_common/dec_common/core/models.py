@@ -4,7 +4,7 @@ from pathlib import Path
 
 from ament_index_python.packages import get_package_share_directory
 
-from dec_common.startup_error import StartupError
+from dec_common.core.startup_error import StartupError
 
 
 def resolve_model(package: str, name: str, parameter: str, how_to_get: str) -> Path:

@@ -25,7 +25,7 @@ from typing import Optional
 
 import numpy as np
 
-from speech_event.speech_segmenter import (Segment, SegmentDiscarded, SegmentEnded,
+from speech_event.core.speech_segmenter import (Segment, SegmentDiscarded, SegmentEnded,
                                            SpeechPaused, SpeechResumed, SpeechStarted)
 
 

@@ -8,7 +8,7 @@ Free of rclpy, so parameter tables and the functional core import it without ROS
 from dataclasses import dataclass
 from typing import Any, Optional, Sequence, Tuple
 
-from dec_common.startup_error import StartupError
+from dec_common.core.startup_error import StartupError
 
 
 @dataclass(frozen=True)

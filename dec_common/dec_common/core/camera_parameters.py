@@ -1,6 +1,6 @@
 """The camera parameters of the vision nodes (spec Tables 2 and 5), declared by both."""
 
-from dec_common.parameter_spec import ParameterSpec
+from dec_common.core.parameter_spec import ParameterSpec
 
 CAMERA_PARAMETER = ParameterSpec(
     'camera', 'realsense',

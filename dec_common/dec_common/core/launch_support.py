@@ -15,7 +15,7 @@ from typing import Dict, Optional, Sequence, Tuple, Union
 
 import yaml
 
-from dec_common import exit_codes
+from dec_common.core import exit_codes
 
 NAOQI_PORT = 9559
 

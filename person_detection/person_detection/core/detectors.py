@@ -24,7 +24,7 @@ import numpy as np
 import onnxruntime
 import supervision as sv
 
-from dec_common.onnx_sessions import ModelLoadError, open_session
+from dec_common.core.onnx_sessions import ModelLoadError, open_session
 
 COCO_CLASSES = (
     'person', 'bicycle', 'car', 'motorcycle', 'airplane', 'bus', 'train', 'truck', 'boat',

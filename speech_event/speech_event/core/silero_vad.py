@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from dec_common.onnx_sessions import open_session
+from dec_common.core.onnx_sessions import open_session
 
 SAMPLE_RATE = 16000
 CHUNK_SAMPLES = 512       # 32 ms, the chunk the v6 model takes at 16 kHz

@@ -6,7 +6,7 @@ from typing import List, Optional, Sequence, Tuple
 import numpy as np
 import supervision as sv
 
-from dec_common.depth_sampling import NAN3, Intrinsics, roi_depth
+from dec_common.core.depth_sampling import NAN3, Intrinsics, roi_depth
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,7 @@
 """The inference device parameters of the vision nodes (beyond the spec), declared by both."""
 
-from dec_common.onnx_sessions import DEVICES
-from dec_common.parameter_spec import ParameterSpec
+from dec_common.core.onnx_sessions import DEVICES
+from dec_common.core.parameter_spec import ParameterSpec
 
 INFERENCE_DEVICE_PARAMETER = ParameterSpec(
     'inferenceDevice', 'auto',

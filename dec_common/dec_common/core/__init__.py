@@ -1,0 +1,1 @@
+"""dec_common's functional core: plain Python/numpy, no ROS imports (tested)."""
