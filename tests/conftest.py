@@ -46,6 +46,14 @@ needs_ros2_cli = pytest.mark.skipif(
     reason=f'{ROS2_HUMBLE_TOOLS} (Humble\'s ros2 CLI and launch) is absent beside the checkout')
 
 
+def pytest_collection_modifyitems(items):
+    # the tiers: tests/unit is ROS-free (scripts/test --unit), tests/ros starts ROS processes
+    # and DDS participants; `-m ros` / `-m "not ros"` select by the same line
+    for item in items:
+        if Path(str(item.fspath)).parent.name == 'ros':
+            item.add_marker(pytest.mark.ros)
+
+
 def wait_for(predicate, timeout: float, interval: float = 0.02, what: str = 'condition'):
     """Poll `predicate` until it returns a truthy value; fail the test after `timeout`."""
     deadline = time.monotonic() + timeout

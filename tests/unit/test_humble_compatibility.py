@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-WORKSPACE = Path(__file__).resolve().parents[1]
+WORKSPACE = Path(__file__).resolve().parents[2]
 THIS_FILE = Path(__file__).resolve()
 
 HUMBLE_MISSING = {

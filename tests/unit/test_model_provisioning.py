@@ -16,7 +16,7 @@ import pytest
 import yaml
 from onnx import TensorProto, helper
 
-WORKSPACE = Path(__file__).resolve().parents[1]
+WORKSPACE = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(WORKSPACE / 'scripts' / 'models'))
 import provision  # noqa: E402
 

@@ -12,7 +12,7 @@ from conftest import log_text, wait_for
 from dec_interfaces.action import SpeechRecognition
 from dec_interfaces.msg import FaceDetection, PersonDetection
 
-PEER = Path(__file__).parent / 'peers' / 'interface_peer.py'
+PEER = Path(__file__).parents[1] / 'peers' / 'interface_peer.py'
 NAN = float('nan')
 
 

@@ -19,7 +19,7 @@ from person_detection.core import tracking
 from person_detection.core.localization import locate
 from person_detection.core.tracking import PersonTracker
 
-WORKSPACE = Path(__file__).resolve().parents[1]
+WORKSPACE = Path(__file__).resolve().parents[2]
 NANODET = WORKSPACE / 'person_detection' / 'models' / 'person_detection_nanodet_m.onnx'
 
 

@@ -11,7 +11,7 @@ from speech_event.speech_event_parameters import (AUDIO_RECORDER_PARAMETERS,
                                                   SPEECH_LOCALIZATION_PARAMETERS,
                                                   SPEECH_RECOGNITION_PARAMETERS)
 
-WORKSPACE = Path(__file__).resolve().parents[1]
+WORKSPACE = Path(__file__).resolve().parents[2]
 CASES = [
     ('person_detection/config/person_detection_configuration.yaml', 'person_detection', PERSON),
     ('face_detection/config/face_detection_configuration.yaml', 'face_detection', FACE),

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-TESTS = Path(__file__).resolve().parent
+TESTS = Path(__file__).resolve().parents[1]
 WORKSPACE = TESTS.parent
 PACKAGES = ('dec_common', 'person_detection', 'face_detection', 'speech_event', 'launch_all',
             'hri_bridge')

@@ -10,7 +10,7 @@ from conftest import wait_for
 from dec_bags.player import BagPlayer, EchoTracker
 from dec_bags.ros_io import header_stamp_ns, message_class
 
-PEER = Path(__file__).parent / 'peers' / 'slow_echo_peer.py'
+PEER = Path(__file__).parents[1] / 'peers' / 'slow_echo_peer.py'
 FRAMES = 20
 
 

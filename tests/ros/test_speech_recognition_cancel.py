@@ -18,7 +18,7 @@ from dec_interfaces.action import SpeechRecognition
 from speech_feed import (CLEAR_SNR_DB, AudioFeed, Goal, LiveMicrophone,  # noqa: F401
                          module_processes, module_ros, scene, spoken_seconds, start_node)
 
-PEER = Path(__file__).parent / 'peers' / 'gated_transcriber_node.py'
+PEER = Path(__file__).parents[1] / 'peers' / 'gated_transcriber_node.py'
 SENTENCE = 'when you are finished please come back and wait next to the door by the stairs'
 
 

@@ -14,7 +14,7 @@ from person_detection.core.detectors import (COCO_CLASSES, CenterNetDetector, Mo
                                         NanoDetDetector, class_ids_for, load_detector)
 from person_detection.person_detection_parameters import PARAMETERS
 
-MODELS = Path(__file__).resolve().parents[1] / 'person_detection' / 'models'
+MODELS = Path(__file__).resolve().parents[2] / 'person_detection' / 'models'
 TRACK_START = next(spec.default for spec in PARAMETERS if spec.name == 'trackThreshold')
 
 
