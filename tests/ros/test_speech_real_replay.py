@@ -36,7 +36,10 @@ def runs(tmp_path_factory):
         result = replay('--bag', bag, '--out', out / f'run{k}',
                         '--nodes', 'speech_recognition,speech_localization', '--lockstep',
                         '--params-file', default_params_file(NODES['speech_recognition']),
-                        '--params-file', params, '--rate', '1', timeout=240)
+                        '--params-file', params, '--rate', '1',
+                        # the last transcript may come seconds after the audio on a loaded
+                        # machine: replay's default 1 s of quiet output could end it first
+                        '--settle', '6', timeout=240)
         assert result.returncode == 0, result.stdout + result.stderr
         outputs.append(read_bag(out / f'run{k}'))
     return outputs, json.loads((out / 'real_speech.truth.json').read_text())
