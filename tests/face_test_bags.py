@@ -16,8 +16,9 @@ import face_test_media as media
 from dec_bags import rgbd_scene
 from dec_bags.generate import COLOR, BagScenario, write_bag
 from dec_bags.typestore import typestore
+from person_detection import topics as person_topics
 
-PERSONS = '/personDetection/data'
+PERSONS = person_topics.DATA
 PERSON_TYPE = 'dec_interfaces/msg/PersonDetection'
 
 # turned views of the packaged photos, for the generator's sprites (crops as its own)

@@ -23,6 +23,8 @@ from dec_bags.replay import is_ready, subscribed_inputs
 from dec_bags.ros_io import RECORDER_QOS, message_class
 from launch_all.core.nodes import NODES
 from dec_bags.typestore import typestore
+from face_detection import topics as face_topics
+from person_detection import topics as person_topics
 
 HUMBLE_TOOLS = WORKSPACE.parent / 'shared' / 'tools' / 'ros2-humble'
 # setup.sh installs the tools from there where ROS comes from wheels; a ROS install has its own
@@ -162,8 +164,8 @@ def replay_into(node, bag: Path, nodes: Sequence[str], outputs: Sequence[str],
         message_class(msgtypes[topic]), topic,
         lambda cdr, topic=topic: received(topic, cdr), RECORDER_QOS, raw=True)
         for topic in outputs]
-    vision = [topic for topic in outputs if topic in ('/personDetection/data',
-                                                      '/faceDetection/data')]
+    vision = [topic for topic in outputs if topic in (person_topics.DATA,
+                                                      face_topics.DATA)]
     with AnyReader([Path(bag)], default_typestore=typestore()) as reader:
         inputs = subscribed_inputs(node, [NODES[name] for name in nodes],
                                    [connection.topic for connection in reader.connections])

@@ -20,8 +20,9 @@ from dec_bags import audio_scene
 from dec_interfaces.action import SpeechRecognition
 from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file, executable_path
+from speech_event import topics as speech_topics
 
-TOPIC = '/naoqi_driver/audio'
+TOPIC = speech_topics.MICROPHONE
 # Functional tests speak at 20 dB SNR, where tiny.en gets the words reliably whatever the
 # segment's exact bounds; accuracy at 10 dB is the replayed set's (and the benchmark's).
 CLEAR_SNR_DB = 20.0

@@ -21,6 +21,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 
 from dec_bags import audio_scene, audio_stamps, rgbd_scene
 from dec_bags.typestore import typestore
+from speech_event import topics as speech_topics
 
 START_NS = 1_700_000_000 * 10**9
 CAMERA_FRAME = 'camera_color_optical_frame'
@@ -31,7 +32,7 @@ COLOR_INFO = '/camera/color/camera_info'
 DEPTH_INFO = '/camera/aligned_depth_to_color/camera_info'
 COLOR_JPEG = COLOR + '/compressed'
 DEPTH_PNG = DEPTH + '/compressedDepth'
-AUDIO = '/naoqi_driver/audio'
+AUDIO = speech_topics.MICROPHONE
 MSGTYPES = {
     COLOR: 'sensor_msgs/msg/Image', DEPTH: 'sensor_msgs/msg/Image',
     COLOR_INFO: 'sensor_msgs/msg/CameraInfo', DEPTH_INFO: 'sensor_msgs/msg/CameraInfo',

@@ -25,6 +25,7 @@ from speech_event.core.audio_input import AudioFormatError, decode_buffer
 from speech_event.core.noise_profile import (NoiseProfileError, compute_noise_profile,
                                         save_noise_profile)
 from speech_event.core.speech_event_denoiser import BAND_HZ, MAX_NOTCHES, NOTCH_MIN_PROMINENCE_DB
+from speech_event import topics as speech_topics
 
 DEFAULT_OUT = WORKSPACE / 'speech_event' / 'data' / 'noise_profile.npy'
 PROFILE_RATE = 16000
@@ -70,7 +71,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     source.add_argument('--bag', type=Path, help='rosbag2 directory with AudioBuffer messages')
     source.add_argument('--wav', type=Path, help='WAV file of the noise')
     source.add_argument('--npy', type=Path, help='.npy array of float samples (full scale 1.0)')
-    parser.add_argument('--topic', default='/naoqi_driver/audio')
+    parser.add_argument('--topic', default=speech_topics.MICROPHONE)
     parser.add_argument('--channel', type=int, default=0,
                         help='AudioBuffer channel id of the microphone (default 0, FRONT_LEFT)')
     parser.add_argument('--column', type=int, default=0, help='WAV channel index (default 0)')

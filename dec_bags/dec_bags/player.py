@@ -23,9 +23,10 @@ from rosbags.highlevel import AnyReader
 from dec_bags.ros_io import PLAYER_QOS, header_stamp_ns, message_class, stamp_text
 from dec_bags.typestore import typestore
 from dec_common.detections_qos import DETECTIONS_QOS
+from person_detection import topics as person_topics
 
 # played as person_detection publishes it, so that face_detection gets the first answers
-PERSON_TOPIC = '/personDetection/data'
+PERSON_TOPIC = person_topics.DATA
 
 # lock-step: how long to wait for the answer to a trigger topic's first message before
 # sending it again, and how often

@@ -11,6 +11,9 @@ from rosbags.highlevel import AnyReader
 
 from dec_bags.typestore import typestore
 from dec_common.core.stamps import stamp_ns
+from face_detection import topics as face_topics
+from person_detection import topics as person_topics
+from speech_event import topics as speech_topics
 
 
 @dataclass(frozen=True)
@@ -61,20 +64,20 @@ def read_outputs(bag: Path) -> RunOutputs:
             if topic not in READ_TOPICS:
                 continue
             msg = reader.deserialize(raw, connection.msgtype)
-            if topic == '/personDetection/data':
+            if topic == person_topics.DATA:
                 run.persons[stamp_ns(msg.header.stamp)] = _boxes(msg, msg.person_label_id)
                 run.frame_log.append((log_ns, stamp_ns(msg.header.stamp)))
-            elif topic == '/faceDetection/data':
+            elif topic == face_topics.DATA:
                 run.faces[stamp_ns(msg.header.stamp)] = _boxes(
                     msg, msg.face_label_id, owner=list(msg.person_label_id),
                     gaze=[bool(g) for g in msg.mutual_gaze])
-            elif topic == '/speech_event/text':
+            elif topic == speech_topics.TEXT:
                 run.transcripts.append((log_ns, msg.data))
-            elif topic == '/speech_localization/direction':
+            elif topic == speech_topics.DIRECTION:
                 # the stamped twin of /speech_localization/azimuth
                 stamped_azimuths[stamp_ns(msg.header.stamp)] = math.degrees(
                     math.atan2(msg.vector.y, msg.vector.x))
-            elif topic == '/speech_localization/confidence':
+            elif topic == speech_topics.CONFIDENCE:
                 confidences[len(confidences)] = msg.data
             elif topic == '/diagnostics':
                 for status in msg.status:
@@ -85,6 +88,6 @@ def read_outputs(bag: Path) -> RunOutputs:
     return run
 
 
-READ_TOPICS = ('/personDetection/data', '/faceDetection/data', '/speech_event/text',
-               '/speech_localization/direction', '/speech_localization/confidence',
+READ_TOPICS = (person_topics.DATA, face_topics.DATA, speech_topics.TEXT,
+               speech_topics.DIRECTION, speech_topics.CONFIDENCE,
                '/diagnostics')

@@ -63,6 +63,7 @@ from dec_bags.replay import wait_until_ready
 from dec_bags.word_error_rate import word_error_rate
 from speech_event.core.segment_transcriber import WhisperTranscriber
 from speech_event.core.silero_vad import SAMPLE_RATE
+from speech_event import topics as speech_topics
 
 SPEC = NODES['speech_recognition']
 MESSAGE_S = audio_scene.CHUNK_SAMPLES / audio_scene.FS
@@ -77,10 +78,10 @@ class NodeUnderTest:
         self.ros = rclpy.create_node('asr_benchmark')
         self.texts = []                       # (arrival time, text)
         self.diagnostics = None
-        self.ros.create_subscription(String, '/speech_event/text', self._on_text, 100)
+        self.ros.create_subscription(String, speech_topics.TEXT, self._on_text, 100)
         self.ros.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics, 10)
         self._publisher = self.ros.create_publisher(
-            AudioBuffer, '/naoqi_driver/audio',
+            AudioBuffer, speech_topics.MICROPHONE,
             QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
         self._executor = SingleThreadedExecutor()
         self._executor.add_node(self.ros)

@@ -60,6 +60,7 @@ from face_detection.core.face_crops import eye_line_angle_deg, square_crop
 from face_detection.core.head_pose import HeadPose, axes_from_pose, is_mutual_gaze, pose_from_axes
 from face_detection.core.face_detector import load_face_detector
 from face_detection.core.head_pose_estimator import load_head_pose_estimator
+from face_detection import topics as face_topics
 
 WORKSPACE = Path(__file__).resolve().parents[2]
 MODELS = WORKSPACE / 'face_detection' / 'models'
@@ -138,7 +139,7 @@ class Driver:
         self.awaited_round_trip = float('nan')
         self._messages = ()
         self.answered = threading.Event()
-        node.create_subscription(FaceDetection, '/faceDetection/data', self._on_answer, 10)
+        node.create_subscription(FaceDetection, face_topics.DATA, self._on_answer, 10)
         node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics, 10)
         self.color = node.create_publisher(Image, '/camera/color/image_raw',
                                            qos_profile_sensor_data)

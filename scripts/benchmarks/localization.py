@@ -45,6 +45,7 @@ from dec_bags.typestore import typestore
 from dec_common.core.stamps import stamp_ns
 from speech_event.core.microphone_array import load_microphone_array
 from speech_event.core.srp_phat import SrpPhat, SrpPhatSettings, wrap_degrees
+from speech_event import topics as speech_topics
 
 CONFIG = audio_scene.WORKSPACE / 'speech_event' / 'config' / 'speech_event_configuration.yaml'
 
@@ -145,9 +146,9 @@ def replayed_estimates(bag: Path, out: Path):
     with AnyReader([out], default_typestore=typestore()) as reader:
         for connection, _, raw in reader.messages():
             message = reader.deserialize(raw, connection.msgtype)
-            if connection.topic == '/speech_localization/direction':
+            if connection.topic == speech_topics.DIRECTION:
                 directions.append(stamp_ns(message.header.stamp))
-            elif connection.topic == '/speech_localization/azimuth':
+            elif connection.topic == speech_topics.AZIMUTH:
                 azimuths.append(message.data)
             elif connection.topic == '/diagnostics':
                 diagnostics = {v.key: v.value for v in message.status[0].values}

@@ -28,11 +28,13 @@ from dec_bags.processes import default_params_file, start_node, stop_node
 from dec_bags.ros_io import spun_node
 from dec_common.core.percentile import percentile
 from dec_interfaces.msg import FaceDetection, PersonDetection
+from face_detection import topics as face_topics
+from person_detection import topics as person_topics
 
 # answers still arriving after the last frame are waited for this long
 DRAIN_S = 2.0
-OUTPUTS = {'person_detection': ('/personDetection/data', PersonDetection),
-           'face_detection': ('/faceDetection/data', FaceDetection)}
+OUTPUTS = {'person_detection': (person_topics.DATA, PersonDetection),
+           'face_detection': (face_topics.DATA, FaceDetection)}
 PHASES = {'person_alone': ('person_detection',), 'face_alone': ('face_detection',),
           'both': ('person_detection', 'face_detection')}
 

@@ -19,6 +19,7 @@ from dec_bags.processes import default_params_file, executable_path
 from dec_bags.typestore import typestore
 from speech_event.core.audio_input import deinterleave
 from speech_event.core.wav_recording import WavRecording, recording_paths
+from speech_event import topics as speech_topics
 
 SPEC = NODES['audio_recorder']
 MICROPHONE_FILES = ['front_left', 'front_right', 'rear_left', 'rear_right']
@@ -145,7 +146,7 @@ def test_the_files_are_finalised_at_max_duration_while_running(ros, process_runn
     process = process_runner([executable_path(SPEC), '--ros-args', '--params-file',
                               default_params_file(SPEC), '--params-file', params],
                              name='audio_recorder')
-    audio = ros.node.create_publisher(AudioBuffer, '/naoqi_driver/audio', 10)
+    audio = ros.node.create_publisher(AudioBuffer, speech_topics.MICROPHONE, 10)
     wait_for(lambda: process.poll() is not None or audio.get_subscription_count() > 0, 30,
              what='the recorder to subscribe')
     assert process.poll() is None, log_text(process)

@@ -15,6 +15,8 @@ from dec_bags.generate import COLOR, SCENARIOS, write_bag
 from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file, executable_path
 from face_detection.core.face_ids import OWN_ID_BASE
+from face_detection import topics as face_topics
+from person_detection import topics as person_topics
 
 REPLAY = WORKSPACE / 'scripts' / 'replay'
 FACE_CONFIG = default_params_file(NODES['face_detection'])
@@ -69,7 +71,7 @@ def actor_of(face, people):
 
 
 def assert_one_answer_per_frame(recorded, truth):
-    answers = recorded['/faceDetection/data']
+    answers = recorded[face_topics.DATA]
     assert [stamp_ns(msg) for msg in answers] == [f['stamp_ns'] for f in truth['video']['frames']]
     assert all(msg.header.frame_id == truth['video']['frame_id'] for msg in answers)
     return answers
@@ -89,7 +91,7 @@ def test_faces_gaze_and_owners_on_still_people_through_both_nodes(tmp_path):
     # for it (transient local), and the first frames wait for them (the start-up grace).
     recorded = replay(bag, tmp_path / 'out', ['person_detection', 'face_detection'])
     answers = assert_one_answer_per_frame(recorded, truth)
-    persons = {stamp_ns(msg): msg for msg in recorded['/personDetection/data']}
+    persons = {stamp_ns(msg): msg for msg in recorded[person_topics.DATA]}
     intrinsics = truth['video']['intrinsics']
     associated = 0
     for msg, frame in zip(answers, truth['video']['frames']):
@@ -182,7 +184,7 @@ def test_turned_views_and_the_debug_image_without_person_detection(tmp_path, mon
         assert not any(face['gaze'] for face in faces.values())
         assert all(face['person_id'] == '' and int(face['face_id']) > OWN_ID_BASE
                    for face in faces.values())
-    debug = recorded['/faceDetection/debug']
+    debug = recorded[face_topics.DEBUG]
     assert [stamp_ns(msg) for msg in debug] == [stamp_ns(msg) for msg in answers]
     assert (debug[0].encoding, debug[0].width, debug[0].height) == ('bgr8', 640, 480)
     played = bags.colour_frames(bag)[0]
@@ -212,7 +214,7 @@ def test_bad_frames_border_and_tiny_faces_do_not_stop_the_node(tmp_path):
     bag = bags.rewrite(scene, tmp_path / 'awkward_broken', change=_break_some_colour_frames)
     # requirePersonDetection stays true with no person_detection running: faces get own ids
     recorded = replay(bag, tmp_path / 'out', ['face_detection'], lockstep_timeout=2.0)
-    answers = recorded['/faceDetection/data']
+    answers = recorded[face_topics.DATA]
     good = [f['stamp_ns'] for f in truth['video']['frames'] if f['index'] not in (1, 2)]
     assert [stamp_ns(msg) for msg in answers] == good
     for msg in answers:

@@ -18,6 +18,8 @@ from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file, executable_path
 from dec_bags.replay import is_ready
 from dec_interfaces.msg import FaceDetection, PersonDetection
+from face_detection import topics as face_topics
+from person_detection import topics as person_topics
 
 
 def _command(name, *ros_args):
@@ -30,9 +32,9 @@ def _command(name, *ros_args):
 def received(ros):
     """Messages arriving on the vision outputs, with their arrival time."""
     messages = {'person': [], 'face': []}
-    ros.node.create_subscription(PersonDetection, '/personDetection/data',
+    ros.node.create_subscription(PersonDetection, person_topics.DATA,
                                  lambda m: messages['person'].append((time.monotonic(), m)), 50)
-    ros.node.create_subscription(FaceDetection, '/faceDetection/data',
+    ros.node.create_subscription(FaceDetection, face_topics.DATA,
                                  lambda m: messages['face'].append((time.monotonic(), m)), 50)
     return messages
 

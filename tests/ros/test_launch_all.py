@@ -13,6 +13,7 @@ from dec_bags.replay import is_ready
 from launch_all.launch_all_application import node_arguments
 from launch_all.core.stack import (CONFIG_FILES, STACK_NODES, chosen_nodes, configured,
                               stack_plan)
+from speech_event import topics as speech_topics
 
 CONFIGS = {argument: [str(WORKSPACE / package / 'config' / file_name)]
            for argument, (package, file_name) in CONFIG_FILES.items()}
@@ -35,7 +36,7 @@ def test_the_driver_then_person_then_face_then_both_speech_nodes():
         assert node.parameters[-1] == {'camera': 'realsense'}
     for node in plan[3:]:
         assert node.parameters == (*CONFIGS['speech_params'],
-                                   {'microphone_topic': '/naoqi_driver/audio'})
+                                   {'microphone_topic': speech_topics.MICROPHONE})
 
 
 def test_the_camera_argument_overrides_the_person_configuration(tmp_path):

@@ -20,6 +20,8 @@ from dec_common.core.parameter_spec import ParameterSpec
 from dec_common.parameters import declare_parameters, watch_live_parameters
 from dec_interfaces.msg import PersonDetection
 from speech_feed import CLEAR_SNR_DB, AudioFeed, scene, start_node
+from person_detection import topics as person_topics
+from speech_event import topics as speech_topics
 
 TABLE = (
     ParameterSpec('threshold', 0.5, 'A live threshold.', minimum=0.0, maximum=1.0, live=True),
@@ -91,9 +93,9 @@ def test_ros2_param_changes_person_detection_while_it_runs(ros, process_runner):
     next frames, verboseMode starts the debug images, bad values and read-only parameters are
     refused with the reason, and `describe` says which is which."""
     answers, debug = [], []
-    ros.node.create_subscription(PersonDetection, '/personDetection/data',
+    ros.node.create_subscription(PersonDetection, person_topics.DATA,
                                  lambda m: answers.append((time.monotonic(), m)), 50)
-    ros.node.create_subscription(Image, '/personDetection/debug', debug.append, 5)
+    ros.node.create_subscription(Image, person_topics.DEBUG, debug.append, 5)
     node = process_runner(['ros2', 'run', 'person_detection', 'person_detection', '--ros-args',
                            '-p', 'camera:=bag'], name='person_detection')
     wait_for(lambda: node.poll() is not None or 'ready:' in log_text(node), 60,
@@ -151,7 +153,7 @@ def test_ros2_param_changes_the_speech_vad_thresholds_while_it_runs(ros, process
     """speech_recognition's VAD thresholds are live, checked against each other as at
     start-up; an RMS gate at full scale then keeps every chunk from the VAD."""
     probabilities = []
-    ros.node.create_subscription(Float32, '/speech_event/vad_speech_prob',
+    ros.node.create_subscription(Float32, speech_topics.VAD_PROBABILITY,
                                  lambda m: probabilities.append((time.monotonic(), m.data)), 500)
     node = start_node(process_runner, ros)
     feed = AudioFeed(ros)

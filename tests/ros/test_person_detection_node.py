@@ -16,6 +16,7 @@ from dec_bags.generate import SCENARIOS, write_bag
 from face_test_media import astronaut
 from person_detection.person_detection_parameters import PARAMETERS
 from test_replay import read_bag, replay
+from person_detection import topics as person_topics
 
 NODE = '--nodes', 'person_detection'
 CONFIRMATION_FRAMES = next(spec.default for spec in PARAMETERS
@@ -30,7 +31,7 @@ def people_walk(tmp_path_factory):
     result = replay('--bag', bag, '--out', folder / 'out', *NODE, '--lockstep', timeout=300)
     assert result.returncode == 0, result.stdout + result.stderr
     truth = json.loads((folder / 'people_walk.truth.json').read_text())
-    return read_bag(folder / 'out')['/personDetection/data'], truth
+    return read_bag(folder / 'out')[person_topics.DATA], truth
 
 
 def _stamp(msg):
@@ -129,7 +130,7 @@ def test_bad_input_is_named_skipped_and_survived(tmp_path):
     result = replay('--bag', tmp_path / 'bad', '--out', tmp_path / 'out', *NODE,
                     '--lockstep', '--lockstep-timeout', '3')
     assert result.returncode == 0, result.stdout + result.stderr    # the node exited cleanly
-    answered = {_stamp(m): m for m in read_bag(tmp_path / 'out')['/personDetection/data']}
+    answered = {_stamp(m): m for m in read_bag(tmp_path / 'out')[person_topics.DATA]}
     # the good frames and the NaN-depth frame are answered; the broken ones are skipped
     first_broken, nan_depth = CONFIRMATION_FRAMES, CONFIRMATION_FRAMES + 4
     assert sorted(answered) == stamps[:first_broken] + stamps[nan_depth:]
@@ -151,7 +152,7 @@ def test_compressed_input_gives_the_raw_results(tmp_path):
     for name, extra in (('raw', ()), ('compressed', ('--params-file', params))):
         result = replay('--bag', bag, '--out', tmp_path / name, *NODE, '--lockstep', *extra)
         assert result.returncode == 0, result.stdout + result.stderr
-        results[name] = read_bag(tmp_path / name)['/personDetection/data']
+        results[name] = read_bag(tmp_path / name)[person_topics.DATA]
     frames = json.loads((tmp_path / 'still_people.truth.json').read_text())['video']['frames']
     assert len(results['raw']) == len(results['compressed']) == len(frames)
     for index, (raw, compressed) in enumerate(zip(results['raw'], results['compressed'])):

@@ -9,6 +9,7 @@ import pytest
 from bag_factory import image_fields, write_rgbd_bag
 from dec_bags import real_people
 from test_replay import read_bag, replay
+from person_detection import topics as person_topics
 
 FIRST, LAST = 150, 300       # the end of the first person's walk, then the second's start
 VIDEO_PERIOD_NS = 100_000_000   # the video's 10 fps
@@ -44,7 +45,7 @@ def answers(request, tmp_path_factory):
     log = (folder / 'out.logs' / 'person_detection.log').read_text()
     assert f'ready: {request.param or "person_detection_nanodet_m_384x512.onnx"}' in log
     by_stamp = {m.header.stamp.sec * 10**9 + m.header.stamp.nanosec: m
-                for m in read_bag(folder / 'out')['/personDetection/data']}
+                for m in read_bag(folder / 'out')[person_topics.DATA]}
     return {FIRST + index: by_stamp.get(stamp) for index, stamp in enumerate(stamps)}
 
 

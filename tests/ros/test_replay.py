@@ -8,6 +8,7 @@ from rosbags.highlevel import AnyReader
 from bag_factory import write_image_bag
 from conftest import WORKSPACE
 from dec_bags.typestore import typestore
+from speech_event import topics as speech_topics
 
 REPLAY = WORKSPACE / 'scripts' / 'replay'
 
@@ -82,7 +83,7 @@ def test_generate_play_record_round_trip(tmp_path):
     assert {'/camera/color/image_raw', '/camera/aligned_depth_to_color/image_raw',
             '/camera/color/image_raw/compressed', '/camera/color/camera_info',
             '/camera/aligned_depth_to_color/image_raw/compressedDepth',
-            '/naoqi_driver/audio'} <= set(inputs)
+            speech_topics.MICROPHONE} <= set(inputs)
 
 
 def _equal(a, b):

@@ -18,13 +18,16 @@ from dec_bags.replay import is_ready
 from dec_common.core.launch_support import MAX_RESPAWNS
 from ros2_cli import (USER_SHELL_ENV, Ros2, answers_parameter_requests, assert_clean_stop,
                       needs_ros2_tools, replay_into, ros2_output, wait_ready, wait_until)
+from face_detection import topics as face_topics
+from person_detection import topics as person_topics
+from speech_event import topics as speech_topics
 
 pytestmark = needs_ros2_tools
 
 STARTUP_TIMEOUT_S = 90.0
 HARNESS = 'ros2_launch_test'   # this test's own node, in the graph beside the launched ones
-STACK_OUTPUTS = ('/personDetection/data', '/faceDetection/data', '/speech_event/text',
-                 '/speech_localization/azimuth')
+STACK_OUTPUTS = (person_topics.DATA, face_topics.DATA, speech_topics.TEXT,
+                 speech_topics.AZIMUTH)
 
 
 @pytest.fixture(scope='module')
@@ -119,7 +122,7 @@ def test_a_node_list_without_the_daemon_lists_every_node_in_time(stack):
 
 def test_the_stack_answers_a_replayed_bag(stack, graph, bag):
     counts = replay_into(graph, bag, DEFAULT_NODES, STACK_OUTPUTS)
-    assert counts['/personDetection/data'] >= 1 and counts['/faceDetection/data'] >= 1
+    assert counts[person_topics.DATA] >= 1 and counts[face_topics.DATA] >= 1
 
 
 def test_a_killed_node_is_restarted(stack, graph):
@@ -187,12 +190,12 @@ def test_each_launch_file_declares_its_documented_arguments(package, launch_file
 
 @pytest.mark.parametrize('package, launch_file, arguments, nodes, outputs', [
     ('person_detection', 'person_detection_launch_robot.launch.py', ['launch_camera:=false'],
-     ['person_detection'], ['/personDetection/data']),
+     ['person_detection'], [person_topics.DATA]),
     ('face_detection', 'face_detection_launch_robot.launch.py', ['launch_camera:=false'],
-     ['person_detection', 'face_detection'], ['/personDetection/data', '/faceDetection/data']),
+     ['person_detection', 'face_detection'], [person_topics.DATA, face_topics.DATA]),
     ('speech_event', 'speech_event_launch_robot.launch.py', ['params_file:={speech}'],
      ['speech_recognition', 'speech_localization'],
-     ['/speech_event/text', '/speech_localization/azimuth']),
+     [speech_topics.TEXT, speech_topics.AZIMUTH]),
 ], ids=['person_detection', 'face_detection', 'speech_event'])
 def test_each_package_launch_file_runs(graph, bag, continuous_speech, tmp_path, package,
                                        launch_file, arguments, nodes, outputs):

@@ -26,6 +26,8 @@ from hri_bridge.core.id_registry import IdRegistry
 from hri_bridge.core.normalized_roi import normalized_roi
 from hri_bridge.hri_bridge_parameters import PARAMETERS
 from launch_all.core.nodes import NODES
+from face_detection import topics as face_topics
+from person_detection import topics as person_topics
 
 NAN = float('nan')
 
@@ -283,8 +285,8 @@ def test_still_people_through_the_stack_and_the_bridge(tmp_path, ros, process_ru
                                 timeout=300)
         assert result.returncode == 0, result.stdout + result.stderr
         recorded = bags.read_messages(tmp_path / 'out')
-        last_faces = recorded['/faceDetection/data'][-1]
-        last_persons = recorded['/personDetection/data'][-1]
+        last_faces = recorded[face_topics.DATA][-1]
+        last_persons = recorded[person_topics.DATA][-1]
         wait_for(lambda: any(_stamp_ns(m) == _stamp_ns(last_faces)
                              for m in recorder.received(topics.FACES_TRACKED)), 30,
                  what='the bridge answering the last face message')
@@ -298,8 +300,8 @@ def test_still_people_through_the_stack_and_the_bridge(tmp_path, ros, process_ru
                  what=f'the topics of the ids gone, {gone}, destroyed')
     finally:
         per_id = recorder.close()
-    faces_by_stamp = {_stamp_ns(m): m for m in recorded['/faceDetection/data']}
-    persons_by_stamp = {_stamp_ns(m): m for m in recorded['/personDetection/data']}
+    faces_by_stamp = {_stamp_ns(m): m for m in recorded[face_topics.DATA]}
+    persons_by_stamp = {_stamp_ns(m): m for m in recorded[person_topics.DATA]}
     faces_tracked = per_id[topics.FACES_TRACKED]
     # the bridge answers every face message it gets (the first may go out before discovery
     # has joined it to face_detection's volatile publisher) with that message's face ids

@@ -17,6 +17,7 @@ from dec_bags.generate import SCENARIOS, write_bag
 from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file, executable_path
 from dec_bags.typestore import typestore
+from speech_event import topics as speech_topics
 
 REPLAY = WORKSPACE / 'scripts' / 'replay'
 SPEC = NODES['speech_localization']
@@ -85,9 +86,9 @@ def _seconds(stamp, truth):
 def _estimates(messages, truth):
     """(time of the window centre in the bag, azimuth, confidence) of each estimate."""
     return [(_seconds(d.header.stamp, truth), a.data, c.data) for d, a, c in zip(
-        messages.get('/speech_localization/direction', []),
-        messages.get('/speech_localization/azimuth', []),
-        messages.get('/speech_localization/confidence', []))]
+        messages.get(speech_topics.DIRECTION, []),
+        messages.get(speech_topics.AZIMUTH, []),
+        messages.get(speech_topics.CONFIDENCE, []))]
 
 
 def _error(a, b):
@@ -124,11 +125,11 @@ def test_speech_from_all_around_is_located(runs, room, tolerance_deg):
 
 def test_outputs_agree_and_carry_the_audio_time_and_frame(runs):
     messages, truth = runs['anechoic']
-    azimuths = [m.data for m in messages['/speech_localization/azimuth']]
-    directions = messages['/speech_localization/direction']
-    poses = messages['/speech_localization/source_pose']
-    markers = messages['/speech_localization/visualization']
-    confidences = [m.data for m in messages['/speech_localization/confidence']]
+    azimuths = [m.data for m in messages[speech_topics.AZIMUTH]]
+    directions = messages[speech_topics.DIRECTION]
+    poses = messages[speech_topics.SOURCE_POSE]
+    markers = messages[speech_topics.VISUALIZATION]
+    confidences = [m.data for m in messages[speech_topics.CONFIDENCE]]
     assert len(azimuths) == len(directions) == len(poses) == len(markers) == len(confidences)
     assert all(-180.0 < a <= 180.0 for a in azimuths) and min(confidences) >= 0.15
     centre = PEPPER.centre
@@ -234,12 +235,12 @@ def test_bad_audio_is_reported_and_survived(ros, process_runner):
     process = process_runner([executable_path(SPEC), '--ros-args', '--params-file',
                               default_params_file(SPEC)], name='speech_localization')
     directions, diagnostics = [], []
-    ros.node.create_subscription(Vector3Stamped, '/speech_localization/direction',
+    ros.node.create_subscription(Vector3Stamped, speech_topics.DIRECTION,
                                  directions.append, 10)
     ros.node.create_subscription(DiagnosticArray, '/diagnostics', diagnostics.append, 10)
-    audio = ros.node.create_publisher(AudioBuffer, '/naoqi_driver/audio', 50)
+    audio = ros.node.create_publisher(AudioBuffer, speech_topics.MICROPHONE, 50)
     wait_for(lambda: process.poll() is not None or audio.get_subscription_count() > 0
-             and ros.node.count_publishers('/speech_localization/direction') > 0, 30,
+             and ros.node.count_publishers(speech_topics.DIRECTION) > 0, 30,
              what='the node to subscribe')
     assert process.poll() is None, log_text(process)
     stream = _Stream()

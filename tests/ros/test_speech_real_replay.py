@@ -14,6 +14,7 @@ from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file
 from dec_bags.word_error_rate import word_error_rate
 from test_replay import read_bag, replay
+from speech_event import topics as speech_topics
 
 pytestmark = [needs_fan_recording, pytest.mark.skipif(
     not (audio_scene.SPEECH_DEV / 'transcripts.tsv').is_file(),
@@ -46,7 +47,7 @@ def runs(tmp_path_factory):
 
 
 def _texts(messages):
-    return [m.data for m in messages.get('/speech_event/text', [])]
+    return [m.data for m in messages.get(speech_topics.TEXT, [])]
 
 
 def _last_diagnostics(messages, prefix):
@@ -76,8 +77,8 @@ def test_each_clip_is_located_with_no_estimate_lost(runs):
     (first, _), truth = runs
     start_ns = truth['start_ns']
     estimates = [((d.header.stamp.sec * 10**9 + d.header.stamp.nanosec - start_ns) / 1e9, a.data)
-                 for d, a in zip(first['/speech_localization/direction'],
-                                 first['/speech_localization/azimuth'])]
+                 for d, a in zip(first[speech_topics.DIRECTION],
+                                 first[speech_topics.AZIMUTH])]
     tail_s = truth['audio']['room']['rt60_s']
     for segment in truth['audio']['segments']:
         heard = [azimuth for t, azimuth in estimates

@@ -18,6 +18,7 @@ from dec_interfaces.action import SpeechRecognition
 from speech_feed import (CLEAR_SNR_DB, AudioFeed, Goal, LiveMicrophone,  # noqa: F401
                          module_processes, module_ros, scene, spoken_seconds, start_node,
                          wait_future)
+from speech_event import topics as speech_topics
 
 MAX_SPEECH_S = 3.0       # short, so that a cut (and its slow transcription) comes soon
 SENTENCE = 'please follow me to the kitchen'
@@ -27,10 +28,10 @@ LONG_SENTENCE = 'when you are finished please come back and wait next to the doo
 @pytest.fixture(scope='module')
 def server(module_ros, module_processes):  # noqa: F811 (fixtures)
     process = start_node(module_processes, module_ros, f'max_speech_duration_s:={MAX_SPEECH_S}')
-    client = ActionClient(module_ros.node, SpeechRecognition, '/speech_recognition_action')
+    client = ActionClient(module_ros.node, SpeechRecognition, speech_topics.RECOGNITION_ACTION)
     assert client.wait_for_server(timeout_sec=30), log_text(process)
     probabilities = []
-    module_ros.node.create_subscription(Float32, '/speech_event/vad_speech_prob',
+    module_ros.node.create_subscription(Float32, speech_topics.VAD_PROBABILITY,
                                         lambda m: probabilities.append(m.data), 100)
     microphone = LiveMicrophone(AudioFeed(module_ros))
     yield process, client, microphone, probabilities
@@ -143,7 +144,7 @@ def test_speech_begun_before_the_goal_is_not_missed(server):
 
 def test_while_paused_a_goal_hears_nothing_and_after_resuming_it_does(server, module_ros):
     _process, client, microphone, _probabilities = server
-    switch = module_ros.node.create_client(SetBool, '/speech_event/set_enabled')
+    switch = module_ros.node.create_client(SetBool, speech_topics.SET_ENABLED)
     assert switch.wait_for_service(timeout_sec=10)
     assert wait_future(switch.call_async(SetBool.Request(data=False))).success
     goal = Goal(client, wait=2.0)

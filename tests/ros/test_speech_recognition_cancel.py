@@ -17,6 +17,7 @@ from conftest import log_text, wait_for
 from dec_interfaces.action import SpeechRecognition
 from speech_feed import (CLEAR_SNR_DB, AudioFeed, Goal, LiveMicrophone,  # noqa: F401
                          module_processes, module_ros, scene, spoken_seconds, start_node)
+from speech_event import topics as speech_topics
 
 PEER = Path(__file__).parents[1] / 'peers' / 'gated_transcriber_node.py'
 SENTENCE = 'when you are finished please come back and wait next to the door by the stairs'
@@ -29,7 +30,7 @@ def gated(module_ros, module_processes, tmp_path_factory):  # noqa: F811 (fixtur
     process = start_node(module_processes, module_ros, 'max_speech_duration_s:=3.0',
                          executable=[sys.executable, PEER],
                          env={'DEC_TRANSCRIPTION_GATE': str(gate)})
-    client = ActionClient(module_ros.node, SpeechRecognition, '/speech_recognition_action')
+    client = ActionClient(module_ros.node, SpeechRecognition, speech_topics.RECOGNITION_ACTION)
     assert client.wait_for_server(timeout_sec=30), log_text(process)
     microphone = LiveMicrophone(AudioFeed(module_ros))
     yield process, client, microphone, gate

@@ -19,6 +19,7 @@ from dec_bags.word_error_rate import word_error_rate
 from speech_feed import (CLEAR_SNR_DB, AudioFeed, buffer, module_processes,  # noqa: F401
                          module_ros, scene, spoken_seconds, start_node)
 from test_replay import read_bag, replay
+from speech_event import topics as speech_topics
 
 # Audio after each sentence: the node publishes an utterance only once it has heard
 # utterance_pause_ms (650) of silence, and the VAD's hangover in fan noise is not constant
@@ -35,9 +36,9 @@ class Listener:
         from diagnostic_msgs.msg import DiagnosticArray
         from std_msgs.msg import Float32, String
         self.texts, self.probabilities, self.diagnostics = [], [], []
-        ros.node.create_subscription(String, '/speech_event/text',
+        ros.node.create_subscription(String, speech_topics.TEXT,
                                      lambda m: self.texts.append(m.data), 10)
-        ros.node.create_subscription(Float32, '/speech_event/vad_speech_prob',
+        ros.node.create_subscription(Float32, speech_topics.VAD_PROBABILITY,
                                      lambda m: self.probabilities.append(m.data), 1000)
         ros.node.create_subscription(DiagnosticArray, '/diagnostics',
                                      lambda m: self.diagnostics.append(m), 10)
@@ -61,7 +62,7 @@ def node(module_ros, module_processes):  # noqa: F811 (fixtures)
 
 def _set_enabled(ros, enabled):
     from std_srvs.srv import SetBool
-    client = ros.node.create_client(SetBool, '/speech_event/set_enabled')
+    client = ros.node.create_client(SetBool, speech_topics.SET_ENABLED)
     assert client.wait_for_service(timeout_sec=20)
     done = threading.Event()
     future = client.call_async(SetBool.Request(data=enabled))
@@ -101,7 +102,7 @@ def test_replayed_sentences_in_fan_noise_are_transcribed(tmp_path):
     truth = json.loads((tmp_path / 'asr_utterances_naoqi.truth.json').read_text())
     references = [segment['text'] for segment in truth['audio']['segments']]
     outputs = read_bag(tmp_path / 'out')
-    texts = [m.data for m in outputs.get('/speech_event/text', [])]
+    texts = [m.data for m in outputs.get(speech_topics.TEXT, [])]
     # no utterance cut short by the driver's timing: its stamps never look like lost audio
     last = {v.key: v.value for s in outputs['/diagnostics'][-1].status for v in s.values}
     assert last['gaps'] == '0'

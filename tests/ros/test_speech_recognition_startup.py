@@ -9,6 +9,7 @@ import pytest
 from conftest import log_text, wait_for
 from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file, executable_path
+from speech_event import topics as speech_topics
 
 SPEC = NODES['speech_recognition']
 
@@ -94,7 +95,7 @@ def test_a_stop_while_a_goal_waits_ends_the_goal_and_exits_cleanly(ros, process_
 
     from dec_interfaces.action import SpeechRecognition
     process = _start(process_runner)
-    client = ActionClient(ros.node, SpeechRecognition, '/speech_recognition_action')
+    client = ActionClient(ros.node, SpeechRecognition, speech_topics.RECOGNITION_ACTION)
     assert client.wait_for_server(timeout_sec=60), log_text(process)
     accepted = threading.Event()
     sent = client.send_goal_async(SpeechRecognition.Goal(wait=600.0))
