@@ -2,7 +2,8 @@
 on generated speech, and against the same model on perfectly cut real speech.
 
     scripts/bench asr [--seeds 2] [--real-seeds 3] [--channel ID] [--noise-cleaning]
-                      [--context-window-s S] [--utterance-pause-ms MS] [--noise-s 20]
+                      [--context-window-s S] [--utterance-pause-ms MS]
+                      [--onset-lookback-ms MS] [--noise-s 20]
                       [--log-dir DIR]
 
 Two sets, sent as naoqi AudioBuffers in real time, stamped as naoqi_driver does (arrival
@@ -255,6 +256,9 @@ def main() -> None:
                         help='the node\'s context_window_s (default: its configuration\'s)')
     parser.add_argument('--utterance-pause-ms', type=int,
                         help='the node\'s utterance_pause_ms (default: its configuration\'s)')
+    parser.add_argument('--onset-lookback-ms', type=int,
+                        help='the node\'s onset_lookback_ms (default: its configuration\'s; '
+                             '0: the lead-in before 2026-12-16)')
     parser.add_argument('--whisper-model-id',
                         help='a model in speech_event/models/ (default: the configuration\'s); '
                              'the baselines use the same one')
@@ -276,6 +280,7 @@ def main() -> None:
         overrides = {name: value for name, value in (
             ('context_window_s', args.context_window_s),
             ('utterance_pause_ms', args.utterance_pause_ms),
+            ('onset_lookback_ms', args.onset_lookback_ms),
             ('channel', args.channel),
             ('whisper_model_id', args.whisper_model_id)) if value is not None}
         node = NodeUnderTest(args.noise_cleaning, overrides, log_dir)
@@ -308,6 +313,7 @@ def main() -> None:
             'noise_cleaning': args.noise_cleaning,
             'context_window_s': configured('context_window_s', args.context_window_s),
             'utterance_pause_ms': configured('utterance_pause_ms', args.utterance_pause_ms),
+            'onset_lookback_ms': configured('onset_lookback_ms', args.onset_lookback_ms),
             'latency_s': percentiles(latencies),
             'missed_sentences': sum(1 for h in hypotheses if not h),
             'wer': wer(references, hypotheses),
