@@ -6,12 +6,16 @@ find_package(rosidl_default_generators REQUIRED)
 find_package(std_msgs REQUIRED)
 find_package(geometry_msgs REQUIRED)
 find_package(action_msgs REQUIRED)
+find_package(builtin_interfaces REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/PersonDetection.msg"
   "msg/FaceDetection.msg"
+  "msg/Utterance.msg"
+  "msg/SoundDirection.msg"
+  "msg/SpeakerUtterance.msg"
   "action/SpeechRecognition.action"
-  DEPENDENCIES std_msgs geometry_msgs action_msgs
+  DEPENDENCIES std_msgs geometry_msgs action_msgs builtin_interfaces
 )
 
 ament_export_dependencies(rosidl_default_runtime)

@@ -10,6 +10,7 @@ find_package(std_msgs REQUIRED)
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/IdsList.msg"
   "msg/NormalizedRegionOfInterest2D.msg"
+  "msg/LiveSpeech.msg"
   DEPENDENCIES std_msgs
 )
 
