@@ -31,7 +31,8 @@ setup(
         'console_scripts': [
             'speech_recognition = speech_event.speech_event_application:main_speech_recognition',
             'speech_localization = speech_event.speech_event_application:main_speech_localization',
-            'audio_recorder = speech_event.speech_event_application:main_audio_recorder'
+            'audio_recorder = speech_event.speech_event_application:main_audio_recorder',
+            'speaker_matching = speech_event.speech_event_application:main_speaker_matching',
         ],
     },
 )

@@ -16,9 +16,14 @@ _MSG_FILES = {
         WORKSPACE / 'scripts/underlay/naoqi_bridge_msgs/msg/AudioBuffer.msg',
     'dec_interfaces/msg/PersonDetection': WORKSPACE / 'dec_interfaces/msg/PersonDetection.msg',
     'dec_interfaces/msg/FaceDetection': WORKSPACE / 'dec_interfaces/msg/FaceDetection.msg',
+    'dec_interfaces/msg/Utterance': WORKSPACE / 'dec_interfaces/msg/Utterance.msg',
+    'dec_interfaces/msg/SoundDirection': WORKSPACE / 'dec_interfaces/msg/SoundDirection.msg',
+    'dec_interfaces/msg/SpeakerUtterance':
+        WORKSPACE / 'dec_interfaces/msg/SpeakerUtterance.msg',
     'hri_msgs/msg/IdsList': WORKSPACE / 'hri_msgs/msg/IdsList.msg',
     'hri_msgs/msg/NormalizedRegionOfInterest2D':
         WORKSPACE / 'hri_msgs/msg/NormalizedRegionOfInterest2D.msg',
+    'hri_msgs/msg/LiveSpeech': WORKSPACE / 'hri_msgs/msg/LiveSpeech.msg',
 }
 
 

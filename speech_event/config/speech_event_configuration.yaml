@@ -99,6 +99,36 @@ speech_localization:
     # Number of estimates in the circular mean. Range 1 to 100.
     smoothing_window: 5
 
+# beyond the spec, not in the robot launch file: each transcript tied to a person track
+speaker_matching:
+  ros__parameters:
+    # Camera source: realsense or pepper subscribe to that camera's topics; any other value
+    # reads the RealSense topic names from a replayed bag.
+    camera: realsense
+    # [x, y, z] (m) of the colour camera's optical origin in Pepper's Head frame (x forward,
+    # y left, z up); the default is the pose of Pepper's forehead camera: measure the
+    # RealSense mount on the robot and set it here. Range -1.0 to 1.0.
+    camera_translation: [0.0868, 0.0, 0.0631]
+    # [roll, pitch, yaw] (degrees) of the camera's body axes (x forward, y left, z up) in the
+    # Head frame; pitch > 0 tilts it down. Range -180.0 to 180.0.
+    camera_rpy_deg: [0.0, 0.0, 0.0]
+    # Largest difference in azimuth (degrees) between the sound and a person for the person
+    # to be the speaker; nobody matches beyond it. Range 0.0 to 180.0.
+    tolerance_deg: 15.0
+    # Localization estimates stamped up to this long (s) before the utterance starts or after
+    # it ends count towards its direction (half an estimate window: a window centred outside
+    # the span still hears it). Range 0.0 to 5.0.
+    localization_margin_s: 0.25
+    # Person tracks seen up to this long (s) before the utterance starts or after it ends are
+    # candidates. Range 0.0 to 10.0.
+    person_margin_s: 1.0
+    # A track without a valid depth is compared by the bearing of its box centre (from the
+    # camera's colour CameraInfo); false: such tracks are skipped.
+    use_image_bearing: true
+    # Estimates and person tracks are kept this long (s) back from the newest, for utterances
+    # transcribed late. Range 1.0 to 600.0.
+    history_s: 30.0
+
 audio_recorder:
   ros__parameters:
     # Topic of the raw audio stream (naoqi_bridge_msgs/AudioBuffer).

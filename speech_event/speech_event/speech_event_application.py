@@ -15,6 +15,11 @@ def main_speech_localization(args=None):
     sys.exit(run_node(SpeechLocalizationNode, args))
 
 
+def main_speaker_matching(args=None):
+    from speech_event.speech_event_speaker_matching import SpeakerMatchingNode
+    sys.exit(run_node(SpeakerMatchingNode, args))
+
+
 def main_audio_recorder(args=None):
     from speech_event.speech_event_recorder import AudioRecorderNode
     sys.exit(run_node(AudioRecorderNode, args))

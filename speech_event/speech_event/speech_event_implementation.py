@@ -5,6 +5,9 @@ resamples, gates, runs Silero VAD and cuts segments, segment_transcriber runs fa
 (after the denoiser, when enabled) on a worker thread. Two modes (`action_server`):
 - action: each /speech_recognition_action goal listens for one utterance;
 - continuous: every utterance is published on /speech_event/text.
+In both modes each transcript is also published with its time span in the audio's clock
+(/speech_event/utterance, dec_interfaces/Utterance: stream_timeline times the segmenter's
+stream positions from the stream clock's readings).
 /speech_event/set_enabled pauses and resumes the processing in either mode; an utterance in
 progress when it pauses is cut there and still transcribed.
 
@@ -23,7 +26,8 @@ from typing import Optional
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.node import Node
-from std_msgs.msg import Float32, String
+from rclpy.time import Time
+from std_msgs.msg import Float32, Header, String
 from std_srvs.srv import SetBool
 
 from dec_common.diagnostics import DiagnosticsPublisher
@@ -32,6 +36,7 @@ from dec_common.core.problem_log import ProblemLog
 from dec_common.core.stamps import stamp_ns as message_stamp_ns
 from dec_common.core.startup_error import StartupError
 from dec_interfaces.action import SpeechRecognition
+from dec_interfaces.msg import Utterance
 from naoqi_bridge_msgs.msg import AudioBuffer
 from speech_event.core import speech_recognition_setup as setup
 from speech_event import topics
@@ -45,6 +50,7 @@ from speech_event.core.speech_front_end import SpeechFrontEnd
 from speech_event.core.speech_segmenter import (SegmentDiscarded, SegmentEnded, SpeechPaused,
                                            SpeechResumed, SpeechStarted)
 from speech_event.core.stream_clock import StreamClock
+from speech_event.core.stream_timeline import StreamTimeline
 
 # Sensor-data QoS, deep enough for a few seconds of audio should the callback be held up
 # (4096-sample messages come at 11.7 Hz).
@@ -54,6 +60,8 @@ GOAL_POLL_S = 0.05
 # A goal in 'speech' longer than the longest segment plus this has lost its audio.
 SPEECH_OVERRUN_S = 3.0
 DIAGNOSTICS_PERIOD_S = 1.0
+# How far back utterance positions can be timed: the longest utterance, its lead-in and more.
+TIMELINE_MARGIN_S = 30.0
 
 
 class SpeechRecognitionNode(Node):
@@ -77,6 +85,10 @@ class SpeechRecognitionNode(Node):
                                                context_window_s=config.context_window_s)
         # driver stamps are arrival times: gaps are judged by sample counts (stream_clock)
         self._stream_clock = StreamClock(config.input_sample_rate)
+        self._timeline = StreamTimeline(
+            config.input_sample_rate, config.sample_rate,
+            config.max_speech_duration_s + config.onset_lookback_ms / 1000 + TIMELINE_MARGIN_S)
+        self._audio_frame_id = ''
         self._stats = RecognitionStats()
         self._previous_counts = None
         self._problems = ProblemLog(self.get_logger(), WARNING_THROTTLE_S)   # per kind
@@ -100,6 +112,7 @@ class SpeechRecognitionNode(Node):
                 callback_group=ReentrantCallbackGroup())
         else:
             self._text_pub = self.create_publisher(String, topics.TEXT, 10)
+        self._utterance_pub = self.create_publisher(Utterance, topics.UTTERANCE, 10)
         watch_live_parameters(self, SPEECH_RECOGNITION_PARAMETERS, config,
                               self._apply_parameters)
         # Last: the node counts as ready once it subscribes, models loaded and warmed up.
@@ -157,7 +170,8 @@ class SpeechRecognitionNode(Node):
             self._was_listening = listening
             if not listening:
                 return
-            gap = self._stream_clock.observe(stamp_ns, samples.shape[1]).gap
+            reading = self._stream_clock.observe(stamp_ns, samples.shape[1])
+            gap = reading.gap
             if gap:
                 self._stats.add(gaps=1)
                 self._problems.warn(
@@ -166,6 +180,8 @@ class SpeechRecognitionNode(Node):
                     'progress ends here')
                 self._route(self._front_end.finish())
                 self._restart_stream(keep_clock=True)
+            self._timeline.add_buffer(reading.start_ns, samples.shape[1])
+            self._audio_frame_id = msg.header.frame_id
             output = self._front_end.push(samples[0])
             self._route(output.events)
         for probability in output.probabilities:
@@ -179,6 +195,7 @@ class SpeechRecognitionNode(Node):
     def _restart_stream(self, keep_clock: bool = False) -> None:
         """Forget the stream; its clock too unless it has just measured a gap in it."""
         self._front_end.reset()
+        self._timeline.reset()
         self._transcriber.forget_context()
         if not keep_clock:
             self._stream_clock.reset()
@@ -209,11 +226,16 @@ class SpeechRecognitionNode(Node):
 
     def _deliver(self, event: SegmentEnded, transcription) -> None:
         ended = time.monotonic()
-        transcription.add_done_callback(lambda future: self._on_transcribed(future, ended))
+        segment = event.segment
+        span = Header(stamp=Time(nanoseconds=self._timeline.time_ns(
+            segment.end_sample - len(segment.audio))).to_msg(), frame_id=self._audio_frame_id)
+        end = Time(nanoseconds=self._timeline.time_ns(segment.speech_end_sample)).to_msg()
+        transcription.add_done_callback(
+            lambda future: self._on_transcribed(future, ended, span, end))
         if self._goal is not None:
             self._goal.segment_ended(event.segment, transcription)
 
-    def _on_transcribed(self, future, ended: float) -> None:
+    def _on_transcribed(self, future, ended: float, header: Header, end) -> None:
         """On the worker thread (or here, when the early result was ready)."""
         if future.cancelled():
             return
@@ -227,8 +249,12 @@ class SpeechRecognitionNode(Node):
         self._stats.set(last_latency_s=time.monotonic() - ended)
         self.get_logger().info(f'heard "{result.text}" ({result.audio_s:.2f} s of audio, '
                                f'transcribed in {result.compute_s:.2f} s)')
-        if self._text_pub is not None and result.text:
+        if not result.text:
+            return
+        if self._text_pub is not None:
             self._text_pub.publish(String(data=result.text))
+        self._utterance_pub.publish(Utterance(header=header, text=result.text,
+                                              start=header.stamp, end=end))
 
     # --- /speech_event/set_enabled ---------------------------------------------------------
 

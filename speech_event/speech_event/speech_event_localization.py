@@ -5,7 +5,9 @@ accumulated; every 1 / update_rate_hz seconds of audio the last num_chunks_for_l
 messages go to SRP-PHAT on a worker thread (dec_common.core.latest_worker), so a slow estimate
 never holds up the reception of audio. Outputs carry the time of the centre of the analysed
 window (when the sound was: stream_clock turns the driver's arrival stamps into sample
-times) and the microphones' frame.
+times) and the microphones' frame. Beyond the spec's five outputs, each estimate is also
+published stamped with its confidence (/speech_localization/estimate), which the unstamped
+azimuth and confidence topics cannot pair reliably.
 """
 
 import math
@@ -28,6 +30,7 @@ from dec_common.parameters import declare_parameters, watch_live_parameters
 from dec_common.core.problem_log import ProblemLog
 from dec_common.core.stamps import stamp_ns
 from dec_common.core.startup_error import StartupError
+from dec_interfaces.msg import SoundDirection
 from speech_event import topics
 from speech_event.core.audio_input import (AudioChunk, AudioFormatError, AudioWindow,
                                       WindowScheduler, decode_buffer)
@@ -82,6 +85,7 @@ class SpeechLocalizationNode(Node):
             'confidence': self.create_publisher(Float32, topics.CONFIDENCE, 10),
             'source_pose': self.create_publisher(PoseStamped, topics.SOURCE_POSE, 10),
             'visualization': self.create_publisher(Marker, topics.VISUALIZATION, 10),
+            'estimate': self.create_publisher(SoundDirection, topics.ESTIMATE, 10),
         }
         self._diagnostics = DiagnosticsPublisher(self, self._health, DIAGNOSTICS_PERIOD_S,
                                                  hardware_id='pepper_head_microphones')
@@ -182,6 +186,8 @@ class SpeechLocalizationNode(Node):
         self._outputs['confidence'].publish(Float32(data=result.estimate.confidence))
         self._outputs['source_pose'].publish(pose)
         self._outputs['visualization'].publish(marker)
+        self._outputs['estimate'].publish(SoundDirection(
+            header=header, azimuth=result.azimuth_deg, confidence=result.estimate.confidence))
 
     # -- diagnostics (executor thread) ---------------------------------------------------
 

@@ -1,8 +1,10 @@
-"""The parameters of the speech_event nodes (spec Tables 9 and 10), declared once.
+"""The parameters of the speech_event nodes (spec Tables 9 and 10, and speaker_matching's,
+beyond the spec), declared once.
 
 config/speech_event_configuration.yaml mirrors these tables, one group per node name.
 """
 
+from dec_common.core.camera_parameters import CAMERA_PARAMETER
 from dec_common.core.parameter_spec import ParameterSpec
 from speech_event import topics
 
@@ -128,4 +130,42 @@ AUDIO_RECORDER_PARAMETERS = (
                   minimum=0.1, maximum=86400.0),
     ParameterSpec('split_channels', False,
                   'Write one mono WAV per microphone instead of one multi-channel WAV.'),
+)
+
+# Pepper's forehead camera (CameraTop) in the Head frame, as in Aldebaran's Pepper
+# documentation and the naoqi URDF: the head-mounted colour camera's default pose.
+PEPPER_HEAD_CAMERA_TRANSLATION_M = [0.0868, 0.0, 0.0631]
+
+SPEAKER_MATCHING_PARAMETERS = (
+    CAMERA_PARAMETER,
+    ParameterSpec('camera_translation', PEPPER_HEAD_CAMERA_TRANSLATION_M,
+                  "[x, y, z] (m) of the colour camera's optical origin in Pepper's Head frame "
+                  '(x forward, y left, z up); the default is the pose of Pepper\'s forehead '
+                  'camera: measure the RealSense mount on the robot and set it here.',
+                  minimum=-1.0, maximum=1.0),
+    ParameterSpec('camera_rpy_deg', [0.0, 0.0, 0.0],
+                  "[roll, pitch, yaw] (degrees) of the camera's body axes (x forward, y left, "
+                  'z up) in the Head frame; pitch > 0 tilts it down.',
+                  minimum=-180.0, maximum=180.0),
+    ParameterSpec('tolerance_deg', 15.0,
+                  'Largest difference in azimuth (degrees) between the sound and a person for '
+                  'the person to be the speaker; nobody matches beyond it.',
+                  minimum=0.0, maximum=180.0),
+    ParameterSpec('localization_margin_s', 0.25,
+                  'Localization estimates stamped up to this long (s) before the utterance '
+                  'starts or after it ends count towards its direction (half an estimate '
+                  'window: a window centred outside the span still hears it).',
+                  minimum=0.0, maximum=5.0),
+    ParameterSpec('person_margin_s', 1.0,
+                  'Person tracks seen up to this long (s) before the utterance starts or '
+                  'after it ends are candidates.',
+                  minimum=0.0, maximum=10.0),
+    ParameterSpec('use_image_bearing', True,
+                  'A track without a valid depth is compared by the bearing of its box '
+                  "centre (from the camera's colour CameraInfo); false: such tracks are "
+                  'skipped.'),
+    ParameterSpec('history_s', 30.0,
+                  'Estimates and person tracks are kept this long (s) back from the newest, '
+                  'for utterances transcribed late.',
+                  minimum=1.0, maximum=600.0),
 )

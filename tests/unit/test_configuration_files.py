@@ -8,6 +8,7 @@ import yaml
 from face_detection.face_detection_parameters import PARAMETERS as FACE
 from person_detection.person_detection_parameters import PARAMETERS as PERSON
 from speech_event.speech_event_parameters import (AUDIO_RECORDER_PARAMETERS,
+                                                  SPEAKER_MATCHING_PARAMETERS,
                                                   SPEECH_LOCALIZATION_PARAMETERS,
                                                   SPEECH_RECOGNITION_PARAMETERS)
 
@@ -21,6 +22,8 @@ CASES = [
      SPEECH_LOCALIZATION_PARAMETERS),
     ('speech_event/config/speech_event_configuration.yaml', 'audio_recorder',
      AUDIO_RECORDER_PARAMETERS),
+    ('speech_event/config/speech_event_configuration.yaml', 'speaker_matching',
+     SPEAKER_MATCHING_PARAMETERS),
 ]
 
 
