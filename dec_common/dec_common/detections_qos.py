@@ -1,4 +1,5 @@
-"""The QoS of /personDetection/data, for its publisher and for face_detection's subscription.
+"""The QoS of /personDetection/data and /faceDetection/data, for their publishers and for the
+subscriptions that must not lose the first answers (face_detection, ros4hri_bridge).
 
 Transient local: a subscriber that matches late (face_detection while DDS discovery is still
 going on, a tool started afterwards) still gets the last answers, so the first camera frames

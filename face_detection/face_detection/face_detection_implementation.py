@@ -65,7 +65,8 @@ class FaceDetectionNode(Node):
         self._detector = detector
         self._pipeline = FacePipeline(detector, head_pose, self.config.sixdrepnetHeadposeAngle)
         self._pipeline.warm_up()
-        self._publisher = self.create_publisher(FaceDetection, topics.DATA, 10)
+        self._publisher = self.create_publisher(FaceDetection, topics.DATA,
+                                                DETECTIONS_QOS)
         self._debug = None
         if self.config.verboseMode:
             self._debug = self.create_publisher(Image, topics.DEBUG, 1)

@@ -36,9 +36,6 @@ NODE_NAME = 'ros4hri_bridge'
 LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                          reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
-# face_detection publishes reliable and volatile
-FACES_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                       reliability=ReliabilityPolicy.RELIABLE)
 
 
 class HriBridgeNode(Node):
@@ -68,7 +65,8 @@ class HriBridgeNode(Node):
         self.create_subscription(CameraInfo, info_topic, self._on_camera_info, 1)
         self.create_subscription(PersonDetection, person_topics.DATA, self._on_persons,
                                  DETECTIONS_QOS)
-        self.create_subscription(FaceDetection, face_topics.DATA, self._on_faces, FACES_QOS)
+        self.create_subscription(FaceDetection, face_topics.DATA, self._on_faces,
+                                 DETECTIONS_QOS)
         self.get_logger().info(f'ready: image size from {info_topic}, REP-155 under /humans')
 
     def _on_camera_info(self, msg: CameraInfo) -> None:

@@ -15,7 +15,8 @@ import yaml
 
 import face_test_bags as bags
 from conftest import WORKSPACE, log_text, wait_for
-from dec_bags.generate import SCENARIOS, write_bag
+from dec_bags import rgbd_scene
+from dec_bags.generate import BagScenario, write_bag
 from dec_bags.processes import default_params_file, executable_path
 from dec_bags.replay import is_ready
 from hri_bridge import topics
@@ -261,7 +262,11 @@ def _corners(roi):
 
 
 def test_still_people_through_the_stack_and_the_bridge(tmp_path, ros, process_runner):
-    bag = write_bag(SCENARIOS['still_people'](), tmp_path)
+    # 30 frames: the answers last long enough for DDS discovery to join the bridge to the
+    # nodes the replay starts (seen taking over a second on a loaded machine); the detection
+    # topics are transient local, so a late match still brings the earlier answers
+    bag = write_bag(BagScenario('still_people', video=rgbd_scene.still_people(n_frames=30)),
+                    tmp_path)
     truth = json.loads(bag.with_name(bag.name + '.truth.json').read_text())
     size = (truth['video']['intrinsics']['width'], truth['video']['intrinsics']['height'])
     bridge_spec = NODES['ros4hri_bridge']
@@ -303,8 +308,7 @@ def test_still_people_through_the_stack_and_the_bridge(tmp_path, ros, process_ru
     faces_by_stamp = {_stamp_ns(m): m for m in recorded[face_topics.DATA]}
     persons_by_stamp = {_stamp_ns(m): m for m in recorded[person_topics.DATA]}
     faces_tracked = per_id[topics.FACES_TRACKED]
-    # the bridge answers every face message it gets (the first may go out before discovery
-    # has joined it to face_detection's volatile publisher) with that message's face ids
+    # the bridge answers every face message it gets with that message's face ids
     for tracked in faces_tracked:
         faces = faces_by_stamp[_stamp_ns(tracked)]
         assert tracked.header.frame_id == faces.header.frame_id
