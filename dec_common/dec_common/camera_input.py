@@ -157,7 +157,8 @@ class RgbdInput:
             return
         self._last_stamps['color'] = stamp
         self._depth_watch.color_arrived()
-        if self._depth_watch.absent(now, self._node.count_publishers(self._topics.depth)):
+        if self._depth_watch.absent(
+                now, lambda: self._node.count_publishers(self._topics.depth)):
             self.counts['color_only'] += 1
             self._problems.warn(
                 f'no depth image on {self._topics.depth} for '

@@ -115,14 +115,14 @@ def test_pairer_matches_by_stamp_within_the_slop():
 def test_depth_is_absent_without_a_publisher_or_after_long_silence():
     watch = DepthWatch(now=0.0, silence_s=1.0, colors=10)
     watch.color_arrived()
-    assert watch.absent(0.1, depth_publishers=0)         # a bag or camera with colour only
-    assert not watch.absent(0.1, depth_publishers=1)     # its depth may still come
+    assert watch.absent(0.1, lambda: 0)         # a bag or camera with colour only
+    assert not watch.absent(0.1, lambda: 1)     # its depth may still come
     for _ in range(9):
         watch.color_arrived()
-    assert not watch.absent(0.9, depth_publishers=1)     # 10 frames but not yet 1 s
-    assert watch.absent(1.0, depth_publishers=1) and watch.silent_for(1.0) == 1.0
+    assert not watch.absent(0.9, lambda: 1)     # 10 frames but not yet 1 s
+    assert watch.absent(1.0, lambda: 1) and watch.silent_for(1.0) == 1.0
     watch.depth_arrived(1.2)
-    assert not watch.absent(1.2, depth_publishers=0)     # depth is back
+    assert not watch.absent(1.2, lambda: 0)     # depth is back
 
 
 def test_a_slow_depth_stream_or_a_slow_lock_step_node_is_not_absence():
@@ -131,11 +131,11 @@ def test_a_slow_depth_stream_or_a_slow_lock_step_node_is_not_absence():
         if frame % 5 == 0:
             slow_depth.depth_arrived(frame / 15)
         slow_depth.color_arrived()
-        assert not slow_depth.absent(frame / 15, depth_publishers=1)
+        assert not slow_depth.absent(frame / 15, lambda: 1)
     lock_step = DepthWatch(now=0.0)
     for frame in range(5):                               # one pair every 3 s
         lock_step.color_arrived()
-        assert not lock_step.absent(3.0 * frame, depth_publishers=1)
+        assert not lock_step.absent(3.0 * frame, lambda: 1)
         lock_step.depth_arrived(3.0 * frame)
 
 

@@ -8,7 +8,7 @@ colour frames go on alone.
 """
 
 from collections import deque
-from typing import Any, Deque, Optional, Tuple
+from typing import Any, Callable, Deque, Optional, Tuple
 
 Pair = Tuple[Any, Any]
 
@@ -85,11 +85,13 @@ class DepthWatch:
     def color_arrived(self) -> None:
         self._colors_since_depth += 1
 
-    def absent(self, now: float, depth_publishers: int) -> bool:
+    def absent(self, now: float, count_depth_publishers: Callable[[], int]) -> bool:
+        """`count_depth_publishers` asks the graph, which is not free: it is called only
+        when no depth has come since the last colour frame."""
         if self._colors_since_depth == 0:
             return False
-        return depth_publishers == 0 or (self._colors_since_depth >= self._colors
-                                         and now - self._last_depth >= self._silence_s)
+        return count_depth_publishers() == 0 or (self._colors_since_depth >= self._colors
+                                                 and now - self._last_depth >= self._silence_s)
 
     def silent_for(self, now: float) -> float:
         return now - self._last_depth
