@@ -41,7 +41,7 @@ def _text(value: object) -> str:
 
 def percentiles(samples: Iterable[float]) -> Tuple[float, float]:
     """(median, 95th percentile) of `samples`, zeros when there are none."""
-    ordered = sorted(samples)
-    if not ordered:
+    samples = list(samples)
+    if not samples:
         return 0.0, 0.0
-    return statistics.median(ordered), percentile(ordered, 0.95)
+    return statistics.median(samples), percentile(samples, 0.95)
