@@ -42,29 +42,29 @@ import argparse
 import json
 import os
 import tempfile
-import threading
 import time
 from pathlib import Path
 
 import numpy as np
 import yaml
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from naoqi_bridge_msgs.msg import AudioBuffer
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from scipy.signal import resample_poly
 from std_msgs.msg import String
 
 from dec_bags import audio_scene
 from dec_bags.audio_stamps import arrival_stamps
-from launch_all.core.nodes import NODES
+from dec_bags.dds_isolation import isolate_dds
 from dec_bags.processes import default_params_file, start_node, stop_node
 from dec_bags.replay import wait_until_ready
+from dec_bags.ros_io import spun_node
 from dec_bags.word_error_rate import word_error_rate
+from dec_common.core.percentile import percentile
+from launch_all.core.nodes import NODES
+from speech_event import topics as speech_topics
 from speech_event.core.segment_transcriber import WhisperTranscriber
 from speech_event.core.silero_vad import SAMPLE_RATE
-from speech_event import topics as speech_topics
 
 SPEC = NODES['speech_recognition']
 MESSAGE_S = audio_scene.CHUNK_SAMPLES / audio_scene.FS
@@ -74,9 +74,8 @@ MODELS_DIR = audio_scene.WORKSPACE / 'speech_event' / 'models'
 class NodeUnderTest:
     """The node as a process, fed and listened to from here."""
 
-    def __init__(self, noise_cleaning: bool, overrides: dict, log_dir: Path):
-        rclpy.init()
-        self.ros = rclpy.create_node('asr_benchmark')
+    def __init__(self, ros, noise_cleaning: bool, overrides: dict, log_dir: Path):
+        self.ros = ros
         self.texts = []                       # (arrival time, text)
         self.diagnostics = None
         self.ros.create_subscription(String, speech_topics.TEXT, self._on_text, 100)
@@ -84,10 +83,6 @@ class NodeUnderTest:
         self._publisher = self.ros.create_publisher(
             AudioBuffer, speech_topics.MICROPHONE,
             QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
-        self._executor = SingleThreadedExecutor()
-        self._executor.add_node(self.ros)
-        self._spin = threading.Thread(target=self._executor.spin, daemon=True)
-        self._spin.start()
         parameters = dict(overrides, action_server=False, noise_cleaning_enabled=noise_cleaning)
         overrides_file = log_dir / 'benchmark.yaml'
         overrides_file.write_text(yaml.safe_dump(
@@ -137,12 +132,7 @@ class NodeUnderTest:
                 last, quiet_since = len(self.texts), time.monotonic()
 
     def close(self) -> int:
-        code = stop_node(self.process)
-        self._executor.shutdown()
-        self._spin.join(timeout=5)
-        self.ros.destroy_node()
-        rclpy.shutdown()
-        return code
+        return stop_node(self.process)
 
 
 def assign(texts, started: float, segments):
@@ -202,17 +192,9 @@ def configured(name: str, override):
 
 
 def percentiles(values):
-    values = np.array([v for v in values if v is not None])
-    return {'p50': round(float(np.percentile(values, 50)), 3),
-            'p95': round(float(np.percentile(values, 95)), 3)} if len(values) else None
-
-
-def isolate_dds() -> None:
-    """A private DDS domain, localhost only: no other graph on the machine can talk to the
-    node under test (or hear it)."""
-    os.environ['ROS_DOMAIN_ID'] = str(100 + os.getpid() % 100)
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'   # Kilted
-    os.environ['ROS_LOCALHOST_ONLY'] = '1'                      # Humble
+    values = [v for v in values if v is not None]
+    return {'p50': round(percentile(values, 0.5), 3),
+            'p95': round(percentile(values, 0.95), 3)} if values else None
 
 
 def oracle_cuts(transcribe, recordings, row: int):
@@ -274,7 +256,7 @@ def main() -> None:
     references = [s['text'] for _, truth in recordings for s in truth['segments']]
     real_references = [s['text'] for _, truth in real for s in truth['segments']]
     load = round(os.getloadavg()[0], 2)
-    with tempfile.TemporaryDirectory() as temporary:
+    with tempfile.TemporaryDirectory() as temporary, spun_node('asr_benchmark') as ros:
         log_dir = args.log_dir or Path(temporary)
         log_dir.mkdir(parents=True, exist_ok=True)
         overrides = {name: value for name, value in (
@@ -283,7 +265,7 @@ def main() -> None:
             ('onset_lookback_ms', args.onset_lookback_ms),
             ('channel', args.channel),
             ('whisper_model_id', args.whisper_model_id)) if value is not None}
-        node = NodeUnderTest(args.noise_cleaning, overrides, log_dir)
+        node = NodeUnderTest(ros, args.noise_cleaning, overrides, log_dir)
         try:
             hypotheses, latencies = run_set(node, recordings)
             real_hypotheses, real_latencies = run_set(node, real)
