@@ -5,8 +5,8 @@ so the test needs no registry; the installed defaults are checked against the ma
 """
 
 import hashlib
+import importlib.util
 import json
-import sys
 import zipfile
 from pathlib import Path
 
@@ -17,8 +17,17 @@ import yaml
 from onnx import TensorProto, helper
 
 WORKSPACE = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(WORKSPACE / 'scripts' / 'models'))
-import provision  # noqa: E402
+
+
+def _load_script(path: Path):
+    """scripts/models/provision.py is a script, not a package: loaded from its file."""
+    spec = importlib.util.spec_from_file_location(path.stem, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+provision = _load_script(WORKSPACE / 'scripts' / 'models' / 'provision.py')
 
 MANIFEST = yaml.safe_load((WORKSPACE / 'scripts/models/manifest.yaml').read_text())
 
