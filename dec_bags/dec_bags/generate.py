@@ -11,7 +11,7 @@ import shutil
 import struct
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Dict, Iterator, List, Optional, Sequence, Tuple
 
@@ -22,6 +22,8 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from dec_bags import audio_scene, audio_stamps, rgbd_scene
 from dec_bags.typestore import typestore
 from speech_event import topics as speech_topics
+from speech_event.core.speaker_matching import CameraMount
+from speech_event.speech_event_parameters import PEPPER_HEAD_CAMERA_TRANSLATION_M
 
 START_NS = 1_700_000_000 * 10**9
 CAMERA_FRAME = 'camera_color_optical_frame'
@@ -52,6 +54,8 @@ class BagScenario:
     video: Optional[rgbd_scene.RgbdScenario] = None
     audio: Optional[audio_scene.AudioScenario] = None
     audio_stamping: str = 'exact'   # audio_stamps.STAMPINGS
+    # the actor who says each audio utterance, in order (recorded in the truth)
+    speakers: Tuple[str, ...] = field(default_factory=tuple)
 
     @property
     def duration_s(self) -> float:
@@ -74,6 +78,49 @@ def _sample_short() -> BagScenario:
     audio = audio_scene.AudioScenario(3.0, [audio_scene.Utterance('please follow me', 0.5,
                                                                   90.0)])
     return BagScenario('sample_short', rgbd_scene.people_walk(n_frames=30), audio)
+
+
+# Two people standing at known places in front of the robot, and who says what when.
+TWO_SPEAKERS_ACTORS = (('astronaut', 'astronaut', 150.0, 2.0),     # id, photo, column, depth
+                       ('grace_hopper', 'grace_hopper', 530.0, 2.4))
+TWO_SPEAKERS_TURNS = (('astronaut', 'good morning robot'),
+                      ('grace_hopper', 'please follow me to the kitchen'),
+                      ('astronaut', 'what time is it now'),
+                      ('grace_hopper', 'thank you very much for your help'))
+TWO_SPEAKERS_FPS = 5.0
+PAUSE_BETWEEN_SPEAKERS_S = 1.5
+
+
+def speaker_azimuth_deg(column: float, depth_m: float,
+                        intrinsics: rgbd_scene.Intrinsics) -> float:
+    """The head-frame azimuth of a person whose box centre is at `column`, `depth_m` away,
+    with speaker_matching's default camera mount (so the scene and the node agree)."""
+    position = intrinsics.back_project(column, intrinsics.cy, depth_m)
+    x, y, _ = CameraMount(tuple(PEPPER_HEAD_CAMERA_TRANSLATION_M)).to_head([position])[0]
+    return float(np.degrees(np.arctan2(y, x)))
+
+
+def _two_speakers() -> BagScenario:
+    """Two people stand side by side; each speaks in turn from where they stand (the
+    speech's azimuth is their place's, through the default camera mount), in a room with
+    RT60 0.3 s and Pepper's fan noise."""
+    intrinsics = rgbd_scene.Intrinsics()
+    azimuths = {actor: speaker_azimuth_deg(column, depth, intrinsics)
+                for actor, _, column, depth in TWO_SPEAKERS_ACTORS}
+    utterances, end_s = [], 1.0
+    for actor, text in TWO_SPEAKERS_TURNS:
+        utterances.append(audio_scene.Utterance(text, end_s, azimuths[actor]))
+        end_s += len(audio_scene.speak(text)) / audio_scene.FS + PAUSE_BETWEEN_SPEAKERS_S
+    duration_s = round(end_s + 0.5, 1)
+    # the sound comes from about where each stands (their horizontal distance)
+    audio = audio_scene.AudioScenario(duration_s, utterances, rt60_s=0.3,
+                                      source_distance_m=2.3)
+    n_frames = round(duration_s * TWO_SPEAKERS_FPS)
+    video = rgbd_scene.RgbdScenario(
+        [rgbd_scene.Actor(actor, photo, [(column, depth)] * n_frames)
+         for actor, photo, column, depth in TWO_SPEAKERS_ACTORS], fps=TWO_SPEAKERS_FPS)
+    return BagScenario('two_speakers', video, audio, audio_stamping='naoqi',
+                       speakers=tuple(actor for actor, _ in TWO_SPEAKERS_TURNS))
 
 
 SCENARIOS: Dict[str, Callable[[], BagScenario]] = {
@@ -99,6 +146,7 @@ SCENARIOS: Dict[str, Callable[[], BagScenario]] = {
     'silence': lambda: BagScenario('silence', audio=audio_scene.silence()),
     'sample': _sample,
     'sample_short': _sample_short,
+    'two_speakers': _two_speakers,
 }
 
 
@@ -219,6 +267,8 @@ def write_bag(scenario: BagScenario, out_dir: Path, seed: int = 0,
         audio, audio_truth = audio_scene.synthesize(scenario.audio, seed)
         chunks = audio_scene.naoqi_chunks(audio)
         topics.append(AUDIO)
+        for segment, speaker in zip(audio_truth['segments'], scenario.speakers):
+            segment['speaker'] = speaker
         truth['audio'] = dict(audio_truth, frame_id=AUDIO_FRAME,
                               channel_map=audio_scene.CHANNEL_MAP,
                               chunk_samples=audio_scene.CHUNK_SAMPLES, n_messages=len(chunks),
