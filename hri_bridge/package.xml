@@ -13,6 +13,7 @@
   <exec_depend>hri_msgs</exec_depend>
   <exec_depend>person_detection</exec_depend>
   <exec_depend>face_detection</exec_depend>
+  <exec_depend>speech_event</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>

@@ -10,9 +10,13 @@ ros4hri_bridge:
     imageWidth: 640
     # Colour image height in pixels, as imageWidth. Range 1 to 10000.
     imageHeight: 480
-    # Seconds a face, body or person id may be absent from the detections before its per-id
-    # topics are destroyed; it leaves the /tracked list at once. Range 0.0 to 60.0.
+    # Seconds a face, body, person or voice id may be absent from the detections before its
+    # per-id topics are destroyed; it leaves the /tracked list at once. Range 0.0 to 60.0.
     lostIdGrace: 1.0
+    # Locale written in each LiveSpeech (/humans/voices/<id>/speech): the language
+    # speech_recognition transcribes (ISO 639-1, '_', ISO 3166-1 region); its 'language' field
+    # gets the same as an IETF tag (en-US).
+    speechLocale: en_US
     # Publish the face_<id> and gaze_<id> frames on /tf (tf2_msgs/TFMessage) where tf2_msgs is
     # installed; without it the frames are not published and a warning says so.
     publishTf: true

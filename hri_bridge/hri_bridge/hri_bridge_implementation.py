@@ -1,4 +1,5 @@
-"""The ros4hri_bridge node: the stack's faces and person tracks as REP-155 (ROS4HRI) topics.
+"""The ros4hri_bridge node: the stack's faces, person tracks and attributed speech as REP-155
+(ROS4HRI) topics.
 
 Wiring only; the mapping is in core/ (hri_records, rep155_ids, normalized_roi, face_frames,
 id_registry). The stack's own topics are read, never changed.
@@ -15,15 +16,17 @@ from std_msgs.msg import Bool, String
 from dec_common.camera_input import camera_topics
 from dec_common.detections_qos import DETECTIONS_QOS
 from dec_common.parameters import declare_parameters
-from dec_interfaces.msg import FaceDetection, PersonDetection
+from dec_interfaces.msg import FaceDetection, PersonDetection, SpeakerUtterance
 from face_detection import topics as face_topics
 from hri_bridge import topics
 from hri_bridge.core.hri_records import bodies_from, faces_from, persons_from
 from hri_bridge.core.id_registry import IdRegistry
+from hri_bridge.core import rep155_ids
 from hri_bridge.core.rep155_ids import is_valid_topic_token
 from hri_bridge.hri_bridge_parameters import PARAMETERS
-from hri_msgs.msg import IdsList, NormalizedRegionOfInterest2D
+from hri_msgs.msg import IdsList, LiveSpeech, NormalizedRegionOfInterest2D
 from person_detection import topics as person_topics
+from speech_event import topics as speech_topics
 
 try:   # not among this machine's ROS wheels; on a ROS install it is
     from geometry_msgs.msg import TransformStamped
@@ -46,13 +49,17 @@ class HriBridgeNode(Node):
         self._image_size = (self.config.imageWidth, self.config.imageHeight)
         self._faces, self._bodies = (), ()
         self._registries = {kind: IdRegistry(self.config.lostIdGrace)
-                            for kind in ('face', 'body', 'person')}
+                            for kind in ('face', 'body', 'person', 'voice')}
         self._per_id: Dict[Tuple[str, str], list] = {}   # (kind, id) -> its publishers
         self._person_links: Dict[str, Tuple[str, str]] = {}   # person -> (face, body)
+        self._person_ids = []                                  # persons tracked now
+        self._voice_of_person: Dict[str, str] = {}             # person -> its voice
+        self._voice_links: Dict[str, str] = {}                 # person -> voice published
         self._tracked = {kind: self.create_publisher(IdsList, topic, LATCHED_QOS)
                          for kind, topic in (('face', topics.FACES_TRACKED),
                                              ('body', topics.BODIES_TRACKED),
-                                             ('person', topics.PERSONS_TRACKED))}
+                                             ('person', topics.PERSONS_TRACKED),
+                                             ('voice', topics.VOICES_TRACKED))}
         self._tf = None
         if self.config.publishTf:
             if TFMessage is None:
@@ -67,6 +74,7 @@ class HriBridgeNode(Node):
                                  DETECTIONS_QOS)
         self.create_subscription(FaceDetection, face_topics.DATA, self._on_faces,
                                  DETECTIONS_QOS)
+        self.create_subscription(SpeakerUtterance, speech_topics.SPEAKER, self._on_speech, 10)
         self.get_logger().info(f'ready: image size from {info_topic}, REP-155 under /humans')
 
     def _on_camera_info(self, msg: CameraInfo) -> None:
@@ -95,15 +103,45 @@ class HriBridgeNode(Node):
 
     def _publish_persons(self, header) -> None:
         persons = persons_from(self._bodies, self._faces)
-        self._track('person', header, [p.id for p in persons])
+        self._person_ids = self._track('person', header, [p.id for p in persons])
         for person in persons:
             links = (person.face_id, person.body_id)
-            if self._person_links.get(person.id) == links:
-                continue   # latched: published on change only
-            self._person_links[person.id] = links
-            face_pub, body_pub, _ = self._per_id[('person', person.id)]
-            face_pub.publish(String(data=person.face_id))
-            body_pub.publish(String(data=person.body_id))
+            if self._person_links.get(person.id) != links:   # latched: on change only
+                self._person_links[person.id] = links
+                face_pub, body_pub, _, _ = self._per_id[('person', person.id)]
+                face_pub.publish(String(data=person.face_id))
+                body_pub.publish(String(data=person.body_id))
+            self._publish_voice_of(person.id)
+        self._publish_voices(header)
+
+    def _on_speech(self, msg: SpeakerUtterance) -> None:
+        """One attributed utterance: its voice's speech, and the voice's person."""
+        voice = rep155_ids.voice_id(msg.person_label_id)
+        if not is_valid_topic_token(voice):
+            self.get_logger().warning(f'no REP-155 voice for person {msg.person_label_id!r}')
+            return
+        person = rep155_ids.person_id(msg.person_label_id) if msg.person_label_id else ''
+        if person:
+            self._voice_of_person[person] = voice
+        self._publish_voices(msg.header, speaking=voice)
+        locale = self.config.speechLocale
+        self._per_id[('voice', voice)][0].publish(LiveSpeech(
+            header=msg.header, final=msg.text, confidence=0.0, locale=locale,
+            language=locale.replace('_', '-')))
+        if person in self._person_ids:
+            self._publish_voice_of(person)
+
+    def _publish_voices(self, header, speaking: str = '') -> None:
+        """The voices of the persons tracked now, and the one speaking (if any)."""
+        voices = {self._voice_of_person[p] for p in self._person_ids
+                  if p in self._voice_of_person}
+        self._track('voice', header, sorted(voices | ({speaking} if speaking else set())))
+
+    def _publish_voice_of(self, person: str) -> None:
+        voice = self._voice_of_person.get(person)
+        if voice is not None and self._voice_links.get(person) != voice:
+            self._voice_links[person] = voice
+            self._per_id[('person', person)][3].publish(String(data=voice))
 
     def _track(self, kind: str, header, ids) -> list:
         """Publish the tracked list, create and destroy per-id publishers; the ids that
@@ -117,6 +155,7 @@ class HriBridgeNode(Node):
             for publisher in self._per_id.pop((kind, rep_id)):
                 self.destroy_publisher(publisher)
             self._person_links.pop(rep_id, None)
+            self._voice_links.pop(rep_id, None)
         return ids
 
     def _create_per_id(self, kind: str, rep_id: str) -> list:
@@ -126,11 +165,14 @@ class HriBridgeNode(Node):
         if kind == 'body':
             return [self.create_publisher(NormalizedRegionOfInterest2D,
                                           topics.body_roi(rep_id), LATCHED_QOS)]
+        if kind == 'voice':
+            return [self.create_publisher(LiveSpeech, topics.voice_speech(rep_id), LATCHED_QOS)]
         anonymous = self.create_publisher(Bool, topics.person_anonymous(rep_id), LATCHED_QOS)
         anonymous.publish(Bool(data=True))   # nothing here identifies people
         return [self.create_publisher(String, topics.person_face_id(rep_id), LATCHED_QOS),
                 self.create_publisher(String, topics.person_body_id(rep_id), LATCHED_QOS),
-                anonymous]
+                anonymous,
+                self.create_publisher(String, topics.person_voice_id(rep_id), LATCHED_QOS)]
 
     def _publish_frames(self, header) -> None:
         transforms = []

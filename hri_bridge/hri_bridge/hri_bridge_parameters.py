@@ -17,9 +17,13 @@ PARAMETERS = (
                   'Colour image height in pixels, as imageWidth.',
                   minimum=1, maximum=10000),
     ParameterSpec('lostIdGrace', 1.0,
-                  'Seconds a face, body or person id may be absent from the detections before '
-                  'its per-id topics are destroyed; it leaves the /tracked list at once.',
+                  'Seconds a face, body, person or voice id may be absent from the detections '
+                  'before its per-id topics are destroyed; it leaves the /tracked list at once.',
                   minimum=0.0, maximum=60.0),
+    ParameterSpec('speechLocale', 'en_US',
+                  'Locale written in each LiveSpeech (/humans/voices/<id>/speech): the '
+                  "language speech_recognition transcribes (ISO 639-1, '_', ISO 3166-1 "
+                  "region); its 'language' field gets the same as an IETF tag (en-US)."),
     ParameterSpec('publishTf', True,
                   'Publish the face_<id> and gaze_<id> frames on /tf (tf2_msgs/TFMessage) '
                   'where tf2_msgs is installed; without it the frames are not published and a '

@@ -4,6 +4,7 @@ launch registry. Per-id topics exist while their id is tracked."""
 FACES_TRACKED = '/humans/faces/tracked'
 BODIES_TRACKED = '/humans/bodies/tracked'
 PERSONS_TRACKED = '/humans/persons/tracked'
+VOICES_TRACKED = '/humans/voices/tracked'
 # face_<id> and gaze_<id> frames, where tf2_msgs is installed
 TF = '/tf'
 
@@ -26,3 +27,11 @@ def person_body_id(person_id: str) -> str:
 
 def person_anonymous(person_id: str) -> str:
     return f'/humans/persons/{person_id}/anonymous'
+
+
+def person_voice_id(person_id: str) -> str:
+    return f'/humans/persons/{person_id}/voice_id'
+
+
+def voice_speech(voice_id: str) -> str:
+    return f'/humans/voices/{voice_id}/speech'

@@ -179,3 +179,34 @@ def test_the_timeline_keeps_its_history_and_starts_again_on_reset():
         timeline.time_ns(0)
     timeline.add_buffer(5 * S, 4096)
     assert timeline.time_ns(0) == 5 * S
+
+
+# --- the generated scene and the voices' ids --------------------------------------------------------
+
+def test_the_two_speakers_scene_speaks_from_where_its_people_stand():
+    from dec_bags.generate import SCENARIOS
+    from speech_event.speech_event_parameters import PEPPER_HEAD_CAMERA_TRANSLATION_M
+    scenario = SCENARIOS['two_speakers']()
+    intrinsics = scenario.video.intrinsics
+    mount = CameraMount(tuple(PEPPER_HEAD_CAMERA_TRANSLATION_M))
+    where = {}
+    for actor in scenario.video.actors:
+        column, depth = actor.track[0]
+        assert set(actor.track) == {(column, depth)}          # standing still
+        [sighting] = person_sightings([actor.id], [intrinsics.back_project(column, 100.0, depth)],
+                                      [[column, 100.0]], 0, mount, None)
+        where[actor.id] = sighting.azimuth_deg
+    assert abs(where['astronaut'] - where['grace_hopper']) > 2 * SETTINGS.tolerance_deg
+    assert len(scenario.speakers) == len(scenario.audio.utterances) == 4
+    assert set(scenario.speakers) == set(where)
+    for speaker, utterance in zip(scenario.speakers, scenario.audio.utterances):
+        assert utterance.azimuth_deg == pytest.approx(where[speaker], abs=1e-9)
+    assert scenario.duration_s >= scenario.video.n_frames / scenario.video.fps - 0.2
+
+
+def test_a_voice_per_matched_person_and_one_for_speech_tied_to_nobody():
+    from hri_bridge.core import rep155_ids
+    assert rep155_ids.voice_id('3') == 'v3'
+    assert rep155_ids.voice_id('') == rep155_ids.UNMATCHED_VOICE_ID == 'v_unmatched'
+    assert all(rep155_ids.is_valid_topic_token(rep155_ids.voice_id(label))
+               for label in ('', '3', '1000002'))

@@ -97,8 +97,10 @@ NODES = {spec.name: spec for spec in (
              'hri_bridge_configuration.yaml',
              outputs={hri_topics.FACES_TRACKED: 'hri_msgs/msg/IdsList',
                       hri_topics.BODIES_TRACKED: 'hri_msgs/msg/IdsList',
-                      hri_topics.PERSONS_TRACKED: 'hri_msgs/msg/IdsList'},
-             inputs=(person_topics.DATA, face_topics.DATA), params_argument='hri_params',
+                      hri_topics.PERSONS_TRACKED: 'hri_msgs/msg/IdsList',
+                      hri_topics.VOICES_TRACKED: 'hri_msgs/msg/IdsList'},
+             inputs=(person_topics.DATA, face_topics.DATA, speech_topics.SPEAKER),
+             params_argument='hri_params',
              node_class='hri_bridge.hri_bridge_implementation:HriBridgeNode'),
 )}
 

@@ -1,0 +1,165 @@
+"""Who is speaking, through the real nodes: the two_speakers scene (two people standing at
+known places, each speaking in turn from where they stand) replayed once, lock-step, through
+person_detection, speech_recognition (continuous), speech_localization, speaker_matching and
+ros4hri_bridge. Each transcript is timed in the audio's clock, tied to the person track
+standing where the truth says the speaker stood, and carried by that person's voice in
+ROS4HRI."""
+
+import json
+import threading
+
+import pytest
+
+from conftest import RosHarness, needs_fan_recording
+from dec_bags.generate import SCENARIOS, write_bag
+from dec_bags.processes import default_params_file
+from dec_common.core.stamps import stamp_ns
+from hri_bridge import topics as hri_topics
+from launch_all.core.nodes import NODES
+from speech_event import topics as speech_topics
+from speech_event.speech_event_parameters import SPEAKER_MATCHING_PARAMETERS
+from test_replay import read_bag, replay
+
+pytestmark = needs_fan_recording
+
+NODES_RUN = ('person_detection', 'speech_recognition', 'speech_localization',
+             'speaker_matching', 'ros4hri_bridge')
+TOLERANCE_DEG = next(s.default for s in SPEAKER_MATCHING_PARAMETERS if s.name == 'tolerance_deg')
+# the localization's error in a reverberant room is a few degrees (speech_event README)
+SOUND_AZIMUTH_ERROR_DEG = 8.0
+# the utterance's audio starts with the pre-speech buffer and the onset lookback (1.2 s at
+# most before the speech); it ends where the VAD hears the silence begin
+LEAD_IN_S = 1.5
+END_ERROR_S = 0.5
+
+
+class VoiceWatcher:
+    """Subscribes to the bridge's voice topics and persons' voice_id topics as they appear."""
+
+    def __init__(self, node):
+        from hri_msgs.msg import LiveSpeech
+        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+        from std_msgs.msg import String
+        self._classes = {'hri_msgs/msg/LiveSpeech': LiveSpeech, 'std_msgs/msg/String': String}
+        self._qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                               durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self._node = node
+        self._subscriptions = {}
+        self._messages = {}
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._watch, daemon=True)
+        self._thread.start()
+
+    def _watch(self):
+        while not self._stop.wait(0.02):
+            for topic, types in self._node.get_topic_names_and_types():
+                wanted = topic.startswith('/humans/voices/') or topic.endswith('/voice_id')
+                if wanted and topic not in self._subscriptions and types[0] in self._classes:
+                    self._subscriptions[topic] = self._node.create_subscription(
+                        self._classes[types[0]], topic,
+                        lambda msg, topic=topic: self._keep(topic, msg), self._qos)
+
+    def _keep(self, topic, msg):
+        with self._lock:
+            self._messages.setdefault(topic, []).append(msg)
+
+    def close(self):
+        self._stop.set()
+        self._thread.join(timeout=10)
+        with self._lock:
+            return dict(self._messages)
+
+
+@pytest.fixture(scope='module')
+def run(tmp_path_factory):
+    out = tmp_path_factory.mktemp('two_speakers')
+    bag = write_bag(SCENARIOS['two_speakers'](), out)
+    truth = json.loads((out / 'two_speakers.truth.json').read_text())
+    continuous = out / 'continuous.yaml'
+    continuous.write_text('speech_recognition:\n  ros__parameters:\n    action_server: false\n')
+    params = []
+    for path in dict.fromkeys(default_params_file(NODES[name]) for name in NODES_RUN):
+        params += ['--params-file', path]
+    harness = RosHarness('speaker_test')
+    watcher = VoiceWatcher(harness.node)
+    try:
+        result = replay('--bag', bag, '--out', out / 'run', '--nodes', ','.join(NODES_RUN),
+                        '--lockstep', *params, '--params-file', continuous,
+                        # the last transcript may come seconds after the audio when loaded
+                        '--settle', '6', timeout=480)
+    finally:
+        voices = watcher.close()
+        harness.close()
+    assert result.returncode == 0, result.stdout + result.stderr
+    return read_bag(out / 'run'), truth, voices
+
+
+def _seconds(stamp, truth):
+    return (stamp_ns(stamp) - truth['start_ns']) / 1e9
+
+
+def _truth_segment(utterance, truth):
+    """The truth's segment the utterance overlaps most."""
+    start, end = _seconds(utterance.start, truth), _seconds(utterance.end, truth)
+    segments = truth['audio']['segments']
+    overlaps = [min(end, s['end_s']) - max(start, s['start_s']) for s in segments]
+    best = max(range(len(segments)), key=overlaps.__getitem__)
+    assert overlaps[best] > 0, (start, end, segments)
+    return segments[best]
+
+
+def _actor_of_track(label, recorded, truth):
+    """The actor standing where track `label` is (nearest in x, in the optical frame)."""
+    people = truth['video']['frames'][0]['people']
+    xs = [m.positions[m.person_label_id.index(label)].x
+          for m in recorded['/personDetection/data'] if label in m.person_label_id]
+    assert xs, f'track {label} never seen'
+    x = sum(xs) / len(xs)
+    return min(people, key=lambda person: abs(person['position'][0] - x))['id']
+
+
+def test_each_utterance_is_timed_in_the_audio_clock_beside_the_unchanged_text(run):
+    recorded, truth, _ = run
+    utterances = recorded[speech_topics.UTTERANCE]
+    # one utterance per turn; the spec's /speech_event/text carries the same transcripts
+    assert len(utterances) == len(truth['audio']['segments'])
+    assert [m.data for m in recorded[speech_topics.TEXT]] == [u.text for u in utterances]
+    for utterance in utterances:
+        segment = _truth_segment(utterance, truth)
+        start, end = _seconds(utterance.start, truth), _seconds(utterance.end, truth)
+        assert segment['start_s'] - LEAD_IN_S <= start <= segment['start_s'], (segment, start)
+        assert abs(end - segment['end_s']) <= END_ERROR_S, (segment, end)
+        assert utterance.header.stamp == utterance.start
+
+
+def test_each_utterance_is_tied_to_the_person_standing_where_its_speaker_stood(run):
+    recorded, truth, _ = run
+    attributed = recorded[speech_topics.SPEAKER]
+    assert [a.text for a in attributed] == [u.text for u in recorded[speech_topics.UTTERANCE]]
+    speakers = set()
+    for answer in attributed:
+        segment = _truth_segment(answer, truth)
+        assert answer.person_label_id, (answer, segment)
+        assert _actor_of_track(answer.person_label_id, recorded, truth) == segment['speaker']
+        speakers.add(answer.person_label_id)
+        assert abs(answer.azimuth - segment['azimuth_deg']) <= SOUND_AZIMUTH_ERROR_DEG
+        assert answer.angular_difference <= TOLERANCE_DEG
+        assert answer.localization_estimates >= 1 and answer.candidates == 2
+        assert answer.header.frame_id == 'Head'
+    assert len(speakers) == 2      # both people spoke, each under their own track
+
+
+def test_the_bridge_gives_each_person_a_voice_that_carries_their_speech(run):
+    recorded, _, voices = run
+    attributed = recorded[speech_topics.SPEAKER]
+    tracked = {voice for ids in recorded[hri_topics.VOICES_TRACKED] for voice in ids.ids}
+    for label in {a.person_label_id for a in attributed}:
+        voice = 'v' + label
+        assert voice in tracked
+        speech = voices.get(hri_topics.voice_speech(voice), [])
+        said = [a for a in attributed if a.person_label_id == label]
+        assert [(s.final, stamp_ns(s.header.stamp)) for s in speech] == \
+            [(a.text, stamp_ns(a.start)) for a in said]
+        assert all(s.locale == 'en_US' and s.incremental == '' for s in speech)
+        assert [m.data for m in voices[hri_topics.person_voice_id('p' + label)]] == [voice]
