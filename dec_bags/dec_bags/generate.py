@@ -83,6 +83,9 @@ def _sample_short() -> BagScenario:
 # Two people standing at known places in front of the robot, and who says what when.
 TWO_SPEAKERS_ACTORS = (('astronaut', 'astronaut', 150.0, 2.0),     # id, photo, column, depth
                        ('grace_hopper', 'grace_hopper', 530.0, 2.4))
+# the same two 15 degrees apart (6 and -9 degrees): the matching's tolerance
+TWO_SPEAKERS_CLOSE_ACTORS = (('astronaut', 'astronaut', 250.0, 2.0),
+                             ('grace_hopper', 'grace_hopper', 420.0, 2.4))
 TWO_SPEAKERS_TURNS = (('astronaut', 'good morning robot'),
                       ('grace_hopper', 'please follow me to the kitchen'),
                       ('astronaut', 'what time is it now'),
@@ -100,13 +103,15 @@ def speaker_azimuth_deg(column: float, depth_m: float,
     return float(np.degrees(np.arctan2(y, x)))
 
 
-def _two_speakers() -> BagScenario:
-    """Two people stand side by side; each speaks in turn from where they stand (the
-    speech's azimuth is their place's, through the default camera mount), in a room with
-    RT60 0.3 s and Pepper's fan noise."""
+def two_speakers(name: str = 'two_speakers',
+                 actors: Sequence[Tuple[str, str, float, float]] = TWO_SPEAKERS_ACTORS
+                 ) -> BagScenario:
+    """Two people (`actors`: id, photo, pixel column, depth) stand side by side; each
+    speaks in turn from where they stand (the speech's azimuth is their place's, through the
+    default camera mount), in a room with RT60 0.3 s and Pepper's fan noise."""
     intrinsics = rgbd_scene.Intrinsics()
     azimuths = {actor: speaker_azimuth_deg(column, depth, intrinsics)
-                for actor, _, column, depth in TWO_SPEAKERS_ACTORS}
+                for actor, _, column, depth in actors}
     utterances, end_s = [], 1.0
     for actor, text in TWO_SPEAKERS_TURNS:
         utterances.append(audio_scene.Utterance(text, end_s, azimuths[actor]))
@@ -118,8 +123,8 @@ def _two_speakers() -> BagScenario:
     n_frames = round(duration_s * TWO_SPEAKERS_FPS)
     video = rgbd_scene.RgbdScenario(
         [rgbd_scene.Actor(actor, photo, [(column, depth)] * n_frames)
-         for actor, photo, column, depth in TWO_SPEAKERS_ACTORS], fps=TWO_SPEAKERS_FPS)
-    return BagScenario('two_speakers', video, audio, audio_stamping='naoqi',
+         for actor, photo, column, depth in actors], fps=TWO_SPEAKERS_FPS)
+    return BagScenario(name, video, audio, audio_stamping='naoqi',
                        speakers=tuple(actor for actor, _ in TWO_SPEAKERS_TURNS))
 
 
@@ -146,7 +151,8 @@ SCENARIOS: Dict[str, Callable[[], BagScenario]] = {
     'silence': lambda: BagScenario('silence', audio=audio_scene.silence()),
     'sample': _sample,
     'sample_short': _sample_short,
-    'two_speakers': _two_speakers,
+    'two_speakers': two_speakers,
+    'two_speakers_close': lambda: two_speakers('two_speakers_close', TWO_SPEAKERS_CLOSE_ACTORS),
 }
 
 

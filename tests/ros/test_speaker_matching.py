@@ -13,9 +13,11 @@ import pytest
 from conftest import RosHarness, needs_fan_recording
 from dec_bags.generate import SCENARIOS, write_bag
 from dec_bags.processes import default_params_file
+from dec_bags.speaker_truth import actor_of_track, seconds, truth_segment
 from dec_common.core.stamps import stamp_ns
 from hri_bridge import topics as hri_topics
 from launch_all.core.nodes import NODES
+from person_detection import topics as person_topics
 from speech_event import topics as speech_topics
 from speech_event.speech_event_parameters import SPEAKER_MATCHING_PARAMETERS
 from test_replay import read_bag, replay
@@ -95,30 +97,6 @@ def run(tmp_path_factory):
     return read_bag(out / 'run'), truth, voices
 
 
-def _seconds(stamp, truth):
-    return (stamp_ns(stamp) - truth['start_ns']) / 1e9
-
-
-def _truth_segment(utterance, truth):
-    """The truth's segment the utterance overlaps most."""
-    start, end = _seconds(utterance.start, truth), _seconds(utterance.end, truth)
-    segments = truth['audio']['segments']
-    overlaps = [min(end, s['end_s']) - max(start, s['start_s']) for s in segments]
-    best = max(range(len(segments)), key=overlaps.__getitem__)
-    assert overlaps[best] > 0, (start, end, segments)
-    return segments[best]
-
-
-def _actor_of_track(label, recorded, truth):
-    """The actor standing where track `label` is (nearest in x, in the optical frame)."""
-    people = truth['video']['frames'][0]['people']
-    xs = [m.positions[m.person_label_id.index(label)].x
-          for m in recorded['/personDetection/data'] if label in m.person_label_id]
-    assert xs, f'track {label} never seen'
-    x = sum(xs) / len(xs)
-    return min(people, key=lambda person: abs(person['position'][0] - x))['id']
-
-
 def test_each_utterance_is_timed_in_the_audio_clock_beside_the_unchanged_text(run):
     recorded, truth, _ = run
     utterances = recorded[speech_topics.UTTERANCE]
@@ -126,8 +104,8 @@ def test_each_utterance_is_timed_in_the_audio_clock_beside_the_unchanged_text(ru
     assert len(utterances) == len(truth['audio']['segments'])
     assert [m.data for m in recorded[speech_topics.TEXT]] == [u.text for u in utterances]
     for utterance in utterances:
-        segment = _truth_segment(utterance, truth)
-        start, end = _seconds(utterance.start, truth), _seconds(utterance.end, truth)
+        segment = truth_segment(utterance.start, utterance.end, truth)
+        start, end = seconds(utterance.start, truth), seconds(utterance.end, truth)
         assert segment['start_s'] - LEAD_IN_S <= start <= segment['start_s'], (segment, start)
         assert abs(end - segment['end_s']) <= END_ERROR_S, (segment, end)
         assert utterance.header.stamp == utterance.start
@@ -139,9 +117,10 @@ def test_each_utterance_is_tied_to_the_person_standing_where_its_speaker_stood(r
     assert [a.text for a in attributed] == [u.text for u in recorded[speech_topics.UTTERANCE]]
     speakers = set()
     for answer in attributed:
-        segment = _truth_segment(answer, truth)
+        segment = truth_segment(answer.start, answer.end, truth)
         assert answer.person_label_id, (answer, segment)
-        assert _actor_of_track(answer.person_label_id, recorded, truth) == segment['speaker']
+        assert actor_of_track(answer.person_label_id, recorded[person_topics.DATA],
+                              truth) == segment['speaker']
         speakers.add(answer.person_label_id)
         assert abs(answer.azimuth - segment['azimuth_deg']) <= SOUND_AZIMUTH_ERROR_DEG
         assert answer.angular_difference <= TOLERANCE_DEG

@@ -1,0 +1,35 @@
+"""Judging speaker matching against a generated scene's truth (the two_speakers scenarios):
+which truth segment an utterance is, and which actor a person track is."""
+
+from typing import Sequence
+
+from dec_common.core.stamps import stamp_ns
+
+
+def seconds(stamp, truth: dict) -> float:
+    """A message stamp as seconds since the bag's start."""
+    return (stamp_ns(stamp) - truth['start_ns']) / 1e9
+
+
+def truth_segment(start, end, truth: dict) -> dict:
+    """The truth's audio segment that the span [start, end] (stamps) overlaps most; a
+    ValueError when it overlaps none."""
+    start_s, end_s = seconds(start, truth), seconds(end, truth)
+    segments = truth['audio']['segments']
+    overlaps = [min(end_s, s['end_s']) - max(start_s, s['start_s']) for s in segments]
+    best = max(range(len(segments)), key=overlaps.__getitem__)
+    if overlaps[best] <= 0:
+        raise ValueError(f'{start_s:.2f}-{end_s:.2f} s overlaps no speech of the truth')
+    return segments[best]
+
+
+def actor_of_track(label: str, person_messages: Sequence, truth: dict) -> str:
+    """The actor standing where track `label` is: nearest in x (optical frame) to its mean
+    position over the PersonDetection messages that have it; a ValueError when none has."""
+    xs = [m.positions[list(m.person_label_id).index(label)].x
+          for m in person_messages if label in m.person_label_id]
+    if not xs:
+        raise ValueError(f'track {label} is in no person message')
+    x = sum(xs) / len(xs)
+    people = truth['video']['frames'][0]['people']
+    return min(people, key=lambda person: abs(person['position'][0] - x))['id']
