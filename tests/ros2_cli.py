@@ -21,9 +21,9 @@ from conftest import WORKSPACE
 from dec_bags.player import BagPlayer, EchoTracker
 from dec_bags.replay import is_ready, subscribed_inputs
 from dec_bags.ros_io import RECORDER_QOS, message_class
-from launch_all.core.nodes import NODES
 from dec_bags.typestore import typestore
 from face_detection import topics as face_topics
+from launch_all.core.nodes import NODES
 from person_detection import topics as person_topics
 
 HUMBLE_TOOLS = WORKSPACE.parent / 'shared' / 'tools' / 'ros2-humble'

@@ -17,9 +17,9 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 
 from conftest import RosHarness, log_text, wait_for
 from dec_bags import audio_scene
+from dec_bags.processes import default_params_file, executable_path
 from dec_interfaces.action import SpeechRecognition
 from launch_all.core.nodes import NODES
-from dec_bags.processes import default_params_file, executable_path
 from speech_event import topics as speech_topics
 
 TOPIC = speech_topics.MICROPHONE

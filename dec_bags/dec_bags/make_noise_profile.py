@@ -21,11 +21,11 @@ from scipy.io import wavfile
 from scipy.signal import resample_poly
 
 from dec_bags.workspace import WORKSPACE
+from speech_event import topics as speech_topics
 from speech_event.core.audio_input import AudioFormatError, decode_buffer
 from speech_event.core.noise_profile import (NoiseProfileError, compute_noise_profile,
                                         save_noise_profile)
 from speech_event.core.speech_event_denoiser import BAND_HZ, MAX_NOTCHES, NOTCH_MIN_PROMINENCE_DB
-from speech_event import topics as speech_topics
 
 DEFAULT_OUT = WORKSPACE / 'speech_event' / 'data' / 'noise_profile.npy'
 PROFILE_RATE = 16000

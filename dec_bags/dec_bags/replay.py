@@ -16,12 +16,12 @@ import time
 from pathlib import Path
 from typing import Dict, List, Sequence, Tuple
 
-from launch_all.core.nodes import DEFAULT_NODES, DIAGNOSTICS, NODES, NodeSpec
 from dec_bags.player import BagPlayer, EchoTracker
 from dec_bags.processes import (NodeProcess, NodeProcessError, default_params_file,
                                 start_node, start_stack, stop_node)
 from dec_bags.recorder import BagRecorder
 from dec_bags.ros_io import spun_node
+from launch_all.core.nodes import DEFAULT_NODES, DIAGNOSTICS, NODES, NodeSpec
 
 
 class ReplayError(RuntimeError):

@@ -19,11 +19,11 @@ from typing import Optional, Sequence
 from ament_index_python.packages import get_package_share_directory
 
 from dec_bags.generate import SCENARIOS, write_bag
-from launch_all.core.nodes import DEFAULT_NODES, NODES
 from dec_bags.player import BagPlayer
 from dec_bags.processes import default_params_file, start_stack, stop_node
 from dec_bags.replay import wait_until_ready
 from dec_bags.ros_io import spun_node
+from launch_all.core.nodes import DEFAULT_NODES, NODES
 
 CLOCK_TICKS = os.sysconf('SC_CLK_TCK')
 CRASH_MARKERS = ('Traceback (most recent call last)', 'Exception in callback')

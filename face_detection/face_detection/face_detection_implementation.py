@@ -17,24 +17,24 @@ from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 from sensor_msgs.msg import Image
 
-from dec_common.core import image_codec
 from dec_common.camera_input import WARNING_PERIOD_S, RgbdFrame, RgbdInput, camera_topics
-from dec_common.detections_qos import DETECTIONS_QOS
-from dec_common.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, percentiles
+from dec_common.core import image_codec
 from dec_common.core.models import resolve_model
 from dec_common.core.onnx_sessions import DeviceError, ModelLoadError, used_providers
-from dec_common.parameters import declare_parameters, watch_live_parameters
 from dec_common.core.stamps import stamp_ns
 from dec_common.core.startup_error import StartupError
+from dec_common.detections_qos import DETECTIONS_QOS
+from dec_common.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, percentiles
+from dec_common.parameters import declare_parameters, watch_live_parameters
 from dec_interfaces.msg import FaceDetection, PersonDetection
 from face_detection import topics
 from face_detection.core import face_debug_view
-from face_detection.face_detection_parameters import PARAMETERS
 from face_detection.core.face_detector import load_face_detector
 from face_detection.core.face_pipeline import Face, FacePipeline
 from face_detection.core.head_pose_estimator import load_head_pose_estimator
 from face_detection.core.model_files import how_to_get
 from face_detection.core.person_tracks import PersonBoxes, PersonTracks
+from face_detection.face_detection_parameters import PARAMETERS
 from person_detection import topics as person_topics
 
 PACKAGE = 'face_detection'

@@ -18,8 +18,8 @@ from launch.actions import (DeclareLaunchArgument, OpaqueFunction, RegisterEvent
 from launch.event_handlers import OnProcessStart
 from launch.substitutions import LaunchConfiguration
 
-from dec_common.launch_actions import node_action, respawning_node, ros2_daemon_start
 from dec_common.core.launch_support import NAOQI_PORT, fastdds_profile
+from dec_common.launch_actions import node_action, respawning_node, ros2_daemon_start
 from face_detection.core.launch_plan import launch_plan
 
 RESPAWNED = ('person_detection', 'face_detection')   # not the camera driver

@@ -21,9 +21,9 @@ from launch.actions import (DeclareLaunchArgument, OpaqueFunction, RegisterEvent
 from launch.event_handlers import OnProcessStart
 from launch.substitutions import LaunchConfiguration
 
-from dec_common.launch_actions import node_action, respawning_node, ros2_daemon_start
 from dec_common.core.launch_support import NAOQI_PORT
 from dec_common.core.launch_support import fastdds_profile
+from dec_common.launch_actions import node_action, respawning_node, ros2_daemon_start
 from launch_all.core.stack import CONFIG_FILES, NODES_BY_NAME, chosen_nodes, stack_plan
 
 

@@ -16,9 +16,9 @@ from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction, SetEnvironmentVariable
 from launch.substitutions import LaunchConfiguration
 
-from dec_common.launch_actions import node_action, respawning_node, ros2_daemon_start
 from dec_common.core.launch_support import (NAOQI_PORT, NodeLaunch, camera_driver, configured,
                                        fastdds_profile)
+from dec_common.launch_actions import node_action, respawning_node, ros2_daemon_start
 
 
 def _nodes(context):

@@ -11,21 +11,21 @@ from geometry_msgs.msg import Point
 from rclpy.node import Node
 from sensor_msgs.msg import Image
 
-from dec_common.core import image_codec
 from dec_common.camera_input import RgbdFrame, RgbdInput, camera_topics
-from dec_common.detections_qos import DETECTIONS_QOS
-from dec_common.diagnostics import OK, WARN, DiagnosticsPublisher, percentiles
+from dec_common.core import image_codec
 from dec_common.core.models import resolve_model
 from dec_common.core.onnx_sessions import DeviceError, ModelLoadError, used_providers
-from dec_common.parameters import declare_parameters, watch_live_parameters
 from dec_common.core.startup_error import StartupError
+from dec_common.detections_qos import DETECTIONS_QOS
+from dec_common.diagnostics import OK, WARN, DiagnosticsPublisher, percentiles
+from dec_common.parameters import declare_parameters, watch_live_parameters
 from dec_interfaces.msg import PersonDetection
 from person_detection import topics
 from person_detection.core import debug_view
 from person_detection.core.detectors import class_ids_for, load_detector
 from person_detection.core.localization import locate
-from person_detection.person_detection_parameters import PARAMETERS
 from person_detection.core.tracking import PersonTracker
+from person_detection.person_detection_parameters import PARAMETERS
 
 PACKAGE = 'person_detection'
 HOW_TO_GET_MODEL = ('the embedded default is provisioned by scripts/setup.sh (or '

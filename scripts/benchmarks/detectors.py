@@ -41,8 +41,8 @@ from dec_bags import real_people
 from dec_common.core.onnx_sessions import ModelLoadError, open_session
 from person_detection.core.detectors import (COCO_CLASSES, Detector, NanoDetDetector, load_detector,
                                         nms_per_class)
-from person_detection.person_detection_parameters import PARAMETERS
 from person_detection.core.tracking import PersonTracker
+from person_detection.person_detection_parameters import PARAMETERS
 
 MODELS = Path(__file__).resolve().parents[2] / 'person_detection' / 'models'
 DEFAULTS = {spec.name: spec.default for spec in PARAMETERS}

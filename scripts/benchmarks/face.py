@@ -49,18 +49,18 @@ from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import CameraInfo, Image
 
 from dec_bags import rgbd_scene
-from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file, start_node, stop_node
 from dec_bags.ros_io import spun_node
 from dec_common.core.image_codec import message_bytes
 from dec_common.core.percentile import percentile
 from dec_interfaces.msg import FaceDetection
+from face_detection import topics as face_topics
 from face_detection.core import face_mesh_head_pose
 from face_detection.core.face_crops import eye_line_angle_deg, square_crop
-from face_detection.core.head_pose import HeadPose, axes_from_pose, is_mutual_gaze, pose_from_axes
 from face_detection.core.face_detector import load_face_detector
+from face_detection.core.head_pose import HeadPose, axes_from_pose, is_mutual_gaze, pose_from_axes
 from face_detection.core.head_pose_estimator import load_head_pose_estimator
-from face_detection import topics as face_topics
+from launch_all.core.nodes import NODES
 
 WORKSPACE = Path(__file__).resolve().parents[2]
 MODELS = WORKSPACE / 'face_detection' / 'models'

@@ -24,11 +24,11 @@ import onnxruntime
 import yaml
 
 from dec_bags import rgbd_scene
-from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file
 from dec_common.core.onnx_sessions import CUDA
 from face_detection.core.face_detector import load_face_detector
 from face_detection.core.head_pose_estimator import load_head_pose_estimator
+from launch_all.core.nodes import NODES
 from person_detection.core.detectors import class_ids_for, load_detector
 
 WORKSPACE = Path(__file__).resolve().parents[2]

@@ -43,9 +43,9 @@ from dec_bags.dds_isolation import private_domain
 from dec_bags.generate import BagScenario, write_bag
 from dec_bags.typestore import typestore
 from dec_common.core.stamps import stamp_ns
+from speech_event import topics as speech_topics
 from speech_event.core.microphone_array import load_microphone_array
 from speech_event.core.srp_phat import SrpPhat, SrpPhatSettings, wrap_degrees
-from speech_event import topics as speech_topics
 
 CONFIG = audio_scene.WORKSPACE / 'speech_event' / 'config' / 'speech_event_configuration.yaml'
 

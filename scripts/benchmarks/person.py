@@ -34,12 +34,12 @@ from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import CameraInfo, Image
 
 from dec_bags import rgbd_scene
-from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file, start_node, stop_node
 from dec_bags.ros_io import spun_node
 from dec_common.core.image_codec import message_bytes
 from dec_common.core.percentile import percentile
 from dec_interfaces.msg import PersonDetection
+from launch_all.core.nodes import NODES
 from diagnostic_msgs.msg import DiagnosticArray
 from person_detection import topics as person_topics
 from person_detection.core.detectors import load_detector

@@ -23,12 +23,12 @@ import time
 from pathlib import Path
 
 from dec_bags.camera_feed import CameraFeed
-from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file, start_node, stop_node
 from dec_bags.ros_io import spun_node
 from dec_common.core.percentile import percentile
 from dec_interfaces.msg import FaceDetection, PersonDetection
 from face_detection import topics as face_topics
+from launch_all.core.nodes import NODES
 from person_detection import topics as person_topics
 
 # answers still arriving after the last frame are waited for this long

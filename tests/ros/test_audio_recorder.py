@@ -14,12 +14,12 @@ from scipy.io import wavfile
 from audio_signals import CHANNEL_MAP, CHUNK, FS, PEPPER, interleave, plane_wave, send_until
 from conftest import WORKSPACE, log_text, wait_for
 from dec_bags.generate import SCENARIOS, write_bag
-from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file, executable_path
 from dec_bags.typestore import typestore
+from launch_all.core.nodes import NODES
+from speech_event import topics as speech_topics
 from speech_event.core.audio_input import deinterleave
 from speech_event.core.wav_recording import WavRecording, recording_paths
-from speech_event import topics as speech_topics
 
 SPEC = NODES['audio_recorder']
 MICROPHONE_FILES = ['front_left', 'front_right', 'rear_left', 'rear_right']

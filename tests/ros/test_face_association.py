@@ -12,9 +12,9 @@ from geometry_msgs.msg import Point
 from dec_interfaces.msg import PersonDetection
 from face_detection.core.face_association import associate
 from face_detection.core.face_boxes import iou_matrix
-from face_detection.face_detection_implementation import person_boxes
 from face_detection.core.face_ids import OWN_ID_BASE, OwnFaceIds
 from face_detection.core.person_tracks import PersonBoxes, PersonTracks
+from face_detection.face_detection_implementation import person_boxes
 
 
 def boxes(*rows):

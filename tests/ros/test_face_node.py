@@ -12,10 +12,10 @@ import pytest
 import face_test_bags as bags
 from conftest import WORKSPACE, log_text
 from dec_bags.generate import COLOR, SCENARIOS, write_bag
-from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file, executable_path
-from face_detection.core.face_ids import OWN_ID_BASE
 from face_detection import topics as face_topics
+from face_detection.core.face_ids import OWN_ID_BASE
+from launch_all.core.nodes import NODES
 from person_detection import topics as person_topics
 
 REPLAY = WORKSPACE / 'scripts' / 'replay'

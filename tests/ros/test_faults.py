@@ -14,11 +14,11 @@ import pytest
 
 from conftest import log_text, wait_for
 from dec_bags.camera_feed import CameraFeed
-from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file, executable_path
 from dec_bags.replay import is_ready
 from dec_interfaces.msg import FaceDetection, PersonDetection
 from face_detection import topics as face_topics
+from launch_all.core.nodes import NODES
 from person_detection import topics as person_topics
 
 

@@ -11,9 +11,9 @@ import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 
 from conftest import WORKSPACE, log_text, wait_for
-from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file, executable_path
 from dec_common.core.onnx_sessions import CUDA
+from launch_all.core.nodes import NODES
 
 pytestmark = pytest.mark.skipif(CUDA in onnxruntime.get_available_providers(),
                                 reason='this onnxruntime has CUDA: no fallback to meet here')

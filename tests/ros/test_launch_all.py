@@ -7,12 +7,12 @@ import signal
 import pytest
 
 from conftest import WORKSPACE, log_text, wait_for
-from launch_all.core.nodes import LAUNCH_ALL, NODES
 from dec_bags.processes import executable_path
 from dec_bags.replay import is_ready
-from launch_all.launch_all_application import node_arguments
+from launch_all.core.nodes import LAUNCH_ALL, NODES
 from launch_all.core.stack import (CONFIG_FILES, STACK_NODES, chosen_nodes, configured,
                               stack_plan)
+from launch_all.launch_all_application import node_arguments
 from speech_event import topics as speech_topics
 
 CONFIGS = {argument: [str(WORKSPACE / package / 'config' / file_name)]

@@ -8,11 +8,11 @@ import sys
 import pytest
 
 from conftest import log_text, wait_for
-from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file, executable_path
 from dec_bags.replay import is_ready
 from dec_common.core import exit_codes
 from dec_common.core.launch_support import respawn_decision
+from launch_all.core.nodes import NODES
 
 
 def _command(name, *ros_args):
@@ -63,8 +63,8 @@ def test_a_stop_during_start_up_is_clean(ros, process_runner, signum):
 # StartupError by the node as any load failure is.
 _LOAD_INTERRUPTED = '''
 import os, signal, sys, time
-from dec_common.node_runner import run_node
 from dec_common.core.startup_error import StartupError
+from dec_common.node_runner import run_node
 
 def build():
     try:

@@ -13,9 +13,9 @@ import yaml
 from conftest import WORKSPACE, RosHarness
 from dec_bags import audio_scene, rgbd_scene
 from dec_bags.generate import BagScenario, write_bag
-from launch_all.core.nodes import DEFAULT_NODES, NODES
 from dec_bags.replay import is_ready
 from dec_common.core.launch_support import MAX_RESPAWNS
+from launch_all.core.nodes import DEFAULT_NODES, NODES
 from ros2_cli import (USER_SHELL_ENV, Ros2, answers_parameter_requests, assert_clean_stop,
                       needs_ros2_tools, replay_into, ros2_output, wait_ready, wait_until)
 from face_detection import topics as face_topics

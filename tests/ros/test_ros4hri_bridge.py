@@ -19,6 +19,7 @@ from dec_bags import rgbd_scene
 from dec_bags.generate import BagScenario, write_bag
 from dec_bags.processes import default_params_file, executable_path
 from dec_bags.replay import is_ready
+from face_detection import topics as face_topics
 from hri_bridge import topics
 from hri_bridge.core import rep155_ids
 from hri_bridge.core.face_frames import face_and_gaze_frames, face_rotation, quaternion
@@ -27,7 +28,6 @@ from hri_bridge.core.id_registry import IdRegistry
 from hri_bridge.core.normalized_roi import normalized_roi
 from hri_bridge.hri_bridge_parameters import PARAMETERS
 from launch_all.core.nodes import NODES
-from face_detection import topics as face_topics
 from person_detection import topics as person_topics
 
 NAN = float('nan')

@@ -14,9 +14,9 @@ from rosbags.highlevel import AnyReader
 from audio_signals import CHANNEL_MAP, CHUNK, FS, PEPPER, interleave, plane_wave, send_until
 from conftest import WORKSPACE, log_text, needs_fan_recording, wait_for
 from dec_bags.generate import SCENARIOS, write_bag
-from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file, executable_path
 from dec_bags.typestore import typestore
+from launch_all.core.nodes import NODES
 from speech_event import topics as speech_topics
 
 REPLAY = WORKSPACE / 'scripts' / 'replay'

@@ -10,9 +10,9 @@ import pytest
 from conftest import needs_fan_recording
 from dec_bags import audio_scene
 from dec_bags.generate import SCENARIOS, write_bag
-from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file
 from dec_bags.word_error_rate import word_error_rate
+from launch_all.core.nodes import NODES
 from test_replay import read_bag, replay
 from speech_event import topics as speech_topics
 

@@ -13,9 +13,9 @@ import pytest
 from conftest import log_text, needs_fan_recording, wait_for
 from dec_bags import audio_scene
 from dec_bags.generate import SCENARIOS, write_bag
-from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file
 from dec_bags.word_error_rate import word_error_rate
+from launch_all.core.nodes import NODES
 from speech_feed import (CLEAR_SNR_DB, AudioFeed, buffer, module_processes,  # noqa: F401
                          module_ros, scene, spoken_seconds, start_node)
 from test_replay import read_bag, replay

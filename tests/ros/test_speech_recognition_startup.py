@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from conftest import log_text, wait_for
-from launch_all.core.nodes import NODES
 from dec_bags.processes import default_params_file, executable_path
+from launch_all.core.nodes import NODES
 from speech_event import topics as speech_topics
 
 SPEC = NODES['speech_recognition']

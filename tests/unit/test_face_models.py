@@ -12,18 +12,18 @@ import numpy as np
 import pytest
 
 import face_test_media as media
+from dec_common.core.onnx_sessions import ModelLoadError
 from face_detection.core.centerface_detector import CenterFaceDetector
 from face_detection.core.face_boxes import FaceBoxes
+from face_detection.core.face_crops import eye_line_angle_deg, square_crop
 from face_detection.core.face_detector import load_face_detector
+from face_detection.core.face_mesh_head_pose import (CROP_MARGIN, CROP_SIZE, TURNED_YAW_DEG,
+                                                FaceMeshHeadPose, combined_pose)
 from face_detection.core.goldyolo_detector import GoldYoloDetector
 from face_detection.core.head_pose import HeadPose, axes_from_pose, is_mutual_gaze, pose_from_axes
 from face_detection.core.head_pose_estimator import load_head_pose_estimator
-from face_detection.core.face_crops import eye_line_angle_deg, square_crop
-from face_detection.core.face_mesh_head_pose import (CROP_MARGIN, CROP_SIZE, TURNED_YAW_DEG,
-                                                FaceMeshHeadPose, combined_pose)
 from face_detection.core.landmark_head_pose import (LANDMARK_MODEL, LANDMARK_PITCH_OFFSET_DEG,
                                                pose_from_landmarks)
-from dec_common.core.onnx_sessions import ModelLoadError
 from face_detection.core.sixdrepnet_head_pose import SixDRepNetHeadPose
 
 CONFIDENCE = 0.5

@@ -7,11 +7,11 @@ import pytest
 from conftest import WORKSPACE, needs_fan_recording
 from dec_bags import audio_scene
 from speech_event.core.silero_vad import CHUNK_SAMPLES, SileroVad
-from speech_event.speech_event_parameters import SPEECH_RECOGNITION_PARAMETERS
 from speech_event.core.speech_front_end import SpeechFrontEnd
 from speech_event.core.speech_segmenter import (TRAILING_PAD_MS, SegmentDiscarded, SegmentEnded,
                                            SegmenterConfig, SpeechPaused, SpeechResumed,
                                            SpeechSegmenter, SpeechStarted)
+from speech_event.speech_event_parameters import SPEECH_RECOGNITION_PARAMETERS
 
 VAD_MODEL = WORKSPACE / 'speech_event' / 'models' / 'silero_vad_v6.onnx'
 PACKAGED_UTTERANCE_PAUSE_MS = next(spec.default for spec in SPEECH_RECOGNITION_PARAMETERS

@@ -10,10 +10,10 @@ from typing import Protocol, Union
 
 import numpy as np
 
+from dec_common.core.onnx_sessions import ModelLoadError
 from face_detection.core.centerface_detector import CenterFaceDetector
 from face_detection.core.face_boxes import FaceBoxes
 from face_detection.core.goldyolo_detector import GoldYoloDetector
-from dec_common.core.onnx_sessions import ModelLoadError
 from face_detection.core.model_files import describe, open_session, signature
 
 

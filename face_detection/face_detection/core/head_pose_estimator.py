@@ -10,10 +10,10 @@ from typing import List, Protocol, Union
 
 import numpy as np
 
+from dec_common.core.onnx_sessions import ModelLoadError
 from face_detection.core.face_boxes import FaceBoxes
 from face_detection.core.face_mesh_head_pose import FaceMeshHeadPose
 from face_detection.core.head_pose import HeadPose
-from dec_common.core.onnx_sessions import ModelLoadError
 from face_detection.core.model_files import describe, open_session, signature
 from face_detection.core.sixdrepnet_head_pose import SixDRepNetHeadPose
 
