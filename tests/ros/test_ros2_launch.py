@@ -19,6 +19,7 @@ from launch_all.core.nodes import DEFAULT_NODES, NODES
 from ros2_cli import (USER_SHELL_ENV, Ros2, answers_parameter_requests, assert_clean_stop,
                       needs_ros2_tools, replay_into, ros2_output, wait_ready, wait_until)
 from face_detection import topics as face_topics
+from hri_bridge import topics as hri_topics
 from person_detection import topics as person_topics
 from speech_event import topics as speech_topics
 
@@ -181,7 +182,8 @@ def test_a_node_failing_start_up_is_not_restarted(graph, tmp_path):
      ['launch_camera', 'launch_person_detection', 'face_params_file', 'person_params_file',
       'robot_ip', 'robot_port', 'network_interface']),
     ('speech_event', 'speech_event_launch_robot.launch.py', ['params_file']),
-], ids=['launch_all', 'person_detection', 'face_detection', 'speech_event'])
+    ('hri_bridge', 'hri_bridge_launch.launch.py', ['params_file']),
+], ids=['launch_all', 'person_detection', 'face_detection', 'speech_event', 'hri_bridge'])
 def test_each_launch_file_declares_its_documented_arguments(package, launch_file, documented):
     shown = ros2_output(['launch', package, launch_file, '--show-args'])
     assert shown.returncode == 0, shown.stdout + shown.stderr
@@ -208,3 +210,21 @@ def test_each_package_launch_file_runs(graph, bag, continuous_speech, tmp_path, 
     finally:
         if process.running():
             process.kill()
+
+
+def test_the_hri_bridge_launch_file_runs_beside_the_vision_nodes(graph, bag, tmp_path):
+    vision = launch(tmp_path, 'face_detection', 'face_detection_launch_robot.launch.py',
+                    'launch_camera:=false')
+    bridge = launch(tmp_path, 'hri_bridge', 'hri_bridge_launch.launch.py')
+    try:
+        wait_ready(graph, ['person_detection', 'face_detection'], STARTUP_TIMEOUT_S, vision)
+        wait_ready(graph, ['ros4hri_bridge'], STARTUP_TIMEOUT_S, bridge)
+        replay_into(graph, bag, ['person_detection', 'face_detection', 'ros4hri_bridge'],
+                    [person_topics.DATA, face_topics.DATA, hri_topics.BODIES_TRACKED,
+                     hri_topics.FACES_TRACKED])
+        assert_clean_stop(bridge)
+        assert_clean_stop(vision)
+    finally:
+        for process in (bridge, vision):
+            if process.running():
+                process.kill()
