@@ -142,3 +142,14 @@ def test_the_bridge_gives_each_person_a_voice_that_carries_their_speech(run):
             [(a.text, stamp_ns(a.start)) for a in said]
         assert all(s.locale == 'en_US' and s.incremental == '' for s in speech)
         assert [m.data for m in voices[hri_topics.person_voice_id('p' + label)]] == [voice]
+
+
+def test_the_stamped_estimates_are_the_localization_outputs_with_their_confidence(run):
+    recorded, _, _ = run
+    estimates = recorded[speech_topics.ESTIMATE]
+    assert estimates
+    assert [e.azimuth for e in estimates] == [a.data for a in recorded[speech_topics.AZIMUTH]]
+    assert [e.confidence for e in estimates] == \
+        [c.data for c in recorded[speech_topics.CONFIDENCE]]
+    assert [e.header for e in estimates] == \
+        [d.header for d in recorded[speech_topics.DIRECTION]]
