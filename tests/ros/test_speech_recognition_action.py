@@ -14,7 +14,9 @@ from std_srvs.srv import SetBool
 
 from conftest import log_text, wait_for
 from dec_bags.word_error_rate import word_error_rate, words
+from dec_common.core.stamps import stamp_ns
 from dec_interfaces.action import SpeechRecognition
+from dec_interfaces.msg import Utterance
 from speech_feed import (CLEAR_SNR_DB, AudioFeed, Goal, LiveMicrophone,  # noqa: F401
                          module_processes, module_ros, scene, spoken_seconds, start_node,
                          wait_future)
@@ -38,6 +40,14 @@ def server(module_ros, module_processes):  # noqa: F811 (fixtures)
     microphone.close()
     process.send_signal(signal.SIGINT)
     assert process.wait(timeout=20) == 0, log_text(process)
+
+
+@pytest.fixture(scope='module')
+def utterances(module_ros):  # noqa: F811 (fixture)
+    """What the node publishes on /speech_event/utterance."""
+    received = []
+    module_ros.node.create_subscription(Utterance, speech_topics.UTTERANCE, received.append, 10)
+    return received
 
 
 @pytest.fixture(autouse=True)
@@ -69,8 +79,9 @@ def test_no_speech_within_wait_gives_an_empty_result(server):
     assert goal.feedback == ['waiting']
 
 
-def test_a_sentence_said_within_wait_is_the_result(server):
+def test_a_sentence_said_within_wait_is_the_result(server, utterances):
     _process, client, microphone, _probabilities = server
+    before = len(utterances)
     goal = Goal(client, wait=5.0)
     microphone.say(_speech(SENTENCE))
     response = goal.result()
@@ -83,6 +94,13 @@ def test_a_sentence_said_within_wait_is_the_result(server):
     assert 0.0 < result.transcription_time < 10.0
     wait_for(lambda: goal.feedback == ['waiting', 'speech', 'transcribing'], 5,
              what=f'the feedback sequence (got {goal.feedback})')
+    # in action mode too, the goal's transcript goes out with its time span: the audio
+    # transcribed, from its first sample to the silence (the audio ends 32 ms into it)
+    wait_for(lambda: len(utterances) > before, 5, what='the utterance')
+    [utterance] = utterances[before:]
+    assert utterance.text == result.transcription
+    span_s = (stamp_ns(utterance.end) - stamp_ns(utterance.start)) / 1e9
+    assert span_s == pytest.approx(result.audio_duration - 0.032, abs=0.05)
     microphone.wait_until_said()
 
 

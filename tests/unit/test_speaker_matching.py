@@ -26,7 +26,7 @@ def _estimates(azimuths, start_s=1.0, step_s=0.5, confidence=1.0):
 
 
 def _sightings(*people, times_s=(1.0, 1.5, 2.0)):
-    return [PersonSighting(label, round(t * S), azimuth, True)
+    return [PersonSighting(label, round(t * S), azimuth)
             for t in times_s for label, azimuth in people]
 
 
@@ -62,14 +62,14 @@ def test_person_azimuths_come_from_their_positions_in_the_head_frame():
     assert [s.label for s in sightings] == ['3', '4']
     assert sightings[0].azimuth_deg == pytest.approx(math.degrees(math.atan2(0.6, 2.0868)))
     assert sightings[1].azimuth_deg == pytest.approx(math.degrees(math.atan2(-0.5, 1.5868)))
-    assert all(s.from_depth and s.stamp_ns == 7 for s in sightings)
+    assert all(s.stamp_ns == 7 for s in sightings)
 
 
 def test_a_track_without_depth_takes_its_image_bearing_or_is_skipped():
     u = 319.5 - 615.0 * math.tan(math.radians(20.0))   # 20 degrees to the left
     with_bearing = person_sightings(['5'], [[NAN, NAN, NAN]], [[u, 100.0]], 0, LEVEL,
                                     INTRINSICS)
-    assert len(with_bearing) == 1 and not with_bearing[0].from_depth
+    assert len(with_bearing) == 1
     assert with_bearing[0].azimuth_deg == pytest.approx(20.0)
     assert person_sightings(['5'], [[NAN, NAN, NAN]], [[u, 100.0]], 0, LEVEL, None) == []
 

@@ -82,7 +82,6 @@ class PersonSighting:
     label: str
     stamp_ns: int
     azimuth_deg: float
-    from_depth: bool     # False: the image bearing of a track without depth
 
 
 @dataclass(frozen=True)
@@ -141,16 +140,13 @@ def person_sightings(labels: Sequence[str], positions: np.ndarray, centroids: np
     for label, position, (u, v) in zip(labels, positions, centroids):
         if np.all(np.isfinite(position)) and position[2] > 0.0:
             x, y, _ = mount.to_head(position)[0]
-            from_depth = True
         elif intrinsics is not None:
             ray = np.array([(u - intrinsics.cx) / intrinsics.fx,
                             (v - intrinsics.cy) / intrinsics.fy, 1.0])
             x, y, _ = rotation @ ray
-            from_depth = False
         else:
             continue
-        sightings.append(PersonSighting(label, stamp_ns, math.degrees(math.atan2(y, x)),
-                                        from_depth))
+        sightings.append(PersonSighting(label, stamp_ns, math.degrees(math.atan2(y, x))))
     return sightings
 
 
