@@ -54,7 +54,7 @@ def test_a_yawed_camera_turns_the_azimuths_by_its_yaw():
     assert sighting.azimuth_deg == pytest.approx(40.0)
 
 
-# --- person azimuths ---------------------------------------------------------------------------
+# --- person azimuths --------------------------------------------------------------------------
 
 def test_person_azimuths_come_from_their_positions_in_the_head_frame():
     sightings = person_sightings(['3', '4'], [[-0.6, 0.1, 2.0], [0.5, 0.0, 1.5]],
@@ -74,7 +74,7 @@ def test_a_track_without_depth_takes_its_image_bearing_or_is_skipped():
     assert person_sightings(['5'], [[NAN, NAN, NAN]], [[u, 100.0]], 0, LEVEL, None) == []
 
 
-# --- circular means ------------------------------------------------------------------------------
+# --- circular means ---------------------------------------------------------------------------
 
 def test_the_circular_mean_is_weighted_and_wraps_around_180():
     assert circular_mean_deg([170.0, -170.0]) == pytest.approx(180.0)
@@ -86,7 +86,7 @@ def test_the_circular_mean_is_weighted_and_wraps_around_180():
     assert wrap_deg(-180.0) == 180.0 and wrap_deg(350.0) == -10.0
 
 
-# --- the matching rule ---------------------------------------------------------------------------
+# --- the matching rule ------------------------------------------------------------------------
 
 def test_the_person_nearest_the_sound_within_the_tolerance_is_the_speaker():
     match = match_speaker(1 * S, 2 * S, _estimates([18.0, 22.0, 20.0]),
@@ -155,7 +155,7 @@ def test_the_matcher_forgets_what_is_older_than_its_history():
     assert matcher.match(1 * S, 2 * S).person_label_id == ''
 
 
-# --- the utterance timeline ------------------------------------------------------------------------
+# --- the utterance timeline -------------------------------------------------------------------
 
 def test_positions_of_the_resampled_stream_are_timed_by_their_input_buffer():
     timeline = StreamTimeline(48000, 16000, keep_s=60.0)
@@ -181,7 +181,7 @@ def test_the_timeline_keeps_its_history_and_starts_again_on_reset():
     assert timeline.time_ns(0) == 5 * S
 
 
-# --- the generated scene and the voices' ids --------------------------------------------------------
+# --- the generated scene and the voices' ids --------------------------------------------------
 
 def test_the_two_speakers_scene_speaks_from_where_its_people_stand():
     from dec_bags.generate import SCENARIOS
