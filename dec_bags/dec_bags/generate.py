@@ -86,10 +86,14 @@ TWO_SPEAKERS_ACTORS = (('astronaut', 'astronaut', 150.0, 2.0),     # id, photo, 
 # the same two 15 degrees apart (6 and -9 degrees): the matching's tolerance
 TWO_SPEAKERS_CLOSE_ACTORS = (('astronaut', 'astronaut', 250.0, 2.0),
                              ('grace_hopper', 'grace_hopper', 420.0, 2.4))
+# '' is someone out of view, behind the robot on its right (the mirror image of that
+# direction through the microphones' left-right axis, -60 degrees, is far from both people)
 TWO_SPEAKERS_TURNS = (('astronaut', 'good morning robot'),
                       ('grace_hopper', 'please follow me to the kitchen'),
                       ('astronaut', 'what time is it now'),
+                      ('', 'is anybody there'),
                       ('grace_hopper', 'thank you very much for your help'))
+OUT_OF_VIEW_AZIMUTH_DEG = -120.0
 TWO_SPEAKERS_FPS = 5.0
 PAUSE_BETWEEN_SPEAKERS_S = 1.5
 
@@ -108,10 +112,12 @@ def two_speakers(name: str = 'two_speakers',
                  ) -> BagScenario:
     """Two people (`actors`: id, photo, pixel column, depth) stand side by side; each
     speaks in turn from where they stand (the speech's azimuth is their place's, through the
-    default camera mount), in a room with RT60 0.3 s and Pepper's fan noise."""
+    default camera mount), and someone out of view once (speaker ''), in a room with RT60
+    0.3 s and Pepper's fan noise."""
     intrinsics = rgbd_scene.Intrinsics()
     azimuths = {actor: speaker_azimuth_deg(column, depth, intrinsics)
                 for actor, _, column, depth in actors}
+    azimuths[''] = OUT_OF_VIEW_AZIMUTH_DEG
     utterances, end_s = [], 1.0
     for actor, text in TWO_SPEAKERS_TURNS:
         utterances.append(audio_scene.Utterance(text, end_s, azimuths[actor]))

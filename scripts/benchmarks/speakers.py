@@ -2,15 +2,17 @@
 
     scripts/bench speakers [--seeds 3] [--scenario two_speakers --scenario two_speakers_close]
 
-Each scenario (two people standing still, four turns said from where each stands, RT60
-0.3 s, Pepper's fan noise at 10 dB SNR, naoqi_driver's stamps) is written with each seed (a
-different noise draw and stamp jitter) and replayed lock-step through person_detection,
-speech_recognition (continuous), speech_localization and speaker_matching as processes.
-Every /speech_event/speaker answer is judged against the truth: `correct` when its person
-track stands where the truth's speaker stood, `wrong` when it is the other person,
-`unmatched` when nobody was chosen; `missed` are turns with no answer. Baseline in the same
-run, on the same person tracks: the person nearest the image centre (whoever faces the robot
-most squarely is taken as the speaker).
+Each scenario (two people standing still, four turns said from where each stands and one by
+someone out of view behind the robot, RT60 0.3 s, Pepper's fan noise at 10 dB SNR,
+naoqi_driver's stamps) is written with each seed (a different noise draw and stamp jitter)
+and replayed lock-step through person_detection, speech_recognition (continuous),
+speech_localization and speaker_matching as processes. Every /speech_event/speaker answer is
+judged against the truth: `correct` when its person track stands where the truth's speaker
+stood, or it is nobody's for the turn out of view; `wrong` when it names another person (or
+one for the turn out of view); `unmatched` when it names nobody for a person's turn;
+`missed` are turns with no answer. Baseline in the same run, on the same person tracks: the
+person nearest the image centre (whoever faces the robot most squarely is taken as the
+speaker; it always names someone).
 
 Prints one JSON line: per scenario the counts, the accuracy (correct / turns), the
 baseline's, and the sound's azimuth error against the truth (mean absolute, degrees).
@@ -84,12 +86,14 @@ def judge(messages: dict, truth: dict):
         answered.add(segment['start_s'])
         if np.isfinite(answer.azimuth):
             errors.append(abs((answer.azimuth - segment['azimuth_deg'] + 180.0) % 360.0 - 180.0))
-        if not answer.person_label_id:
-            counts['unmatched'] += 1
-        elif actor_of_track(answer.person_label_id, persons, truth) == segment['speaker']:
+        said_by = actor_of_track(answer.person_label_id, persons, truth) \
+            if answer.person_label_id else ''
+        if said_by == segment['speaker']:
             counts['correct'] += 1
-        else:
+        elif said_by:
             counts['wrong'] += 1
+        else:
+            counts['unmatched'] += 1
         start = answer.start.sec + answer.start.nanosec / 1e9
         end = answer.end.sec + answer.end.nanosec / 1e9
         baseline = centre_track(persons, start, end, truth)

@@ -1,11 +1,13 @@
 """Who is speaking, through the real nodes: the two_speakers scene (two people standing at
-known places, each speaking in turn from where they stand) replayed once, lock-step, through
-person_detection, speech_recognition (continuous), speech_localization, speaker_matching and
-ros4hri_bridge. Each transcript is timed in the audio's clock, tied to the person track
-standing where the truth says the speaker stood, and carried by that person's voice in
-ROS4HRI."""
+known places, each speaking in turn from where they stand, and someone out of view once)
+replayed once, lock-step, through person_detection, speech_recognition (continuous),
+speech_localization, speaker_matching and ros4hri_bridge. Each transcript is timed in the
+audio's clock, tied to the person track standing where the truth says the speaker stood (to
+nobody for the one out of view), and carried by that person's voice in ROS4HRI (the
+unmatched voice for nobody's)."""
 
 import json
+import math
 import threading
 
 import pytest
@@ -16,6 +18,7 @@ from dec_bags.processes import default_params_file
 from dec_bags.speaker_truth import actor_of_track, seconds, truth_segment
 from dec_common.core.stamps import stamp_ns
 from hri_bridge import topics as hri_topics
+from hri_bridge.core.rep155_ids import UNMATCHED_VOICE_ID, voice_id
 from launch_all.core.nodes import NODES
 from person_detection import topics as person_topics
 from speech_event import topics as speech_topics
@@ -115,18 +118,23 @@ def test_each_utterance_is_tied_to_the_person_standing_where_its_speaker_stood(r
     recorded, truth, _ = run
     attributed = recorded[speech_topics.SPEAKER]
     assert [a.text for a in attributed] == [u.text for u in recorded[speech_topics.UTTERANCE]]
-    speakers = set()
+    speakers, nobody = set(), 0
     for answer in attributed:
         segment = truth_segment(answer.start, answer.end, truth)
+        assert abs(answer.azimuth - segment['azimuth_deg']) <= SOUND_AZIMUTH_ERROR_DEG
+        assert answer.localization_estimates >= 1 and answer.candidates == 2
+        assert answer.header.frame_id == 'Head'
+        if not segment['speaker']:       # out of view: far from both people
+            assert answer.person_label_id == '', (answer, segment)
+            assert math.isnan(answer.person_azimuth) and math.isnan(answer.angular_difference)
+            nobody += 1
+            continue
         assert answer.person_label_id, (answer, segment)
         assert actor_of_track(answer.person_label_id, recorded[person_topics.DATA],
                               truth) == segment['speaker']
-        speakers.add(answer.person_label_id)
-        assert abs(answer.azimuth - segment['azimuth_deg']) <= SOUND_AZIMUTH_ERROR_DEG
         assert answer.angular_difference <= TOLERANCE_DEG
-        assert answer.localization_estimates >= 1 and answer.candidates == 2
-        assert answer.header.frame_id == 'Head'
-    assert len(speakers) == 2      # both people spoke, each under their own track
+        speakers.add(answer.person_label_id)
+    assert len(speakers) == 2 and nobody == 1   # both people under their own tracks
 
 
 def test_the_bridge_gives_each_person_a_voice_that_carries_their_speech(run):
@@ -134,14 +142,18 @@ def test_the_bridge_gives_each_person_a_voice_that_carries_their_speech(run):
     attributed = recorded[speech_topics.SPEAKER]
     tracked = {voice for ids in recorded[hri_topics.VOICES_TRACKED] for voice in ids.ids}
     for label in {a.person_label_id for a in attributed}:
-        voice = 'v' + label
+        voice = voice_id(label)
         assert voice in tracked
         speech = voices.get(hri_topics.voice_speech(voice), [])
         said = [a for a in attributed if a.person_label_id == label]
         assert [(s.final, stamp_ns(s.header.stamp)) for s in speech] == \
             [(a.text, stamp_ns(a.start)) for a in said]
         assert all(s.locale == 'en_US' and s.incremental == '' for s in speech)
-        assert [m.data for m in voices[hri_topics.person_voice_id('p' + label)]] == [voice]
+        if label:
+            assert [m.data for m in voices[hri_topics.person_voice_id('p' + label)]] == [voice]
+    assert UNMATCHED_VOICE_ID in tracked      # the one out of view had a voice, no person
+    assert not any(m.data == UNMATCHED_VOICE_ID for topic, messages in voices.items()
+                   if topic.endswith('/voice_id') for m in messages)
 
 
 def test_the_stamped_estimates_are_the_localization_outputs_with_their_confidence(run):

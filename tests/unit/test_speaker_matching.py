@@ -197,10 +197,15 @@ def test_the_two_speakers_scene_speaks_from_where_its_people_stand():
                                       [[column, 100.0]], 0, mount, None)
         where[actor.id] = sighting.azimuth_deg
     assert abs(where['astronaut'] - where['grace_hopper']) > 2 * SETTINGS.tolerance_deg
-    assert len(scenario.speakers) == len(scenario.audio.utterances) == 4
-    assert set(scenario.speakers) == set(where)
+    assert len(scenario.speakers) == len(scenario.audio.utterances) == 5
+    assert set(scenario.speakers) == set(where) | {''}
     for speaker, utterance in zip(scenario.speakers, scenario.audio.utterances):
-        assert utterance.azimuth_deg == pytest.approx(where[speaker], abs=1e-9)
+        if speaker:
+            assert utterance.azimuth_deg == pytest.approx(where[speaker], abs=1e-9)
+        else:   # out of view, and so is its front-back mirror image
+            mirror = wrap_deg(180.0 - utterance.azimuth_deg)
+            assert all(abs(wrap_deg(a - d)) > 2 * SETTINGS.tolerance_deg
+                       for a in (utterance.azimuth_deg, mirror) for d in where.values())
     assert scenario.duration_s >= scenario.video.n_frames / scenario.video.fps - 0.2
 
 
