@@ -19,9 +19,9 @@ from dec_common.parameters import declare_parameters
 from dec_interfaces.msg import FaceDetection, PersonDetection, SpeakerUtterance
 from face_detection import topics as face_topics
 from hri_bridge import topics
+from hri_bridge.core import rep155_ids
 from hri_bridge.core.hri_records import bodies_from, faces_from, persons_from
 from hri_bridge.core.id_registry import IdRegistry
-from hri_bridge.core import rep155_ids
 from hri_bridge.core.rep155_ids import is_valid_topic_token
 from hri_bridge.hri_bridge_parameters import PARAMETERS
 from hri_msgs.msg import IdsList, LiveSpeech, NormalizedRegionOfInterest2D
