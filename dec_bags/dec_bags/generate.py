@@ -56,6 +56,8 @@ class BagScenario:
     audio_stamping: str = 'exact'   # audio_stamps.STAMPINGS
     # the actor who says each audio utterance, in order (recorded in the truth)
     speakers: Tuple[str, ...] = field(default_factory=tuple)
+    # depth images all 0, no valid depth anywhere (a failed depth stream)
+    depth_missing: bool = False
 
     @property
     def duration_s(self) -> float:
@@ -108,8 +110,8 @@ def speaker_azimuth_deg(column: float, depth_m: float,
 
 
 def two_speakers(name: str = 'two_speakers',
-                 actors: Sequence[Tuple[str, str, float, float]] = TWO_SPEAKERS_ACTORS
-                 ) -> BagScenario:
+                 actors: Sequence[Tuple[str, str, float, float]] = TWO_SPEAKERS_ACTORS,
+                 depth_missing: bool = False) -> BagScenario:
     """Two people (`actors`: id, photo, pixel column, depth) stand side by side; each
     speaks in turn from where they stand (the speech's azimuth is their place's, through the
     default camera mount), and someone out of view once (speaker ''), in a room with RT60
@@ -130,7 +132,7 @@ def two_speakers(name: str = 'two_speakers',
     video = rgbd_scene.RgbdScenario(
         [rgbd_scene.Actor(actor, photo, [(column, depth)] * n_frames)
          for actor, photo, column, depth in actors], fps=TWO_SPEAKERS_FPS)
-    return BagScenario(name, video, audio, audio_stamping='naoqi',
+    return BagScenario(name, video, audio, audio_stamping='naoqi', depth_missing=depth_missing,
                        speakers=tuple(actor for actor, _ in TWO_SPEAKERS_TURNS))
 
 
@@ -159,6 +161,9 @@ SCENARIOS: Dict[str, Callable[[], BagScenario]] = {
     'sample_short': _sample_short,
     'two_speakers': two_speakers,
     'two_speakers_close': lambda: two_speakers('two_speakers_close', TWO_SPEAKERS_CLOSE_ACTORS),
+    # the people's directions from their image bearings only
+    'two_speakers_no_depth': lambda: two_speakers('two_speakers_no_depth',
+                                                  depth_missing=True),
 }
 
 
@@ -201,10 +206,12 @@ def _encode(extension: str, pixels: np.ndarray, params: Sequence[int]) -> bytes:
 
 
 def _video_messages(video: rgbd_scene.RgbdScenario, seed: int, compressed: bool,
-                    truth_frames: List[dict]) -> Iterator[Message]:
+                    truth_frames: List[dict], depth_missing: bool) -> Iterator[Message]:
     """Per frame: camera infos, then depth, then colour, 1 us apart; truth_frames fills up
     as the frames are rendered."""
     for frame in rgbd_scene.render(video, seed):
+        if depth_missing:
+            frame.depth[:] = 0
         stamp = START_NS + round(frame.index * 1e9 / video.fps)
         header = _header(stamp, CAMERA_FRAME)
         info = _camera_info(header, video.intrinsics)
@@ -264,6 +271,7 @@ def write_bag(scenario: BagScenario, out_dir: Path, seed: int = 0,
         truth['video'] = {
             'fps': video.fps, 'n_frames': video.n_frames, 'compressed': compressed,
             'frame_id': CAMERA_FRAME, 'wall_depth_m': video.wall_depth_m,
+            'depth_missing': scenario.depth_missing,
             'intrinsics': {'fx': video.intrinsics.fx, 'fy': video.intrinsics.fy,
                            'cx': video.intrinsics.cx, 'cy': video.intrinsics.cy,
                            'width': video.intrinsics.width, 'height': video.intrinsics.height,
@@ -274,7 +282,8 @@ def write_bag(scenario: BagScenario, out_dir: Path, seed: int = 0,
                        for a in video.actors],
             'frames': video_frames,
         }
-        streams.append(_video_messages(video, seed, compressed, video_frames))
+        streams.append(_video_messages(video, seed, compressed, video_frames,
+                                       scenario.depth_missing))
     if scenario.audio:
         audio, audio_truth = audio_scene.synthesize(scenario.audio, seed)
         chunks = audio_scene.naoqi_chunks(audio)

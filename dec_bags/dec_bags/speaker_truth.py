@@ -24,12 +24,14 @@ def truth_segment(start, end, truth: dict) -> dict:
 
 
 def actor_of_track(label: str, person_messages: Sequence, truth: dict) -> str:
-    """The actor standing where track `label` is: nearest in x (optical frame) to its mean
-    position over the PersonDetection messages that have it; a ValueError when none has."""
-    xs = [m.positions[list(m.person_label_id).index(label)].x
-          for m in person_messages if label in m.person_label_id]
-    if not xs:
+    """The actor standing where track `label` is: whose box centre column is nearest the
+    track's mean box centre over the PersonDetection messages that have it (the actors stand
+    still); a ValueError when none has."""
+    columns = [m.centroids[list(m.person_label_id).index(label)].x
+               for m in person_messages if label in m.person_label_id]
+    if not columns:
         raise ValueError(f'track {label} is in no person message')
-    x = sum(xs) / len(xs)
+    column = sum(columns) / len(columns)
     people = truth['video']['frames'][0]['people']
-    return min(people, key=lambda person: abs(person['position'][0] - x))['id']
+    return min(people, key=lambda person: abs((person['box'][0] + person['box'][2] - 1) / 2
+                                              - column))['id']

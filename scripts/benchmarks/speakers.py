@@ -1,10 +1,11 @@
 """Speaker matching on the generated two-speaker scenes: utterances tied to the right person.
 
-    scripts/bench speakers [--seeds 3] [--scenario two_speakers --scenario two_speakers_close]
+    scripts/bench speakers [--seeds 3] [--scenario two_speakers ...]
 
 Each scenario (two people standing still, four turns said from where each stands and one by
 someone out of view behind the robot, RT60 0.3 s, Pepper's fan noise at 10 dB SNR,
-naoqi_driver's stamps) is written with each seed (a different noise draw and stamp jitter)
+naoqi_driver's stamps; `two_speakers_no_depth` without valid depth, so that the people's
+directions come from their image bearings) is written with each seed (a different noise draw and stamp jitter)
 and replayed lock-step through person_detection, speech_recognition (continuous),
 speech_localization and speaker_matching as processes. Every /speech_event/speaker answer is
 judged against the truth: `correct` when its person track stands where the truth's speaker
@@ -41,6 +42,7 @@ from speech_event import topics as speech_topics
 
 NODES_RUN = ('person_detection', 'speech_recognition', 'speech_localization',
              'speaker_matching')
+SCENES = ('two_speakers', 'two_speakers_close', 'two_speakers_no_depth')
 
 
 def replayed(bag: Path, out: Path, continuous: Path) -> dict:
@@ -106,8 +108,7 @@ def judge(messages: dict, truth: dict):
 def main() -> None:
     parser = argparse.ArgumentParser(prog='bench speakers', description=__doc__.split('\n\n')[0])
     parser.add_argument('--seeds', type=int, default=3)
-    parser.add_argument('--scenario', action='append',
-                        choices=('two_speakers', 'two_speakers_close'))
+    parser.add_argument('--scenario', action='append', choices=SCENES)
     args = parser.parse_args()
     started = time.monotonic()
     report = {'benchmark': 'speakers', 'load_1min': round(os.getloadavg()[0], 2),
@@ -117,7 +118,7 @@ def main() -> None:
         continuous = folder / 'continuous.yaml'
         continuous.write_text('speech_recognition:\n  ros__parameters:\n'
                               '    action_server: false\n')
-        for name in args.scenario or ('two_speakers', 'two_speakers_close'):
+        for name in args.scenario or SCENES:
             totals = dict(turns=0, correct=0, wrong=0, unmatched=0, missed=0,
                           baseline_correct=0)
             errors = []
