@@ -37,6 +37,10 @@ def test_manifest_entries_are_complete():
     for name, entry in MANIFEST['models'].items():
         assert entry['licence'] and entry['role'], name
         assert entry['target'].split('/')[0] in packages and '/models/' in entry['target']
+        if 'from_model' in entry:
+            assert entry['from_model'] in MANIFEST['models'] and entry.get('optional'), name
+            assert entry['quantize']['calibration'] and entry['check']['fingerprint'], name
+            continue
         source = entry['source']
         assert source['kind'] in ('pypi', 'npm') and str(source['version'])
         for member, digest in source['files'].items():
@@ -138,3 +142,61 @@ def test_checks_catch_wrong_shapes_broken_files_and_wrong_outputs(tmp_path):
     other = _tiny_model(tmp_path / 'other.onnx', 3.0)
     with pytest.raises(provision.ProvisionError, match='on the reference input'):
         provision.check_onnx('tiny', other, {'fingerprint': reference})
+
+
+def test_an_int8_model_is_made_from_its_fp32_entry_and_remade_when_that_changes(stand_in,
+                                                                              monkeypatch):
+    root, base_entry = stand_in
+    entry = {'target': 'pkg/models/tiny_int8.onnx', 'licence': 'MIT', 'optional': True,
+             'from_model': 'tiny', 'quantize': {'format': 'QOperator'}}
+    models = {'tiny': base_entry, 'tiny_int8': entry}
+    quantized_from = []
+
+    def quantize(command, what, **kwargs):   # stands in for quantize_static.py
+        assert Path(command[1]).name == 'quantize_static.py'
+        quantized_from.append(Path(command[2]).read_bytes())
+        Path(command[3]).write_bytes(Path(command[2]).read_bytes())
+    monkeypatch.setattr(provision, 'run', quantize)
+    assert provision.provision('tiny_int8', entry, tools=[], models=models) == 'installed'
+    assert provision.is_current(root / base_entry['target'], base_entry)   # made first
+    assert provision.provision('tiny_int8', entry, tools=[], models=models) is None
+    assert len(quantized_from) == 1
+    # a changed fp32 file (here damaged, then provisioned again as the manifest says) is
+    # the same file again: nothing to redo; a different fp32 file is quantized anew
+    (root / base_entry['target']).write_bytes(b'damaged')
+    assert provision.provision('tiny_int8', entry, tools=[], models=models) is None
+    other = _tiny_model(root / 'other.onnx', 3.0)
+    (root / base_entry['target']).write_bytes(other.read_bytes())
+    base_stamp = root / 'pkg/models/tiny.onnx.provenance.json'
+    recorded = json.loads(base_stamp.read_text())
+    recorded['sha256'] = hashlib.sha256(other.read_bytes()).hexdigest()
+    base_stamp.write_text(json.dumps(recorded))
+    assert provision.provision('tiny_int8', entry, tools=[], models=models) == 'installed'
+    assert quantized_from[-1] == other.read_bytes()
+
+
+def test_quantization_calibrated_on_generated_frames_keeps_real_people(tmp_path):
+    """The real NanoDet-m 384x512, quantized as the manifest says, finds the people of real
+    group photos that the fp32 model finds, with scores that are not clipped."""
+    from dec_bags import real_people
+    from person_detection.core.detectors import load_detector
+    from person_detection.person_detection_parameters import PARAMETERS
+    defaults = {spec.name: spec.default for spec in PARAMETERS}
+    fp32 = WORKSPACE / MANIFEST['models']['person_detection_nanodet_m_384x512']['target']
+    if not fp32.is_file():
+        pytest.skip(f'{fp32} is not provisioned: run scripts/setup.sh')
+    quantize_static = _load_script(WORKSPACE / 'scripts' / 'models' / 'quantize_static.py')
+    int8 = tmp_path / 'int8.onnx'
+    quantize_static.quantize(
+        fp32, int8, MANIFEST['models']['person_detection_nanodet_m_384x512_int8']['quantize'])
+    detectors = {'fp32': load_detector(fp32, threads=1), 'int8': load_detector(int8, threads=1)}
+    assert detectors['int8'].session.get_inputs()[0].shape == [1, 3, 384, 512]
+    for name, (frame, people) in real_people.camera_photos(['zidane', 't1']).items():
+        found = {which: detector.detect(frame, defaults['trackThreshold'], np.array([0]),
+                                        defaults['nmsThreshold'])
+                 for which, detector in detectors.items()}
+        matched = {which: real_people.people_found(people, f.xyxy, f.confidence)[0]
+                   for which, f in found.items()}
+        assert matched['int8'] == matched['fp32'] >= len(people) - 1, name
+        # the close people of these photos score above what the calibration frames reached
+        assert found['int8'].confidence.max() > 0.5, name
