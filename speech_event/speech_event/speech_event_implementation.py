@@ -33,7 +33,7 @@ from std_srvs.srv import SetBool
 from dec_common.diagnostics import DiagnosticsPublisher
 from dec_common.parameters import declare_parameters, watch_live_parameters
 from dec_common.core.problem_log import ProblemLog
-from dec_common.core.stamps import stamp_ns as message_stamp_ns
+from dec_common.core.stamps import stamp_ns
 from dec_common.core.startup_error import StartupError
 from dec_interfaces.action import SpeechRecognition
 from dec_interfaces.msg import Utterance
@@ -154,7 +154,7 @@ class SpeechRecognitionNode(Node):
     # --- audio ---------------------------------------------------------------------------
 
     def _on_audio(self, msg: AudioBuffer) -> None:
-        stamp_ns = message_stamp_ns(msg.header.stamp)
+        arrival_stamp_ns = stamp_ns(msg.header.stamp)
         try:
             samples = decode_buffer(msg.data, msg.channel_map, msg.frequency,
                                     [self.config.channel], self.config.input_sample_rate)
@@ -170,7 +170,7 @@ class SpeechRecognitionNode(Node):
             self._was_listening = listening
             if not listening:
                 return
-            reading = self._stream_clock.observe(stamp_ns, samples.shape[1])
+            reading = self._stream_clock.observe(arrival_stamp_ns, samples.shape[1])
             gap = reading.gap
             if gap:
                 self._stats.add(gaps=1)
