@@ -99,7 +99,8 @@ def candidates(threads: int, folder: Path):
         found[f'nanodet_m_{height}x{width}'] = (
             nanodet_at(height, width, threads, folder) if nanodet else None, why)
     found['nanodet_m_416x416_tiled'] = (Tiled(nanodet) if nanodet else None, why)
-    for name, entry in (('centernet_512', 'person_detection_centernet'),
+    for name, entry in (('nanodet_m_384x512_int8', 'person_detection_nanodet_m_384x512_int8'),
+                        ('centernet_512', 'person_detection_centernet'),
                         ('movenet_multipose_256x320', 'person_detection_movenet_multipose'),
                         ('fall_yolov8s_640', 'person_detection_fall_yolov8s')):
         found[name] = provisioned(entry)

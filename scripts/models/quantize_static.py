@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 import onnx
 import onnx.version_converter
+import onnxruntime
 from onnxruntime.quantization import (CalibrationDataReader, CalibrationMethod, QuantFormat,
                                       QuantType, quantize_static)
 from onnxruntime.quantization.shape_inference import quant_pre_process
@@ -77,6 +78,8 @@ def sigmoid_ranges(model: Path) -> dict:
 
 
 def quantize(fp32: Path, int8: Path, spec: dict) -> None:
+    # the graph optimiser warns about every unused initializer of CenterFace
+    onnxruntime.set_default_logger_severity(3)
     name, tensors = model_inputs(fp32, spec['calibration'])
     with tempfile.TemporaryDirectory(prefix='quantize-') as tmp:
         source = fp32
