@@ -15,8 +15,8 @@ from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction, SetEnvironmentVariable
 from launch.substitutions import LaunchConfiguration
 
-from dec_common.launch_actions import respawning_node, ros2_daemon_start
 from dec_common.core.launch_support import NodeLaunch, fastdds_profile
+from dec_common.launch_actions import respawning_node, ros2_daemon_start
 
 
 def _nodes(context):

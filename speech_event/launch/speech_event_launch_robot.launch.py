@@ -11,8 +11,8 @@ from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 
-from dec_common.launch_actions import respawning_node, ros2_daemon_start
 from dec_common.core.launch_support import NodeLaunch
+from dec_common.launch_actions import respawning_node, ros2_daemon_start
 
 NODES = ('speech_recognition', 'speech_localization')
 

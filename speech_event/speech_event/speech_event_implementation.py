@@ -30,27 +30,27 @@ from rclpy.time import Time
 from std_msgs.msg import Float32, Header, String
 from std_srvs.srv import SetBool
 
-from dec_common.diagnostics import DiagnosticsPublisher
-from dec_common.parameters import declare_parameters, watch_live_parameters
 from dec_common.core.problem_log import ProblemLog
 from dec_common.core.stamps import stamp_ns
 from dec_common.core.startup_error import StartupError
+from dec_common.diagnostics import DiagnosticsPublisher
+from dec_common.parameters import declare_parameters, watch_live_parameters
 from dec_interfaces.action import SpeechRecognition
 from dec_interfaces.msg import Utterance
 from naoqi_bridge_msgs.msg import AudioBuffer
-from speech_event.core import speech_recognition_setup as setup
 from speech_event import topics
-from speech_event.core.audio_input import AudioFormatError, decode_buffer
 from speech_event.audio_qos import audio_subscription_qos
+from speech_event.core import speech_recognition_setup as setup
+from speech_event.core.audio_input import AudioFormatError, decode_buffer
 from speech_event.core.listen_goal import SPEECH, TRANSCRIBING, WAITING, ListenGoal
-from speech_event.recognition_diagnostics import RecognitionStats, recognition_report
 from speech_event.core.segment_transcriber import SegmentTranscriber
-from speech_event.speech_event_parameters import SPEECH_RECOGNITION_PARAMETERS
 from speech_event.core.speech_front_end import SpeechFrontEnd
 from speech_event.core.speech_segmenter import (SegmentDiscarded, SegmentEnded, SpeechPaused,
                                            SpeechResumed, SpeechStarted)
 from speech_event.core.stream_clock import StreamClock
 from speech_event.core.stream_timeline import StreamTimeline
+from speech_event.recognition_diagnostics import RecognitionStats, recognition_report
+from speech_event.speech_event_parameters import SPEECH_RECOGNITION_PARAMETERS
 
 # Sensor-data QoS, deep enough for a few seconds of audio should the callback be held up
 # (4096-sample messages come at 11.7 Hz).

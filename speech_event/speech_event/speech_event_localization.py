@@ -24,22 +24,22 @@ from rclpy.time import Time
 from std_msgs.msg import Float32, Header
 from visualization_msgs.msg import Marker
 
-from dec_common.diagnostics import OK, WARN, DiagnosticsPublisher
 from dec_common.core.latest_worker import LatestWorker
-from dec_common.parameters import declare_parameters, watch_live_parameters
 from dec_common.core.problem_log import ProblemLog
 from dec_common.core.stamps import stamp_ns
 from dec_common.core.startup_error import StartupError
+from dec_common.diagnostics import OK, WARN, DiagnosticsPublisher
+from dec_common.parameters import declare_parameters, watch_live_parameters
 from dec_interfaces.msg import SoundDirection
 from speech_event import topics
+from speech_event.audio_qos import audio_subscription_qos
 from speech_event.core.audio_input import (AudioChunk, AudioFormatError, AudioWindow,
                                       WindowScheduler, decode_buffer)
-from speech_event.audio_qos import audio_subscription_qos
 from speech_event.core.microphone_array import GeometryError, load_pepper_microphone_array
-from speech_event.speech_event_parameters import SPEECH_LOCALIZATION_PARAMETERS
 from speech_event.core.srp_phat import (Localizer, LocalizationResult, SettingsError, SrpPhat,
                                    SrpPhatSettings)
 from speech_event.core.stream_clock import StreamClock
+from speech_event.speech_event_parameters import SPEECH_LOCALIZATION_PARAMETERS
 
 # The array cannot measure range: source_pose and the marker put the source this far away.
 NOMINAL_SOURCE_DISTANCE_M = 1.0

@@ -14,12 +14,12 @@ from rclpy.node import Node
 from dec_common.core.stamps import stamp_ns
 from dec_common.core.startup_error import StartupError
 from dec_common.parameters import declare_parameters
-from speech_event.core.audio_input import AudioFormatError, deinterleave
 from speech_event.audio_qos import audio_subscription_qos
+from speech_event.core.audio_input import AudioFormatError, deinterleave
 from speech_event.core.microphone_array import GeometryError, load_pepper_microphone_array
-from speech_event.speech_event_parameters import AUDIO_RECORDER_PARAMETERS
 from speech_event.core.stream_clock import StreamClock
 from speech_event.core.wav_recording import WavRecording, recording_paths
+from speech_event.speech_event_parameters import AUDIO_RECORDER_PARAMETERS
 
 WARNING_THROTTLE_S = 5.0
 # Messages queued while a write is slow (4 s of Pepper audio): a recording must not skip.
