@@ -14,6 +14,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo
 
 from dec_common.camera_input import camera_topics
+from dec_common.core.depth_sampling import Intrinsics
 from dec_common.core.stamps import stamp_ns
 from dec_common.core.startup_error import StartupError
 from dec_common.detections_qos import DETECTIONS_QOS
@@ -21,9 +22,8 @@ from dec_common.parameters import declare_parameters
 from dec_interfaces.msg import PersonDetection, SoundDirection, SpeakerUtterance, Utterance
 from person_detection import topics as person_topics
 from speech_event import topics
-from speech_event.core.speaker_matching import (CameraMount, Intrinsics, MatchSettings,
-                                                SoundEstimate, SpeakerMatcher,
-                                                person_sightings)
+from speech_event.core.speaker_matching import (CameraMount, MatchSettings, SoundEstimate,
+                                                SpeakerMatcher, person_sightings)
 from speech_event.speech_event_parameters import SPEAKER_MATCHING_PARAMETERS
 
 # speech_recognition and speech_localization publish reliable, keep last 10; a deeper queue
@@ -63,9 +63,9 @@ class SpeakerMatchingNode(Node):
             f'{HEAD_FRAME}')
 
     def _on_camera_info(self, msg: CameraInfo) -> None:
-        fx, fy, cx, cy = msg.k[0], msg.k[4], msg.k[2], msg.k[5]
-        if fx > 0.0 and fy > 0.0:
-            self._intrinsics = Intrinsics(fx, fy, cx, cy)
+        intrinsics = Intrinsics.from_k(msg.k)
+        if intrinsics is not None:
+            self._intrinsics = intrinsics
 
     def _on_estimate(self, msg: SoundDirection) -> None:
         self._matcher.add_estimate(SoundEstimate(stamp_ns(msg.header.stamp), msg.azimuth,

@@ -5,7 +5,6 @@ the replayed still_people scene."""
 
 import json
 import subprocess
-import threading
 from dataclasses import astuple
 from types import SimpleNamespace
 
@@ -14,6 +13,7 @@ import pytest
 import yaml
 
 import face_test_bags as bags
+from appearing_topics import AppearingTopicsRecorder
 from conftest import WORKSPACE, log_text, wait_for
 from dec_bags import rgbd_scene
 from dec_bags.generate import BagScenario, write_bag
@@ -195,56 +195,15 @@ def test_the_bridge_is_registered_but_not_started_by_default():
 
 # --- the node behind person_detection and face_detection, on a replayed scene --------------
 
-class HumansRecorder:
-    """Subscribes to every /humans/ topic as it appears, and keeps what comes."""
-
-    def __init__(self, node):
-        from hri_msgs.msg import IdsList, NormalizedRegionOfInterest2D
-        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-        from std_msgs.msg import Bool, String
-        self._classes = {'hri_msgs/msg/NormalizedRegionOfInterest2D':
-                         NormalizedRegionOfInterest2D, 'hri_msgs/msg/IdsList': IdsList,
-                         'std_msgs/msg/String': String, 'std_msgs/msg/Bool': Bool}
-        self._qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
-                               durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self._node = node
-        self._subscriptions = {}
-        self.messages = {}
-        self._lock = threading.Lock()
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._watch, daemon=True)
-        self._thread.start()
-
-    def _watch(self):
-        while not self._stop.wait(0.02):
-            for topic, types in self._node.get_topic_names_and_types():
-                if (topic.startswith('/humans/') and topic not in self._subscriptions
-                        and types[0] in self._classes):
-                    self._subscriptions[topic] = self._node.create_subscription(
-                        self._classes[types[0]], topic,
-                        lambda msg, topic=topic: self._keep(topic, msg), self._qos)
-
-    def _keep(self, topic, msg):
-        with self._lock:
-            self.messages.setdefault(topic, []).append(msg)
-
-    def received(self, topic):
-        with self._lock:
-            return list(self.messages.get(topic, []))
-
-    def topics(self):
-        with self._lock:
-            return list(self.messages)
-
-    def published(self, topic):
-        """Whether a publisher of `topic` is in the graph."""
-        return bool(self._node.get_publishers_info_by_topic(topic))
-
-    def close(self):
-        self._stop.set()
-        self._thread.join(timeout=10)
-        with self._lock:
-            return dict(self.messages)
+def humans_recorder(node):
+    """Every /humans/ topic, subscribed as it appears."""
+    from hri_msgs.msg import IdsList, NormalizedRegionOfInterest2D
+    from std_msgs.msg import Bool, String
+    return AppearingTopicsRecorder(
+        node, lambda topic: topic.startswith('/humans/'),
+        {'hri_msgs/msg/NormalizedRegionOfInterest2D': NormalizedRegionOfInterest2D,
+         'hri_msgs/msg/IdsList': IdsList, 'std_msgs/msg/String': String,
+         'std_msgs/msg/Bool': Bool})
 
 
 def _stamp_ns(msg):
@@ -273,7 +232,7 @@ def test_still_people_through_the_stack_and_the_bridge(tmp_path, ros, process_ru
     # no grace: an id's topics go with the first message without it
     no_grace = tmp_path / 'no_grace.yaml'
     no_grace.write_text('ros4hri_bridge:\n  ros__parameters:\n    lostIdGrace: 0.0\n')
-    recorder = HumansRecorder(ros.node)
+    recorder = humans_recorder(ros.node)
     # the bridge runs beyond the replay, so that what it leaves in the graph can be seen
     bridge = process_runner([executable_path(bridge_spec), '--ros-args', '--params-file',
                              default_params_file(bridge_spec), '--params-file', no_grace],

@@ -8,10 +8,10 @@ unmatched voice for nobody's)."""
 
 import json
 import math
-import threading
 
 import pytest
 
+from appearing_topics import AppearingTopicsRecorder
 from conftest import RosHarness, needs_fan_recording
 from dec_bags.generate import SCENARIOS, write_bag
 from dec_bags.processes import default_params_file
@@ -38,42 +38,13 @@ LEAD_IN_S = 1.5
 END_ERROR_S = 0.5
 
 
-class VoiceWatcher:
-    """Subscribes to the bridge's voice topics and persons' voice_id topics as they appear."""
-
-    def __init__(self, node):
-        from hri_msgs.msg import LiveSpeech
-        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-        from std_msgs.msg import String
-        self._classes = {'hri_msgs/msg/LiveSpeech': LiveSpeech, 'std_msgs/msg/String': String}
-        self._qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
-                               durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self._node = node
-        self._subscriptions = {}
-        self._messages = {}
-        self._lock = threading.Lock()
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._watch, daemon=True)
-        self._thread.start()
-
-    def _watch(self):
-        while not self._stop.wait(0.02):
-            for topic, types in self._node.get_topic_names_and_types():
-                wanted = topic.startswith('/humans/voices/') or topic.endswith('/voice_id')
-                if wanted and topic not in self._subscriptions and types[0] in self._classes:
-                    self._subscriptions[topic] = self._node.create_subscription(
-                        self._classes[types[0]], topic,
-                        lambda msg, topic=topic: self._keep(topic, msg), self._qos)
-
-    def _keep(self, topic, msg):
-        with self._lock:
-            self._messages.setdefault(topic, []).append(msg)
-
-    def close(self):
-        self._stop.set()
-        self._thread.join(timeout=10)
-        with self._lock:
-            return dict(self._messages)
+def voice_recorder(node):
+    """The bridge's voice topics and persons' voice_id topics, subscribed as they appear."""
+    from hri_msgs.msg import LiveSpeech
+    from std_msgs.msg import String
+    return AppearingTopicsRecorder(
+        node, lambda topic: topic.startswith('/humans/voices/') or topic.endswith('/voice_id'),
+        {'hri_msgs/msg/LiveSpeech': LiveSpeech, 'std_msgs/msg/String': String})
 
 
 @pytest.fixture(scope='module')
@@ -87,7 +58,7 @@ def run(tmp_path_factory):
     for path in dict.fromkeys(default_params_file(NODES[name]) for name in NODES_RUN):
         params += ['--params-file', path]
     harness = RosHarness('speaker_test')
-    watcher = VoiceWatcher(harness.node)
+    watcher = voice_recorder(harness.node)
     try:
         result = replay('--bag', bag, '--out', out / 'run', '--nodes', ','.join(NODES_RUN),
                         '--lockstep', *params, '--params-file', continuous,

@@ -7,8 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from speech_event.core.speaker_matching import (CameraMount, Intrinsics, MatchSettings,
-                                                PersonSighting, SoundEstimate, SpeakerMatcher,
+from dec_common.core.depth_sampling import Intrinsics
+from speech_event.core.speaker_matching import (CameraMount, MatchSettings, PersonSighting,
+                                                SoundEstimate, SpeakerMatcher,
                                                 circular_mean_deg, match_speaker,
                                                 person_sightings, wrap_deg)
 from speech_event.core.stream_timeline import StreamTimeline
@@ -66,7 +67,8 @@ def test_person_azimuths_come_from_their_positions_in_the_head_frame():
 
 
 def test_a_track_without_depth_takes_its_image_bearing_or_is_skipped():
-    u = 319.5 - 615.0 * math.tan(math.radians(20.0))   # 20 degrees to the left
+    # box coordinates: pixel i spans [i, i + 1), so the principal point 319.5 is at u 320
+    u = 320.0 - 615.0 * math.tan(math.radians(20.0))   # 20 degrees to the left
     with_bearing = person_sightings(['5'], [[NAN, NAN, NAN]], [[u, 100.0]], 0, LEVEL,
                                     INTRINSICS)
     assert len(with_bearing) == 1

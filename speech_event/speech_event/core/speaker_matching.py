@@ -29,6 +29,8 @@ from typing import Deque, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from dec_common.core.depth_sampling import Intrinsics
+
 NS_PER_S = 1_000_000_000
 # the optical frame's axes (x right, y down, z forward) in the camera body's REP-103 axes
 _BODY_FROM_OPTICAL = np.array([[0.0, 0.0, 1.0],
@@ -58,14 +60,6 @@ class CameraMount:
         """[n, 3] optical-frame points in the head frame."""
         points = np.asarray(points_optical, float).reshape(-1, 3)
         return points @ self.rotation().T + np.asarray(self.translation, float)
-
-
-@dataclass(frozen=True)
-class Intrinsics:
-    fx: float
-    fy: float
-    cx: float
-    cy: float
 
 
 @dataclass(frozen=True)
@@ -141,9 +135,7 @@ def person_sightings(labels: Sequence[str], positions: np.ndarray, centroids: np
         if np.all(np.isfinite(position)) and position[2] > 0.0:
             x, y, _ = mount.to_head(position)[0]
         elif intrinsics is not None:
-            ray = np.array([(u - intrinsics.cx) / intrinsics.fx,
-                            (v - intrinsics.cy) / intrinsics.fy, 1.0])
-            x, y, _ = rotation @ ray
+            x, y, _ = rotation @ np.array(intrinsics.back_project(u, v, 1.0))
         else:
             continue
         sightings.append(PersonSighting(label, stamp_ns, math.degrees(math.atan2(y, x))))
