@@ -1,6 +1,7 @@
 """Peer process of test_interfaces: echoes dec_interfaces messages and serves the action.
 
-/rt/person_in -> /rt/person_out and /rt/face_in -> /rt/face_out unchanged; the action
+/rt/<kind>_in -> /rt/<kind>_out unchanged for each message type (person, face, utterance,
+sound_direction, speaker); the action
 /rt/speech_recognition sends the three feedback states and returns a result derived from the
 goal, or, for a goal with wait >= 100, keeps going until it is cancelled.
 """
@@ -14,7 +15,11 @@ from rclpy.node import Node
 
 from dec_common.node_runner import run_node
 from dec_interfaces.action import SpeechRecognition
-from dec_interfaces.msg import FaceDetection, PersonDetection
+from dec_interfaces.msg import (FaceDetection, PersonDetection, SoundDirection,
+                                SpeakerUtterance, Utterance)
+
+ECHOED = (('person', PersonDetection), ('face', FaceDetection), ('utterance', Utterance),
+          ('sound_direction', SoundDirection), ('speaker', SpeakerUtterance))
 
 
 class InterfacePeer(Node):
@@ -24,7 +29,7 @@ class InterfacePeer(Node):
 
     def __init__(self):
         super().__init__('interface_peer')
-        for kind, msg_type in (('person', PersonDetection), ('face', FaceDetection)):
+        for kind, msg_type in ECHOED:
             publisher = self.create_publisher(msg_type, f'/rt/{kind}_out', 10)
             self.create_subscription(msg_type, f'/rt/{kind}_in',
                                      lambda msg, pub=publisher: pub.publish(msg), 10)

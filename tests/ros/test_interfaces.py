@@ -1,4 +1,5 @@
-"""Every dec_interfaces type crosses between two real processes over DDS unchanged."""
+"""Every dec_interfaces type crosses between two real processes over DDS unchanged (NaN
+fields, which the messages use for unknown values, included)."""
 
 import math
 import sys
@@ -10,7 +11,8 @@ from geometry_msgs.msg import Point
 
 from conftest import log_text, wait_for
 from dec_interfaces.action import SpeechRecognition
-from dec_interfaces.msg import FaceDetection, PersonDetection
+from dec_interfaces.msg import (FaceDetection, PersonDetection, SoundDirection,
+                                SpeakerUtterance, Utterance)
 
 PEER = Path(__file__).parents[1] / 'peers' / 'interface_peer.py'
 NAN = float('nan')
@@ -52,6 +54,34 @@ def _face_detection():
     return msg
 
 
+def _utterance():
+    msg = Utterance(text='please follow me')
+    msg.header.stamp.sec, msg.header.stamp.nanosec = 1_700_000_125, 5
+    msg.header.frame_id = 'Head'
+    msg.start = msg.header.stamp
+    msg.end.sec, msg.end.nanosec = 1_700_000_126, 999_999_999
+    return msg
+
+
+def _sound_direction():
+    msg = SoundDirection(azimuth=-135.5, confidence=0.42)
+    msg.header.stamp.sec, msg.header.stamp.nanosec = 1_700_000_127, 85_000_000
+    msg.header.frame_id = 'Head'
+    return msg
+
+
+def _speaker_utterance():
+    """Nobody matched: the NaNs the message documents must cross as NaN."""
+    msg = SpeakerUtterance(text='good morning', azimuth=NAN, localization_estimates=0,
+                           person_label_id='', person_azimuth=NAN, angular_difference=NAN,
+                           candidates=2)
+    msg.header.stamp.sec, msg.header.stamp.nanosec = 1_700_000_128, 7
+    msg.header.frame_id = 'Head'
+    msg.start = msg.header.stamp
+    msg.end.sec = 1_700_000_130
+    return msg
+
+
 def _same(a, b):
     if isinstance(a, float) and isinstance(b, float):
         return (math.isnan(a) and math.isnan(b)) or math.isclose(a, b, rel_tol=1e-6)
@@ -65,7 +95,9 @@ def _same(a, b):
     return a == b
 
 
-@pytest.mark.parametrize('kind, make', [('person', _person_detection), ('face', _face_detection)])
+@pytest.mark.parametrize('kind, make', [
+    ('person', _person_detection), ('face', _face_detection), ('utterance', _utterance),
+    ('sound_direction', _sound_direction), ('speaker', _speaker_utterance)])
 def test_message_round_trip(ros, peer, kind, make):
     sent = make()
     received = []
@@ -80,7 +112,6 @@ def test_message_round_trip(ros, peer, kind, make):
         return received
     wait_for(publish_until_echoed, 20, interval=0.2, what='the echo')
     assert _same(sent, received[0]), f'{sent} != {received[0]}'
-    assert math.isnan(received[0].positions[1].x)
 
 
 def _action_client(ros, peer):
