@@ -92,3 +92,11 @@ def test_the_blocker_catches_a_module_that_needs_ros():
 @pytest.mark.parametrize('package', PACKAGES)
 def test_the_top_of_each_package_is_the_shell_and_its_api_tables(package):
     assert top_level_modules(package) == SHELL_MODULES[package] | API_TABLES.get(package, set())
+
+
+def test_no_two_test_files_share_a_name():
+    """pytest imports the test files of tests/unit and tests/ros as top-level modules (no
+    packages there): two files of one name stop the whole run at collection."""
+    names = [path.name for path in TESTS.glob('*/test_*.py')]
+    assert sorted(names) == sorted(set(names)), \
+        sorted(name for name in set(names) if names.count(name) > 1)
