@@ -156,6 +156,7 @@ class HriBridgeNode(Node):
                 self.destroy_publisher(publisher)
             self._person_links.pop(rep_id, None)
             self._voice_links.pop(rep_id, None)
+            self._voice_of_person.pop(rep_id, None)   # a long run must not keep every id
         return ids
 
     def _create_per_id(self, kind: str, rep_id: str) -> list:
