@@ -106,14 +106,16 @@ class RgbdInput:
     """Subscribes to one camera and calls `on_frame(RgbdFrame)` on a worker thread.
 
     Only the newest pair is processed: pairs that arrive while the worker is busy replace
-    the waiting one and are counted as dropped. Problems with the input are logged as
+    the waiting one and are counted as dropped (with `waiting_frames` above 1, that many
+    wait and the oldest is dropped: for a node whose processing waits for another node's
+    answer to the same frame). Problems with the input are logged as
     throttled warnings and the pair is skipped; the node keeps running. Without depth (the
     topic silent, or never published) colour frames are processed alone, with a depth of 0
     everywhere, after a warning naming the depth topic.
     """
 
     def __init__(self, node: Node, topics: CameraTopics, on_frame: Callable[[RgbdFrame], None],
-                 image_timeout_s: float):
+                 image_timeout_s: float, waiting_frames: int = 1):
         self._node = node
         self._topics = topics
         self._on_frame = on_frame
@@ -128,7 +130,7 @@ class RgbdInput:
                        'bad': 0, 'failed': 0}
         self._counts_at_last_check = dict(self.counts)
         self._worker = LatestWorker(self._process, self._report_failure,
-                                    name=f'{node.get_name()}-frames')
+                                    name=f'{node.get_name()}-frames', capacity=waiting_frames)
         group = MutuallyExclusiveCallbackGroup()   # the pairer is used from one thread
         node.create_timer(1.0, self._check_timeout, callback_group=group)
         node.create_subscription(CameraInfo, topics.color_info, self._on_info,

@@ -26,6 +26,12 @@ face_detection:
     # frame waits for the person answer of its own stamp. Range 0.0 to 3600.0.
     # Can be set at run time.
     objectDetectionTimeout: 1.0
+    # Where the face detector looks: persons reads only the top of each person box of the
+    # frame's /personDetection/data answer and around the faces of the frame before (a
+    # fraction of the cost; a face whose person is not detected is not found), and the whole
+    # frame when the frame has no person answer; frame reads the whole frame always. persons
+    # needs requirePersonDetection. One of: persons, frame. Can be set at run time.
+    faceSearchArea: persons
     # Face detector: a file name in the package models/ folder or an absolute path.
     # face_detection_centerface.onnx (provisioned default) or the deliverable
     # face_detection_goldYOLO.onnx; the file's layout picks the code.

@@ -3,7 +3,8 @@ to its person track from /personDetection/data.
 
 Wiring only; the work is in face_pipeline and the modules it uses. Frames are processed on
 the camera input's worker thread (newest pair only), so receiving never waits; person
-answers arrive on their own callback group meanwhile.
+answers arrive on their own callback group meanwhile. With faceSearchArea persons a frame
+first waits for its person answer, whose boxes say where to look for faces.
 """
 
 import time
@@ -41,6 +42,9 @@ PACKAGE = 'face_detection'
 # Until person_detection's first answer, and for at most this long after start-up, a frame
 # waits for its answer even before DDS discovery has found person_detection (0.1 to 3 s here).
 PERSON_STARTUP_GRACE_S = 5.0
+# Frames kept while one waits for its person answer: the next frame arrives during the wait
+# and must not be dropped for it (person_detection answers in about a frame's time).
+WAITING_FRAMES_WITH_PERSONS = 2
 # /diagnostics levels by median frame latency, as hri_face_detect reports them
 SLOW_FRAME_S, STALLED_FRAME_S = 0.5, 2.0
 
@@ -72,7 +76,7 @@ class FaceDetectionNode(Node):
             self._debug = self.create_publisher(Image, topics.DEBUG, 1)
         self._latencies = deque(maxlen=300)   # receipt -> publish, seconds
         self.counts = {'published': 0, 'faces': 0, 'frames_without_persons': 0,
-                       'bad_person_messages': 0}
+                       'frames_searched_in_regions': 0, 'bad_person_messages': 0}
         self._diagnostics = DiagnosticsPublisher(
             self, self._health, hardware_id=f'{detector.model_path.name}, '
                                             f'{head_pose.model_path.name} on {provider}')
@@ -88,7 +92,8 @@ class FaceDetectionNode(Node):
                                      callback_group=MutuallyExclusiveCallbackGroup())
         camera = camera_topics(self.config.camera, self.config.useCompressed)
         watch_live_parameters(self, PARAMETERS, self.config, self._apply_parameters)
-        self._input = RgbdInput(self, camera, self._process, self.config.imageTimeout)
+        self._input = RgbdInput(self, camera, self._process, self.config.imageTimeout,
+                                WAITING_FRAMES_WITH_PERSONS if self._persons else 1)
         self.get_logger().info(
             f'ready: {detector.model_path.name} + {head_pose.model_path.name} on {provider}, '
             f'colour {camera.color}, depth {camera.depth}, persons '
@@ -121,17 +126,14 @@ class FaceDetectionNode(Node):
                                       throttle_duration_sec=WARNING_PERIOD_S)
 
     def _process(self, frame: RgbdFrame) -> None:
-        # the models first: person_detection works on the same frame meanwhile
-        found = self._pipeline.find(frame.color)
-        persons = None
-        if self._persons is not None:
-            persons = self._persons.for_frame(stamp_ns(frame.header.stamp))
-            if persons is None:
-                self.counts['frames_without_persons'] += 1
-                self.get_logger().warning(
-                    f'no person detections within objectDetectionTimeout '
-                    f'({self.config.objectDetectionTimeout:g} s) of the frame; faces get ids '
-                    'of their own', throttle_duration_sec=WARNING_PERIOD_S)
+        if self._persons is not None and self.config.faceSearchArea == 'persons':
+            persons = self._persons_of(frame)
+            found = self._pipeline.find(frame.color, None if persons is None else persons.xyxy)
+        else:
+            # the models first: person_detection works on the same frame meanwhile
+            found = self._pipeline.find(frame.color)
+            persons = self._persons_of(frame) if self._persons is not None else None
+        self.counts['frames_searched_in_regions'] += found.regions is not None
         faces = self._pipeline.identify(found, frame.depth, frame.intrinsics, persons)
         self._publisher.publish(face_message(frame, faces))
         self._latencies.append(time.monotonic() - frame.received)
@@ -143,6 +145,16 @@ class FaceDetectionNode(Node):
                 f'#{face.face_id} gaze={face.mutual_gaze} yaw={face.pose.yaw:.0f} '
                 f'pitch={face.pose.pitch:.0f} roll={face.pose.roll:.0f} '
                 f'z={face.depth_m:.2f}' for face in faces))
+
+    def _persons_of(self, frame: RgbdFrame):
+        persons = self._persons.for_frame(stamp_ns(frame.header.stamp))
+        if persons is None:
+            self.counts['frames_without_persons'] += 1
+            self.get_logger().warning(
+                f'no person detections within objectDetectionTimeout '
+                f'({self.config.objectDetectionTimeout:g} s) of the frame; faces get ids '
+                'of their own', throttle_duration_sec=WARNING_PERIOD_S)
+        return persons
 
     def _publish_debug(self, frame: RgbdFrame, faces: Sequence[Face]) -> None:
         msg = Image(header=frame.header)

@@ -31,6 +31,14 @@ PARAMETERS = (
                   'the longest a frame waits for the person answer of its own stamp.',
                   minimum=0.0, maximum=3600.0, live=True),
     # beyond Table 5
+    ParameterSpec('faceSearchArea', 'persons',
+                  'Where the face detector looks: persons reads only the top of each person '
+                  'box of the frame\'s /personDetection/data answer and around the faces of '
+                  'the frame before (a fraction of the cost; a face whose person is not '
+                  'detected is not found), and the whole frame when the frame has no person '
+                  'answer; frame reads the whole frame always. persons needs '
+                  'requirePersonDetection.',
+                  choices=('persons', 'frame'), live=True),
     ParameterSpec('faceDetectorModel', 'face_detection_centerface.onnx',
                   'Face detector: a file name in the package models/ folder or an absolute '
                   'path. face_detection_centerface.onnx (provisioned default) or the '

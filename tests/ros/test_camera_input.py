@@ -166,6 +166,26 @@ def test_latest_worker_drops_what_it_cannot_keep_up_with():
     assert worker.dropped == 2
 
 
+def test_latest_worker_with_room_for_two_keeps_the_two_newest_in_order():
+    started, release, seen = threading.Event(), threading.Event(), []
+
+    def slow(item):
+        seen.append(item)
+        started.set()
+        release.wait(5)
+    worker = LatestWorker(slow, on_error=pytest.fail, capacity=2)
+    worker.submit(1)
+    assert started.wait(5)
+    for item in (2, 3, 4):          # while 1 is processed, 3 and 4 wait; 2 is dropped
+        worker.submit(item)
+    release.set()
+    wait_for(lambda: worker.processed == 3, 5, what='the two newest items')
+    worker.stop()
+    assert seen == [1, 3, 4] and worker.dropped == 1
+    with pytest.raises(ValueError, match='capacity'):
+        LatestWorker(slow, on_error=pytest.fail, capacity=0)
+
+
 def test_latest_worker_reports_a_failing_item_and_goes_on():
     seen, errors = [], []
 

@@ -83,13 +83,15 @@ def read_truth(bag):
 
 # --- through both nodes --------------------------------------------------------------------
 
-def test_faces_gaze_and_owners_on_still_people_through_both_nodes(tmp_path):
+@pytest.mark.parametrize('search_area', ['persons', 'frame'])
+def test_faces_gaze_and_owners_on_still_people_through_both_nodes(tmp_path, search_area):
     bag = write_bag(SCENARIOS['still_people'](), tmp_path)
     truth = read_truth(bag)
     # From the first frame on, with the default objectDetectionTimeout: answers that
     # person_detection sends before DDS discovery has joined it to face_detection are kept
     # for it (transient local), and the first frames wait for them (the start-up grace).
-    recorded = replay(bag, tmp_path / 'out', ['person_detection', 'face_detection'])
+    recorded = replay(bag, tmp_path / 'out', ['person_detection', 'face_detection'],
+                      overrides(tmp_path, faceSearchArea=search_area))
     answers = assert_one_answer_per_frame(recorded, truth)
     persons = {stamp_ns(msg): msg for msg in recorded[person_topics.DATA]}
     intrinsics = truth['video']['intrinsics']
@@ -117,6 +119,11 @@ def test_faces_gaze_and_owners_on_still_people_through_both_nodes(tmp_path):
                 associated += 1
     # person_detection finds the frontal two in every frame, the first included
     assert associated >= 2 * len(answers)
+    last = [msg for msg in recorded['/diagnostics'] if msg.status[0].name == 'face_detection'][-1]
+    health = {value.key: value.value for value in last.status[0].values}
+    # persons: each frame read only where its three people are (a third of the frame)
+    assert health['frames_searched_in_regions'] == (
+        str(len(answers)) if search_area == 'persons' else '0')
 
 
 def _containing_person(face, person_msg):
@@ -241,6 +248,7 @@ def test_bad_frames_border_and_tiny_faces_do_not_stop_the_node(tmp_path):
     ('sixdrepnetConfidence:=1.5', 'sixdrepnetConfidence'),
     ('objectDetectionTimeout:=1', 'objectDetectionTimeout'),          # an integer for a float
     ('requirePersonDetection:=maybe', 'requirePersonDetection'),
+    ('faceSearchArea:=people', 'faceSearchArea'),                       # not one of the choices
     ('faceDetectorModel:=face_detection_missing.onnx', 'faceDetectorModel'),
     ('headPoseModel:=face_detection_centerface.onnx', 'headPoseModel'),  # not a pose model
 ])

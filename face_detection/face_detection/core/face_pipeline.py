@@ -1,9 +1,9 @@
 """One colour + depth frame in, the faces on it out: detect, head pose, mutual gaze, the
 person each face belongs to, depth and 3-D position. No ROS here; the node wires it up.
 
-Two stages, so that the node can wait for person_detection's answer to a frame while it
-does the frame's own work: `find` (the models: faces and head poses, no persons needed),
-then `identify` (persons, ids, depth, positions)."""
+Two stages: `find` (the models: faces and head poses), then `identify` (persons, ids,
+depth, positions). `find` reads the whole frame, or only the regions where the person boxes
+are (search_regions), which costs a fraction of the frame's pass."""
 
 from dataclasses import dataclass
 from typing import List, Optional, Sequence, Tuple
@@ -12,18 +12,21 @@ import numpy as np
 
 from dec_common.core.depth_sampling import NAN3, Intrinsics, roi_depth
 from face_detection.core.face_association import associate
-from face_detection.core.face_boxes import FaceBoxes
+from face_detection.core.face_boxes import FaceBoxes, non_maximum_suppression
 from face_detection.core.face_detector import FaceDetector
 from face_detection.core.face_ids import OwnFaceIds
 from face_detection.core.head_pose import HeadPose, is_mutual_gaze
 from face_detection.core.head_pose_estimator import HeadPoseEstimator
 from face_detection.core.person_tracks import PersonBoxes
+from face_detection.core.search_regions import search_regions
 
 # Below this box side (pixels) a face is too small for its head pose to mean anything
 # (a face of 16 px is 5 m or more from the camera): its pose is unknown, never mutual gaze.
 MIN_POSE_FACE_PX = 16
 # the cameras' frame size, for the warm-up pass
 WARM_UP_SHAPE = (480, 640, 3)
+# one face found in two neighbouring regions is kept once (CenterFace's own NMS threshold)
+REGIONS_NMS_IOU = 0.3
 
 
 @dataclass(frozen=True)
@@ -33,6 +36,7 @@ class FoundFaces:
     boxes: FaceBoxes
     poses: List[HeadPose]
     color_size: Tuple[int, int]             # width, height
+    regions: Optional[np.ndarray] = None    # [M, 4] the regions read; None: the whole frame
 
 
 @dataclass(frozen=True)
@@ -63,6 +67,7 @@ class FacePipeline:
         self.head_pose = head_pose
         self.gaze_angle_deg = gaze_angle_deg
         self._own_ids = OwnFaceIds()
+        self._previous_faces = np.zeros((0, 4), np.float32)
 
     def warm_up(self) -> None:
         """Run both models once, so the first camera frame does not pay for their set-up."""
@@ -90,9 +95,34 @@ class FacePipeline:
         """Both stages in one call."""
         return self.identify(self.find(bgr), depth_m, intrinsics, persons)
 
-    def find(self, bgr: np.ndarray) -> FoundFaces:
-        faces = self.detector.detect(bgr)
-        return FoundFaces(faces, self.head_poses(bgr, faces), (bgr.shape[1], bgr.shape[0]))
+    def find(self, bgr: np.ndarray, person_xyxy: Optional[np.ndarray] = None) -> FoundFaces:
+        """The faces on the whole frame, or, given the frame's person boxes ([N, 4], maybe
+        none), in the regions over them and around the faces found the frame before."""
+        size = (bgr.shape[1], bgr.shape[0])
+        regions = (None if person_xyxy is None
+                   else search_regions(person_xyxy, self._previous_faces, size))
+        faces = self.detector.detect(bgr) if regions is None else self._detect_in(bgr, regions)
+        self._previous_faces = faces.xyxy
+        return FoundFaces(faces, self.head_poses(bgr, faces), size, regions)
+
+    def _detect_in(self, bgr: np.ndarray, regions: np.ndarray) -> FaceBoxes:
+        found = []
+        for x1, y1, x2, y2 in regions:
+            faces = self.detector.detect(bgr[y1:y2, x1:x2])
+            if len(faces) == 0:
+                continue
+            offset = np.array([x1, y1], np.float32)
+            found.append(FaceBoxes(faces.xyxy + np.tile(offset, 2), faces.confidence,
+                                   None if faces.landmarks is None else faces.landmarks + offset))
+        if not found:
+            return FaceBoxes.empty()
+        xyxy = np.concatenate([faces.xyxy for faces in found])
+        confidence = np.concatenate([faces.confidence for faces in found])
+        landmarks = (None if any(faces.landmarks is None for faces in found)
+                     else np.concatenate([faces.landmarks for faces in found]))
+        kept = non_maximum_suppression(xyxy, confidence, REGIONS_NMS_IOU)
+        return FaceBoxes(xyxy[kept], confidence[kept],
+                         None if landmarks is None else landmarks[kept])
 
     def identify(self, found: FoundFaces, depth_m: np.ndarray,
                  intrinsics: Optional[Intrinsics], persons: Optional[PersonBoxes]) -> List[Face]:

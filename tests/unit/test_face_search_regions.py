@@ -1,0 +1,120 @@
+"""Faces searched for only where the person boxes are (faceSearchArea persons): the regions,
+and, on real group photos with hand-checked person boxes, that they find every face the
+whole frame gives that could be tied to a person, reading fewer pixels."""
+
+import numpy as np
+import pytest
+
+import face_test_media as media
+from dec_bags import real_people
+from face_detection.core.face_association import associate
+from face_detection.core.face_boxes import iou_matrix
+from face_detection.core.face_detector import load_face_detector
+from face_detection.core.face_pipeline import FacePipeline
+from face_detection.core.head_pose_estimator import load_head_pose_estimator
+from face_detection.core.search_regions import (FULL_FRAME_SHARE, MIN_SIDE, SIZE_MULTIPLE,
+                                                search_regions)
+
+SIZE = (640, 480)
+NO_FACES = np.zeros((0, 4))
+
+
+def area(regions):
+    return int(sum((r[2] - r[0]) * (r[3] - r[1]) for r in regions))
+
+
+def contains(region, box):
+    return (region[0] <= box[0] and region[1] <= box[1] and box[2] <= region[2]
+            and box[3] <= region[3])
+
+
+def test_a_person_region_holds_the_top_half_of_the_box_and_the_detector_sizes():
+    (region,) = search_regions(np.array([[300, 100, 380, 400]]), NO_FACES, SIZE)
+    # the box's top half, its width grown by 15 % each side (12 px) and above
+    assert contains(region, (288, 88, 392, 262))
+    assert not contains(region, (300, 100, 380, 300))   # nowhere near the legs
+    sides = region[2:] - region[:2]
+    assert all(side % SIZE_MULTIPLE == 0 and side >= MIN_SIDE for side in sides)
+
+
+def test_regions_stay_inside_the_image():
+    regions = search_regions(np.array([[-40, -30, 60, 200], [600, 300, 700, 500]]),
+                             NO_FACES, SIZE)
+    assert len(regions) == 2
+    assert (regions[:, :2] >= 0).all() and (regions[:, 2] <= 640).all()
+    assert (regions[:, 3] <= 480).all()
+
+
+def test_overlapping_regions_are_joined_only_where_that_reads_fewer_pixels():
+    side_by_side = search_regions(np.array([[100, 100, 200, 400], [150, 100, 250, 400]]),
+                                  NO_FACES, SIZE)
+    assert len(side_by_side) == 1            # mostly the same pixels: one region
+    corner_to_corner = search_regions(np.array([[100, 50, 220, 250], [200, 140, 320, 340]]),
+                                      NO_FACES, SIZE)
+    # the box holding both would read their empty corners too: two regions
+    assert len(corner_to_corner) == 2
+
+
+def test_last_frames_faces_are_searched_around_even_without_a_person():
+    (region,) = search_regions(np.zeros((0, 4)), np.array([[300, 200, 330, 240]]), SIZE)
+    assert contains(region, (260, 160, 370, 280))   # a face's side (40 px) on each side
+
+
+def test_no_person_and_no_face_means_nothing_to_read():
+    assert len(search_regions(np.zeros((0, 4)), NO_FACES, SIZE)) == 0
+
+
+def test_a_person_filling_the_frame_is_searched_in_the_whole_frame():
+    assert search_regions(np.array([[20, 0, 620, 480]]), NO_FACES, SIZE) is None
+    assert FULL_FRAME_SHARE < 1
+
+
+@pytest.fixture(scope='module')
+def detector():
+    return load_face_detector(media.CENTERFACE, 0.5)
+
+
+@pytest.fixture(scope='module')
+def head_pose():
+    return load_head_pose_estimator(media.FACE_MESH)
+
+
+@pytest.mark.parametrize('name', real_people.GROUP_PHOTOS)
+def test_on_real_group_photos_the_regions_find_every_face_a_person_can_have(
+        detector, head_pose, name):
+    (frame, people), = real_people.camera_photos([name]).values()
+    whole = FacePipeline(detector, head_pose, 10.0).find(frame).boxes
+    tied = [face for face, person in zip(whole.xyxy, associate(whole.xyxy, people))
+            if person is not None]
+    assert tied, 'the photo has faces in the top of its person boxes'
+    found = FacePipeline(detector, head_pose, 10.0).find(frame, people)
+    # the bus's four people stand small in the frame; zidane's and t1's close people fill
+    # its top half, where one pass over the frame is as cheap
+    if name == 'bus':
+        assert area(found.regions) < 0.5 * 640 * 480
+    else:
+        assert found.regions is None
+    iou = iou_matrix(np.array(tied), found.boxes.xyxy)
+    assert (iou.max(axis=1) >= 0.7).all(), (name, iou.max(axis=1))
+    # and nothing the whole frame does not give (a face cut by a region's edge, say)
+    assert (iou_matrix(found.boxes.xyxy, whole.xyxy).max(axis=1) >= 0.7).all()
+    assert found.boxes.landmarks is not None and len(found.poses) == len(found.boxes)
+
+
+def test_a_face_whose_person_is_missed_is_kept_if_it_was_found_the_frame_before(
+        detector, head_pose):
+    (frame, people), = real_people.camera_photos(['zidane']).values()
+    pipeline = FacePipeline(detector, head_pose, 10.0)
+    first = pipeline.find(frame, people)
+    assert len(first.boxes) == 2
+    # person_detection misses both on the next frame: the faces are looked for where they were
+    second = pipeline.find(frame, np.zeros((0, 4)))
+    assert len(second.boxes) == 2
+    # a new pipeline, never having seen them, finds nothing without persons
+    assert len(FacePipeline(detector, head_pose, 10.0).find(frame, np.zeros((0, 4))).boxes) == 0
+
+
+def test_without_a_person_answer_the_whole_frame_is_read(detector, head_pose):
+    found = FacePipeline(detector, head_pose, 10.0).find(media.astronaut(), None)
+    assert found.regions is None and len(found.boxes) == 1
+
