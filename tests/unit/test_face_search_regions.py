@@ -118,3 +118,12 @@ def test_without_a_person_answer_the_whole_frame_is_read(detector, head_pose):
     found = FacePipeline(detector, head_pose, 10.0).find(media.astronaut(), None)
     assert found.regions is None and len(found.boxes) == 1
 
+
+
+def test_a_detector_of_fixed_input_size_reads_the_whole_frame(tmp_path, head_pose):
+    # GoldYOLO scales every image into 480x640: a crop would cost as much as the frame
+    # (its code path on a stand-in graph of the same signature; the model is not public)
+    goldyolo = load_face_detector(media.goldyolo_stand_in(tmp_path / 'goldyolo.onnx'), 0.5)
+    people = np.array([[100.0, 50.0, 200.0, 400.0]])
+    found = FacePipeline(goldyolo, head_pose, 10.0).find(media.astronaut(), people)
+    assert found.regions is None

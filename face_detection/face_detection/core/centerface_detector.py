@@ -25,6 +25,9 @@ _OUTPUT_CHANNELS = (1, 2, 2, 10)
 
 class CenterFaceDetector:
 
+    # the input is the image's own size: a crop costs a fraction of the whole frame
+    cost_follows_pixels = True
+
     def __init__(self, session: onnxruntime.InferenceSession, model_path: Path,
                  confidence_threshold: float, max_input_side: int = 640):
         self.session = session

@@ -97,9 +97,10 @@ class FacePipeline:
 
     def find(self, bgr: np.ndarray, person_xyxy: Optional[np.ndarray] = None) -> FoundFaces:
         """The faces on the whole frame, or, given the frame's person boxes ([N, 4], maybe
-        none), in the regions over them and around the faces found the frame before."""
+        none), in the regions over them and around the faces found the frame before (with a
+        detector whose cost follows the pixels it reads; others read the whole frame)."""
         size = (bgr.shape[1], bgr.shape[0])
-        regions = (None if person_xyxy is None
+        regions = (None if person_xyxy is None or not self.detector.cost_follows_pixels
                    else search_regions(person_xyxy, self._previous_faces, size))
         faces = self.detector.detect(bgr) if regions is None else self._detect_in(bgr, regions)
         self._previous_faces = faces.xyxy

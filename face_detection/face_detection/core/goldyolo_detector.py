@@ -24,6 +24,9 @@ _PAD_VALUE = 114
 
 class GoldYoloDetector:
 
+    # every image is scaled into the fixed input: a crop costs as much as the whole frame
+    cost_follows_pixels = False
+
     def __init__(self, session: onnxruntime.InferenceSession, model_path: Path,
                  confidence_threshold: float):
         self.session = session
