@@ -12,8 +12,8 @@ from face_detection.core.face_boxes import iou_matrix
 from face_detection.core.face_detector import load_face_detector
 from face_detection.core.face_pipeline import FacePipeline
 from face_detection.core.head_pose_estimator import load_head_pose_estimator
-from face_detection.core.search_regions import (FULL_FRAME_SHARE, MIN_SIDE, SIZE_MULTIPLE,
-                                                search_regions)
+from face_detection.core.search_regions import (CONTEXT_PX, FULL_FRAME_SHARE, MIN_SIDE,
+                                                SIZE_MULTIPLE, search_regions)
 
 SIZE = (640, 480)
 NO_FACES = np.zeros((0, 4))
@@ -30,9 +30,10 @@ def contains(region, box):
 
 def test_a_person_region_holds_the_top_half_of_the_box_and_the_detector_sizes():
     (region,) = search_regions(np.array([[300, 100, 380, 400]]), NO_FACES, SIZE)
-    # the box's top half, its width grown by 15 % each side (12 px) and above
-    assert contains(region, (288, 88, 392, 262))
-    assert not contains(region, (300, 100, 380, 300))   # nowhere near the legs
+    # the box's top half, grown by 15 % of its width (12 px) and CONTEXT_PX on every side
+    grown = 12 + CONTEXT_PX
+    assert contains(region, (300 - grown, 100 - grown, 380 + grown, 250 + grown))
+    assert not contains(region, (300, 100, 380, 350))   # not the legs
     sides = region[2:] - region[:2]
     assert all(side % SIZE_MULTIPLE == 0 and side >= MIN_SIDE for side in sides)
 

@@ -18,6 +18,9 @@ from face_detection.core.face_association import TOP_SHARE
 # box's width (a detector's box may cut hair or an ear; a face at the bottom of that part
 # reaches below it)
 PERSON_MARGIN = 0.15
+# and by this many pixels more on every side: the detector scores a face near a crop's edge
+# lower than in the whole frame (its receptive field reaches past the edge)
+CONTEXT_PX = 32
 # the region around a face of the frame before: grown by this many face sides on each side
 FACE_MARGIN = 1.0
 # regions are at least this many pixels on a side (the detector needs some context) and
@@ -25,7 +28,8 @@ FACE_MARGIN = 1.0
 MIN_SIDE = 96
 SIZE_MULTIPLE = 32
 # regions covering more than this share of the frame: one pass over the frame is as cheap
-FULL_FRAME_SHARE = 0.6
+# (the detector's time follows the pixels read, plus a little per region)
+FULL_FRAME_SHARE = 0.75
 
 
 def person_regions(person_xyxy: np.ndarray) -> np.ndarray:
@@ -50,8 +54,15 @@ def search_regions(person_xyxy: np.ndarray, previous_faces_xyxy: np.ndarray,
     """int [M, 4] x1, y1, x2, y2 regions of the image (width, height), or None when reading
     the whole frame is as cheap. Regions may overlap where joining them would read more."""
     width, height = image_size
-    regions = np.vstack([person_regions(person_xyxy), face_regions(previous_faces_xyxy)])
-    regions = [_fitted(region, width, height) for region in regions]
+    context = np.array([-1, -1, 1, 1]) * CONTEXT_PX
+    regions = [_fitted(region + context, width, height)
+               for region in person_regions(person_xyxy)]
+    regions = [region for region in regions if region is not None]
+    # a face of the frame before that a person's region holds is searched for there already
+    unsearched = [face for face in np.asarray(previous_faces_xyxy).reshape(-1, 4)
+                  if not any(_holds(region, face) for region in regions)]
+    regions += [_fitted(region + context, width, height)
+                for region in face_regions(np.array(unsearched).reshape(-1, 4))]
     regions = _merged([region for region in regions if region is not None], width, height)
     covered = sum(_area(region) for region in regions)
     if covered > FULL_FRAME_SHARE * width * height:
@@ -104,6 +115,11 @@ def _union(a, b, width: int, height: int):
 
 def _area(region) -> int:
     return (region[2] - region[0]) * (region[3] - region[1])
+
+
+def _holds(region, box) -> bool:
+    return (region[0] <= box[0] and region[1] <= box[1] and box[2] <= region[2]
+            and box[3] <= region[3])
 
 
 def _overlap(a, b) -> bool:
