@@ -3,7 +3,7 @@ on generated speech, and against the same model on perfectly cut real speech.
 
     scripts/bench asr [--seeds 2] [--real-seeds 3] [--channel ID] [--noise-cleaning]
                       [--context-window-s S] [--utterance-pause-ms MS]
-                      [--onset-lookback-ms MS] [--noise-s 20]
+                      [--onset-lookback-ms MS] [--pre-speech-buffer-ms MS] [--noise-s 20]
                       [--log-dir DIR]
 
 Two sets, sent as naoqi AudioBuffers in real time, stamped as naoqi_driver does (arrival
@@ -241,6 +241,9 @@ def main() -> None:
     parser.add_argument('--onset-lookback-ms', type=int,
                         help='the node\'s onset_lookback_ms (default: its configuration\'s; '
                              '0: the lead-in before 2026-12-16)')
+    parser.add_argument('--pre-speech-buffer-ms', type=int,
+                        help='the node\'s pre_speech_buffer_ms (default: its configuration\'s; '
+                             '200: the spec\'s and the value before 2026-12-18)')
     parser.add_argument('--whisper-model-id',
                         help='a model in speech_event/models/ (default: the configuration\'s); '
                              'the baselines use the same one')
@@ -263,6 +266,7 @@ def main() -> None:
             ('context_window_s', args.context_window_s),
             ('utterance_pause_ms', args.utterance_pause_ms),
             ('onset_lookback_ms', args.onset_lookback_ms),
+            ('pre_speech_buffer_ms', args.pre_speech_buffer_ms),
             ('channel', args.channel),
             ('whisper_model_id', args.whisper_model_id)) if value is not None}
         node = NodeUnderTest(ros, args.noise_cleaning, overrides, log_dir)
@@ -296,6 +300,8 @@ def main() -> None:
             'context_window_s': configured('context_window_s', args.context_window_s),
             'utterance_pause_ms': configured('utterance_pause_ms', args.utterance_pause_ms),
             'onset_lookback_ms': configured('onset_lookback_ms', args.onset_lookback_ms),
+            'pre_speech_buffer_ms': configured('pre_speech_buffer_ms',
+                                               args.pre_speech_buffer_ms),
             'latency_s': percentiles(latencies),
             'missed_sentences': sum(1 for h in hypotheses if not h),
             'wer': wer(references, hypotheses),

@@ -36,17 +36,17 @@ speech_recognition:
     # shorter pauses are joined and transcribed as one, published once the silence after the
     # last reaches this; at most min_silence_duration_ms, every segment is an utterance. Range
     # 32 to 10000.
-    utterance_pause_ms: 650
+    utterance_pause_ms: 800
     # Shortest speech segment (s) kept; shorter ones are discarded. Range 0.0 to 60.0.
     min_speech_duration: 0.3
     # Longest speech segment (s); longer ones are cut there. Range 0.5 to 60.0.
     max_speech_duration_s: 10.0
     # Audio (ms) before the onset prepended to each segment. Range 0 to 5000.
-    pre_speech_buffer_ms: 200
+    pre_speech_buffer_ms: 800
     # The pre-speech buffer is taken before the earliest chunk of this many ms before the onset
     # whose probability reached neg_threshold (a turn's first, soft words, which Silero scores
     # between the thresholds in steady fan noise); 0: before the onset chunk. Range 0 to 5000.
-    onset_lookback_ms: 1000
+    onset_lookback_ms: 1500
     # RMS gate (full scale 1.0): quieter chunks skip the VAD. Range 0.0 to 1.0.
     # Can be set at run time.
     intensity_threshold: 0.001

@@ -43,7 +43,7 @@ SPEECH_RECOGNITION_PARAMETERS = (
                   minimum=0.0, maximum=1.0, live=True),
     ParameterSpec('min_silence_duration_ms', 400,
                   'Silence (ms) that closes a speech segment.', minimum=32, maximum=10000),
-    ParameterSpec('utterance_pause_ms', 650,
+    ParameterSpec('utterance_pause_ms', 800,
                   'Longest pause (ms) inside one utterance: speech segments following each '
                   'other with shorter pauses are joined and transcribed as one, published '
                   'once the silence after the last reaches this; at most '
@@ -55,10 +55,10 @@ SPEECH_RECOGNITION_PARAMETERS = (
     ParameterSpec('max_speech_duration_s', 10.0,
                   'Longest speech segment (s); longer ones are cut there.',
                   minimum=0.5, maximum=60.0),
-    ParameterSpec('pre_speech_buffer_ms', 200,
+    ParameterSpec('pre_speech_buffer_ms', 800,
                   'Audio (ms) before the onset prepended to each segment.',
                   minimum=0, maximum=5000),
-    ParameterSpec('onset_lookback_ms', 1000,
+    ParameterSpec('onset_lookback_ms', 1500,
                   'The pre-speech buffer is taken before the earliest chunk of this many ms '
                   'before the onset whose probability reached neg_threshold (a turn\'s first, '
                   'soft words, which Silero scores between the thresholds in steady fan noise); '

@@ -21,10 +21,13 @@ from speech_feed import (CLEAR_SNR_DB, AudioFeed, Goal, LiveMicrophone,  # noqa:
                          module_processes, module_ros, scene, spoken_seconds, start_node,
                          wait_future)
 from speech_event import topics as speech_topics
+from speech_event.speech_event_parameters import SPEECH_RECOGNITION_PARAMETERS
 
 MAX_SPEECH_S = 3.0       # short, so that a cut (and its slow transcription) comes soon
 SENTENCE = 'please follow me to the kitchen'
 LONG_SENTENCE = 'when you are finished please come back and wait next to the door by the stairs'
+PRE_SPEECH_S = next(spec.default for spec in SPEECH_RECOGNITION_PARAMETERS
+                    if spec.name == 'pre_speech_buffer_ms') / 1000
 
 
 @pytest.fixture(scope='module')
@@ -90,7 +93,8 @@ def test_a_sentence_said_within_wait_is_the_result(server, utterances):
     assert result.speech_detected
     assert word_error_rate([SENTENCE], [result.transcription]) <= 0.35, result.transcription
     # the segment: the sentence plus the pre-speech buffer and a little of the silence after
-    assert spoken_seconds(SENTENCE) < result.audio_duration < spoken_seconds(SENTENCE) + 0.8
+    assert (spoken_seconds(SENTENCE) < result.audio_duration
+            < spoken_seconds(SENTENCE) + PRE_SPEECH_S + 0.6)
     assert 0.0 < result.transcription_time < 10.0
     wait_for(lambda: goal.feedback == ['waiting', 'speech', 'transcribing'], 5,
              what=f'the feedback sequence (got {goal.feedback})')

@@ -22,7 +22,7 @@ from test_replay import read_bag, replay
 from speech_event import topics as speech_topics
 
 # Audio after each sentence: the node publishes an utterance only once it has heard
-# utterance_pause_ms (650) of silence, and the VAD's hangover in fan noise is not constant
+# utterance_pause_ms (800) of silence, and the VAD's hangover in fan noise is not constant
 # (chunk boundaries shift with where processing resumed): 2 s after the speech leaves a margin
 TAIL_S = 2.5
 
