@@ -10,6 +10,7 @@ import subprocess
 import time
 
 import pytest
+from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Image
 from std_msgs.msg import Float32
@@ -178,3 +179,49 @@ def test_ros2_param_changes_the_speech_vad_thresholds_while_it_runs(ros, process
     assert 'read-only parameter: min_silence_duration_ms' in read_only
     os.killpg(node.pid, signal.SIGINT)
     assert node.wait(timeout=20) == 0, log_text(node)
+
+
+@needs_ros2_cli
+def test_ros2_param_switches_where_face_detection_looks_while_it_runs(ros, process_runner):
+    """faceSearchArea is live: with person_detection beside it, `persons` reads regions
+    (counted on /diagnostics), `frame` the whole frame from the next frames on; a value that
+    is not a choice is refused naming the choices."""
+    health = []
+    ros.node.create_subscription(
+        DiagnosticArray, '/diagnostics',
+        lambda m: health.extend({v.key: v.value for v in s.values} for s in m.status
+                                if s.name == 'face_detection'), 20)
+    nodes = [process_runner(['ros2', 'run', package, package, '--ros-args', '-p',
+                             'camera:=bag'], name=package)
+             for package in ('person_detection', 'face_detection')]
+    for node in nodes:
+        wait_for(lambda: node.poll() is not None or 'ready:' in log_text(node), 60,
+                 what='both vision nodes to be ready')
+    feed = CameraFeed(ros.node)
+
+    def in_regions():
+        return int(health[-1]['frames_searched_in_regions']) if health else 0
+
+    def published():
+        return int(health[-1]['published']) if health else 0
+    try:
+        wait_for(lambda: in_regions() >= 3, 60, what='frames searched in regions')
+        described = _ros2_param('describe', '/face_detection', 'faceSearchArea')
+        assert 'One of: persons, frame.' in described and 'Read only' not in described
+        refused = _ros2_param('set', '/face_detection', 'faceSearchArea', 'people')
+        assert "'faceSearchArea' = 'people' is not one of 'persons', 'frame'" in refused
+        assert 'successful' in _ros2_param('set', '/face_detection', 'faceSearchArea', 'frame')
+        # from the second diagnostics after the change (1 s apart) on, no frame in regions
+        reports = len(health)
+        wait_for(lambda: len(health) >= reports + 2, 30, what='diagnostics after the change')
+        switched_at, counted_at = published(), in_regions()
+        wait_for(lambda: published() >= switched_at + 10, 60, what='frames after the change')
+        assert in_regions() == counted_at, 'regions still read with faceSearchArea frame'
+        assert 'String value is: frame' in _ros2_param('get', '/face_detection',
+                                                       'faceSearchArea')
+    finally:
+        feed.close()
+    for node in nodes:
+        assert node.poll() is None, log_text(node)
+        os.killpg(node.pid, signal.SIGINT)
+        assert node.wait(timeout=20) == 0, log_text(node)
