@@ -31,12 +31,12 @@ import numpy as np
 from dec_bags import real_people
 from dec_common.core.models import resolve_model
 from face_detection.core.face_association import associate
-from face_detection.core.face_boxes import iou_matrix
+from face_detection.core.face_boxes import areas, iou_matrix
 from face_detection.core.face_detector import load_face_detector
 from face_detection.core.face_pipeline import FacePipeline
 from face_detection.core.head_pose_estimator import load_head_pose_estimator
 from face_detection.face_detection_parameters import PARAMETERS as FACE_PARAMETERS
-from person_detection.core.detectors import load_detector
+from person_detection.core.detectors import class_ids_for, load_detector
 from person_detection.core.tracking import PersonTracker
 from person_detection.person_detection_parameters import PARAMETERS as PERSON_PARAMETERS
 
@@ -55,8 +55,10 @@ class Measure:
                                      'tied_persons', 'frame_faces_found_by_persons',
                                      'tied_frame_faces_found_by_persons'), 0)
         self.pixels_read, self.times = [], {'frame': [], 'persons': []}
+        self.new_sequence()
 
     def new_sequence(self):
+        """Fresh pipelines (no faces of a frame before), for the next photo or video."""
         self._pipelines = {area: FacePipeline(*self._models, FACE['sixdrepnetHeadposeAngle'])
                            for area in ('frame', 'persons')}
 
@@ -81,8 +83,8 @@ class Measure:
         self.counts['tied_frame_faces_found_by_persons'] += int(
             sum(a and t for a, t in zip(also, tied['frame'])))
         read = regions.regions
-        self.pixels_read.append(1.0 if read is None else float(
-            sum((r[2] - r[0]) * (r[3] - r[1]) for r in read) / (bgr.shape[0] * bgr.shape[1])))
+        self.pixels_read.append(
+            1.0 if read is None else float(areas(read).sum()) / (bgr.shape[0] * bgr.shape[1]))
 
     def result(self):
         return dict(self.counts, pixels_read=round(statistics.mean(self.pixels_read), 3),
@@ -96,7 +98,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     person_detector = load_detector(
         resolve_model('person_detection', PERSON['modelFile'], 'modelFile', ''), threads=1)
-    person_class = np.array([person_detector.class_names.index('person')])
+    targets = class_ids_for(person_detector.class_names, PERSON['targetClasses'])
     detector = load_face_detector(
         resolve_model('face_detection', FACE['faceDetectorModel'], 'faceDetectorModel', ''),
         FACE['sixdrepnetConfidence'])
@@ -109,7 +111,7 @@ def main(argv=None):
                              PERSON['trackConfirmationFrames'])
 
     def published(track, bgr):
-        found = person_detector.detect(bgr, PERSON['confidenceThreshold'], person_class,
+        found = person_detector.detect(bgr, PERSON['confidenceThreshold'], targets,
                                        PERSON['nmsThreshold'])
         return track.update(found).xyxy
 
@@ -122,7 +124,6 @@ def main(argv=None):
             photos.frame(frame, published(track, frame), count=index == STILL_FRAMES - 1)
     result['photos'] = photos.result()
     video = Measure(detector, head_pose)
-    video.new_sequence()
     track = tracker()
     for index, frame in enumerate(real_people.video_frames()):
         persons = published(track, frame)
