@@ -68,6 +68,9 @@ def test_no_person_and_no_face_means_nothing_to_read():
 def test_a_person_filling_the_frame_is_searched_in_the_whole_frame():
     assert search_regions(np.array([[20, 0, 620, 480]]), NO_FACES, SIZE) is None
     assert FULL_FRAME_SHARE < 1
+    # a large person whose region stays below that share is still read as a region
+    (region,) = search_regions(np.array([[200, 0, 440, 480]]), NO_FACES, SIZE)
+    assert 0.3 * 640 * 480 < area([region]) <= FULL_FRAME_SHARE * 640 * 480
 
 
 @pytest.fixture(scope='module')
