@@ -2,6 +2,7 @@
 
 Wiring only; the work is in detectors, tracking, localization and debug_view. Frames are
 processed on the camera input's worker thread (newest pair only), so receiving never waits.
+The detector runs on one frame in detectionInterval; the tracker predicts the others.
 """
 
 import time
@@ -71,8 +72,9 @@ class PersonDetectionNode(Node):
             self._create_debug_publishers()
         self._latencies = deque(maxlen=300)   # receipt -> publish, seconds
         self._processing = deque(maxlen=300)  # decoding -> publish, seconds
-        self._inference = deque(maxlen=300)   # session.run alone, seconds
+        self._inference = deque(maxlen=300)   # session.run alone, seconds (detected frames)
         self._published = 0
+        self._detected = 0                    # frames the detector ran on
         self._diagnostics = DiagnosticsPublisher(self, self._health,
                                                  hardware_id=f'{model_path.name} on {provider}')
         camera = camera_topics(self.config.camera, self.config.useCompressed)
@@ -98,17 +100,21 @@ class PersonDetectionNode(Node):
                                   self.create_publisher(Image, topics.DEPTH_DEBUG, 1))
 
     def _process(self, frame: RgbdFrame) -> None:
-        detections = self._detector.detect(frame.color, self.config.confidenceThreshold,
-                                           self._class_filter, self.config.nmsThreshold)
-        tracked = self._tracker.update(detections)
         height, width = frame.color.shape[:2]
+        if self._published % self.config.detectionInterval == 0:
+            detections = self._detector.detect(frame.color, self.config.confidenceThreshold,
+                                               self._class_filter, self.config.nmsThreshold)
+            tracked = self._tracker.update(detections)
+            self._inference.append(self._detector.last_inference_s)
+            self._detected += 1
+        else:
+            tracked = self._tracker.predict((width, height))
         objects = locate(tracked, self._detector.class_names, frame.depth, (width, height),
                          frame.intrinsics)
         self._publisher.publish(_message(frame, objects))
         published = time.monotonic()
         self._latencies.append(published - frame.received)
         self._processing.append(published - frame.started)
-        self._inference.append(self._detector.last_inference_s)
         self._published += 1
         if self.config.verboseMode:
             self._publish_debug(frame, objects)
@@ -130,7 +136,7 @@ class PersonDetectionNode(Node):
         processing_p50, _ = percentiles(self._processing)
         inference_p50, _ = percentiles(self._inference)
         values = dict(self._input.counts, published=self._published,
-                      dropped=self._input.dropped, latency_p50_s=p50, latency_p95_s=p95,
+                      detected=self._detected, dropped=self._input.dropped, latency_p50_s=p50, latency_p95_s=p95,
                       processing_p50_s=processing_p50, inference_p50_s=inference_p50)
         if p50 > SLOW_FRAME_S:
             return WARN, f'slow: median frame latency {p50 * 1000:.0f} ms', values

@@ -53,6 +53,14 @@ PARAMETERS = (
                   'path. person_detection_nanodet_m_384x512.onnx (embedded default, COCO-80, '
                   'the camera\'s 4:3), person_detection_nanodet_m.onnx (the same at 416x416) '
                   'or the deliverable person_detection_yolov11m.onnx (Ultralytics YOLO layout).'),
+    ParameterSpec('detectionInterval', 2,
+                  'Run the detector on one camera frame in N. On the frames between, the '
+                  'tracks move on their predicted course (the tracker\'s Kalman filter) and '
+                  'are published at their predicted boxes with their last confidence; a new '
+                  'person gets an id up to N - 1 frames later. 2 halves the detector\'s cost, '
+                  'so that both vision nodes keep up with 15 fps on 2 cores; 1: every frame '
+                  '(a GPU, or cores to spare).',
+                  minimum=1, maximum=10, live=True),
     ParameterSpec('nmsThreshold', 0.45,
                   'IoU above which non-maximum suppression merges two boxes of one class.',
                   minimum=0.05, maximum=1.0, live=True),

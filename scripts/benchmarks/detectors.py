@@ -2,6 +2,7 @@
 
     scripts/bench detectors [--candidates A,B ...] [--threads 2] [--video-frames N]
                             [--track-threshold T] [--confirmation-frames N]
+                            [--detection-interval N]
 
 Real data only (scripts/dec_bags/real_people.py): photos that packages ship, with
 hand-checked person boxes, and the video_dev video of six people walking one at a time, each
@@ -17,7 +18,10 @@ fitted into 640x480 as the camera would give it. Per candidate:
     node would publish a person (detections from confidenceThreshold through the project's
     PersonTracker with the node's default parameters), `video_ids` the track ids it gives
     the six people, `video_frames_empty_published`: frames with nobody in view that get a
-    person;
+    person; all three with the detector on one frame in `--detection-interval` (the node's
+    detectionInterval, the tracker predicting between) and, as the baseline, on every frame
+    (`every_frame`); `predicted_iou_p50` / `p10`: on the frames between, each predicted box's
+    IoU with the best detection (from trackThreshold) the detector gives on that frame;
   - `latency_p50_ms` / `p90`: detect() per 640x480 frame (pre-processing, inference, decoding,
     NMS) on the video frames, the candidates taking turns frame by frame so that a shared
     machine's load falls on all alike.
@@ -126,6 +130,9 @@ def main(argv=None):
     parser.add_argument('--confirmation-frames', type=int,
                         default=DEFAULTS['trackConfirmationFrames'],
                         help='the tracker\'s trackConfirmationFrames (default: the node\'s)')
+    parser.add_argument('--detection-interval', type=int,
+                        default=DEFAULTS['detectionInterval'],
+                        help='the node\'s detectionInterval on the video (default: the node\'s)')
     args = parser.parse_args(argv)
     new_track_score = args.track_threshold
 
@@ -160,23 +167,42 @@ def main(argv=None):
             photo_tracked[name][photo] = real_people.people_found(
                 truth, tracked.xyxy, tracked.confidence)
 
-    trackers = {n: tracker() for n in detectors}
-    published = {n: [] for n in detectors}       # per frame: the track ids published
+    trackers = {n: (tracker(), tracker()) for n in detectors}   # at the interval, every frame
+    published = {n: ([], []) for n in detectors}   # per frame: the track ids published
+    predicted_iou = {n: [] for n in detectors}
     latencies = {n: [] for n in detectors}
-    for frame in real_people.video_frames(count=args.video_frames):
+    for index, frame in enumerate(real_people.video_frames(count=args.video_frames)):
+        size = (frame.shape[1], frame.shape[0])
         for name, detector in detectors.items():
             started = time.perf_counter()
             found = detector.detect(frame, DEFAULTS['confidenceThreshold'], filters[name],
                                     NMS_IOU)
             latencies[name].append((time.perf_counter() - started) * 1000)
-            published[name].append(trackers[name].update(found).tracker_id.tolist())
+            at_interval, every_frame = trackers[name]
+            if index % args.detection_interval == 0:
+                tracked = at_interval.update(found)
+            else:
+                tracked = at_interval.predict(size)
+                confident = found.xyxy[found.confidence >= args.track_threshold]
+                if len(tracked) and len(confident):
+                    predicted_iou[name].extend(
+                        real_people.box_iou(tracked.xyxy, confident).max(axis=1).tolist())
+            published[name][0].append(tracked.tracker_id.tolist())
+            published[name][1].append(every_frame.update(found).tracker_id.tolist())
 
-    frames = len(next(iter(published.values()), []))
+    frames = len(next(iter(published.values()), ([], []))[0])
     well = real_people.well_in_view(0, frames - 1)
     in_view = {i for start, end in real_people.PEOPLE_IN_VIEW for i in range(start, end + 1)}
+
+    def video_measures(ids):
+        return {'video_well_in_view': round(sum(1 for i, _p in well if ids[i]) / len(well), 3)
+                if well else None,
+                'video_ids': len({t for frame_ids in ids for t in frame_ids}),
+                'video_frames_empty_published': sum(1 for i in range(frames)
+                                                    if i not in in_view and ids[i])}
     summary = {}
     for name in detectors:
-        ids = published[name]
+        ious = predicted_iou[name]
         results = photo_results[name]
         group = [results[p][f'{new_track_score:g}'] for p in real_people.GROUP_PHOTOS
                  if p in results]
@@ -199,18 +225,18 @@ def main(argv=None):
             'group_recall_tracked': (round(sum(f for f, _ in group_tracked) / present, 3)
                                      if present else None),
             'video_frames': frames,
-            'video_well_in_view': round(sum(1 for i, _p in well if ids[i]) / len(well), 3)
-            if well else None,
-            'video_ids': len({t for frame_ids in ids for t in frame_ids}),
-            'video_frames_empty_published': sum(1 for i in range(frames)
-                                                if i not in in_view and ids[i]),
+            'detection_interval': args.detection_interval,
+            **video_measures(published[name][0]),
+            'every_frame': video_measures(published[name][1]),
+            'predicted_iou_p50': round(statistics.median(ious), 3) if ious else None,
+            'predicted_iou_p10': round(float(np.percentile(ious, 10)), 3) if ious else None,
             'latency_p50_ms': round(statistics.median(latencies[name]), 1),
             'latency_p90_ms': round(float(np.percentile(latencies[name], 90)), 1),
         }
         summary[name] = {k: row[k] for k in ('group_recall', 'group_recall_tracked',
                                               'video_well_in_view', 'video_ids',
-                                              'video_frames_empty_published',
-                                              'latency_p50_ms')}
+                                              'video_frames_empty_published', 'every_frame',
+                                              'predicted_iou_p50', 'latency_p50_ms')}
         print(json.dumps(row), flush=True)
     print(json.dumps({'benchmark': 'detectors', 'summary': summary,
                       'new_track_score': new_track_score, 'missing': missing,

@@ -19,19 +19,35 @@ from test_replay import read_bag, replay
 from person_detection import topics as person_topics
 
 NODE = '--nodes', 'person_detection'
-CONFIRMATION_FRAMES = next(spec.default for spec in PARAMETERS
-                           if spec.name == 'trackConfirmationFrames')
+DEFAULTS = {spec.name: spec.default for spec in PARAMETERS}
+CONFIRMATION_FRAMES = DEFAULTS['trackConfirmationFrames']
+
+
+def _people_walk_through_the_node(folder, detection_interval=None):
+    """people_walk (two walkers crossing, one briefly hidden, one standing) through the node
+    with its defaults, or another detectionInterval."""
+    bag = write_bag(SCENARIOS['people_walk'](), folder)
+    params = ()
+    if detection_interval is not None:
+        (folder / 'interval.yaml').write_text(
+            'person_detection:\n  ros__parameters:\n'
+            f'    detectionInterval: {detection_interval}\n')
+        params = ('--params-file', folder / 'interval.yaml')
+    result = replay('--bag', bag, '--out', folder / 'out', *NODE, '--lockstep', *params,
+                    timeout=300)
+    assert result.returncode == 0, result.stdout + result.stderr
+    truth = json.loads((folder / 'people_walk.truth.json').read_text())
+    return read_bag(folder / 'out')[person_topics.DATA], truth
 
 
 @pytest.fixture(scope='module')
 def people_walk(tmp_path_factory):
-    """people_walk (two walkers crossing, one briefly hidden, one standing) through the node."""
-    folder = tmp_path_factory.mktemp('people_walk')
-    bag = write_bag(SCENARIOS['people_walk'](), folder)
-    result = replay('--bag', bag, '--out', folder / 'out', *NODE, '--lockstep', timeout=300)
-    assert result.returncode == 0, result.stdout + result.stderr
-    truth = json.loads((folder / 'people_walk.truth.json').read_text())
-    return read_bag(folder / 'out')[person_topics.DATA], truth
+    return _people_walk_through_the_node(tmp_path_factory.mktemp('people_walk'))
+
+
+@pytest.fixture(scope='module')
+def people_walk_every_frame(tmp_path_factory):
+    return _people_walk_through_the_node(tmp_path_factory.mktemp('every_frame'), 1)
 
 
 def _stamp(msg):
@@ -58,17 +74,64 @@ def test_every_frame_is_answered_with_its_own_header(people_walk):
     assert all(set(m.class_names) <= {'person'} for m in detections)
 
 
-def test_track_ids_persist_through_walking_and_occlusion(people_walk):
-    detections, truth = people_walk
+def _track_ids(detections, truth):
+    """{truth id: the track ids published for him where he is mostly in view}"""
     ids = {}
     for msg, frame in zip(detections, truth['video']['frames']):
         visible = [p for p in frame['people'] if p['occluded_fraction'] < 0.3]
         for person_id, index in _match(msg, visible).items():
             ids.setdefault(person_id, set()).add(msg.person_label_id[index])
+    return ids
+
+
+def test_track_ids_persist_through_walking_and_occlusion(people_walk_every_frame):
+    """With the detector on every frame (detectionInterval 1)."""
+    ids = _track_ids(*people_walk_every_frame)
     assert set(ids) == {'walker_near', 'walker_far', 'standing'}
     # one id each for the whole sequence: the far walker's survives being hidden
     assert all(len(track_ids) == 1 for track_ids in ids.values()), ids
     assert len(set.union(*ids.values())) == 3
+
+
+def test_track_ids_with_the_detector_on_every_other_frame(people_walk):
+    """The default detectionInterval 2: the near walker and the standing person keep their
+    ids. The far walker, hidden for 7 frames, comes back with a second: his last confident
+    detection before he is hidden falls on a skipped frame, the filter's speed for him is
+    too low, and its prediction misses him when he reappears (README, Numbers now)."""
+    ids = _track_ids(*people_walk)
+    assert set(ids) == {'walker_near', 'walker_far', 'standing'}
+    assert len(ids['walker_near']) == len(ids['standing']) == 1
+    assert len(ids['walker_far']) <= 2
+    assert len(set.union(*ids.values())) == 2 + len(ids['walker_far'])
+
+
+def _nearest(point, centroids):
+    return min(math.dist((point.x, point.y), (c.x, c.y)) for c in centroids)
+
+
+def test_frames_the_detector_skips_are_answered_near_where_it_would_find_the_people(
+        people_walk, people_walk_every_frame):
+    """The default detectionInterval (2) against 1, the same bag: on the frames the detector
+    runs on, the same boxes; on the frames between, each person is given close to the box the
+    detector gives there, much closer than his box of the frame before (the walkers move
+    about 10 px a frame)."""
+    interval = DEFAULTS['detectionInterval']
+    assert interval == 2
+    (skipping, truth), (every, _truth) = people_walk, people_walk_every_frame
+    assert len(every) == len(skipping) == len(truth['video']['frames'])
+    predicted, held = [], []
+    for index, (skipped, detected) in enumerate(zip(skipping, every)):
+        offsets = [_nearest(c, detected.centroids) for c in skipped.centroids]
+        if index % interval == 0:
+            assert all(offset < 0.01 for offset in offsets), (index, offsets)
+            before = dict(zip(skipped.person_label_id, skipped.centroids))
+            continue
+        predicted.extend(offsets)
+        held.extend(_nearest(before[label], detected.centroids)
+                    for label in skipped.person_label_id if label in before)
+    assert len(predicted) > 40     # 22 skipped frames, two or three people each
+    assert np.median(predicted) < 3.5 and np.percentile(predicted, 90) < 13, predicted
+    assert np.median(predicted) < np.median(held) / 2, (predicted, held)
 
 
 def test_depth_and_positions_match_the_ground_truth(people_walk):

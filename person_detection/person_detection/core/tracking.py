@@ -18,6 +18,11 @@ Every detection that reaches the tracker (from confidenceThreshold up) is used:
 Confirmed tracks left unmatched are lost: kept, moving on their predicted course, for
 track_buffer x frame_rate / 30 frames (BYTETrack's convention: the buffer is counted at 30 fps).
 A detection is published with its track's id only in the frames it was matched in.
+
+On a camera frame the detector skips (`predict`), every track moves on its course by one frame
+and the tracks matched at the last detected frame are given at their predicted boxes. Frames
+are camera frames throughout (the motion model, the lost-track buffer); the rules above that
+speak of the previous frame or consecutive frames mean frames the detector ran on.
 """
 
 from dataclasses import dataclass
@@ -95,6 +100,7 @@ class _Track:
     class_id: int
     confident_size: np.ndarray      # width, height at the last match from track_threshold up
     last_matched: int               # frame number
+    confidence: float               # of the last matched detection
     hits: int = 1                   # consecutive matched frames while tentative
     track_id: Optional[int] = None  # given at confirmation
 
@@ -156,7 +162,8 @@ class PersonTracker:
         self._max_lost_frames = max(1, int(frame_rate / 30.0 * track_buffer))
         self._confirmation_frames = confirmation_frames
         self._tracks: List[_Track] = []
-        self._frame = 0
+        self._frame = 0                 # camera frames, detected or predicted
+        self._last_detected = 0         # the last frame the detector ran on
         self._next_id = 1
 
     def update(self, detections: sv.Detections) -> sv.Detections:
@@ -167,8 +174,7 @@ class PersonTracker:
                    else np.zeros(len(boxes), int))
         usable = np.all(np.isfinite(boxes), axis=1) & (boxes[:, 2] > boxes[:, 0]) & \
             (boxes[:, 3] > boxes[:, 1]) & np.isfinite(scores)
-        for track in self._tracks:
-            track.kalman.predict(hold_height=track.last_matched < self._frame - 1)
+        self._move_tracks()
         confident = [i for i in np.flatnonzero(usable) if scores[i] >= self._track_threshold]
         stronger_candidates = list(confident)
         weak = [i for i in np.flatnonzero(usable) if scores[i] < self._track_threshold]
@@ -177,7 +183,7 @@ class PersonTracker:
         confirmed = [t for t in self._tracks if t.confirmed]
         left_confirmed, confident = self._match(confirmed, confident, boxes, scores, classes,
                                                 matched_ids, weak_stage=False)
-        recent = [t for t in left_confirmed if t.last_matched == self._frame - 1]
+        recent = [t for t in left_confirmed if t.last_matched == self._last_detected]
         self._match(recent, weak, boxes, scores, classes, matched_ids, weak_stage=True)
 
         tentative = [t for t in self._tracks if not t.confirmed]
@@ -187,14 +193,42 @@ class PersonTracker:
             if _inside_a_stronger_box(index, boxes, scores, classes, stronger_candidates):
                 continue
             self._tracks.append(_Track(_BoxKalman(_xyah(boxes[index])), int(classes[index]),
-                                       _size(boxes[index]), self._frame))
+                                       _size(boxes[index]), self._frame,
+                                       float(scores[index])))
             self._confirm(self._tracks[-1], index, matched_ids)
         ended = {id(t) for t in left_tentative}
-        self._tracks = [t for t in self._tracks if id(t) not in ended and
-                        self._frame - t.last_matched <= self._max_lost_frames]
+        self._tracks = [t for t in self._tracks if id(t) not in ended]
+        self._drop_expired()
+        self._last_detected = self._frame
         tracked = detections[matched_ids >= 0]
         tracked.tracker_id = matched_ids[matched_ids >= 0]
         return tracked
+
+    def predict(self, frame_size: Tuple[int, int]) -> sv.Detections:
+        """A frame the detector skipped: the tracks matched at the last detected frame, at
+        their predicted boxes clipped to the (width, height) frame, with that match's
+        confidence. Boxes that leave the frame are not given."""
+        self._frame += 1
+        self._move_tracks()
+        self._drop_expired()
+        shown = [t for t in self._tracks if t.confirmed and t.last_matched == self._last_detected]
+        xyxy = np.clip(np.array([t.kalman.xyxy for t in shown]).reshape(-1, 4), 0,
+                       [*frame_size, *frame_size])
+        inside = (xyxy[:, 2] > xyxy[:, 0]) & (xyxy[:, 3] > xyxy[:, 1])
+        shown = [t for t, keep in zip(shown, inside) if keep]
+        return sv.Detections(xyxy=xyxy[inside].astype(np.float32),
+                             confidence=np.array([t.confidence for t in shown], np.float32),
+                             class_id=np.array([t.class_id for t in shown], int),
+                             tracker_id=np.array([t.track_id for t in shown], int))
+
+    def _drop_expired(self) -> None:
+        self._tracks = [t for t in self._tracks
+                        if self._frame - t.last_matched <= self._max_lost_frames]
+
+    def _move_tracks(self) -> None:
+        """Every track one frame on along its course; a lost one keeps its size (BYTETrack)."""
+        for track in self._tracks:
+            track.kalman.predict(hold_height=track.last_matched < self._last_detected)
 
     def _match(self, tracks, candidates, boxes, scores, classes, matched_ids, weak_stage):
         """Matches `tracks` with the detections `candidates` (indices), updates the matched
@@ -215,6 +249,7 @@ class PersonTracker:
         for row, column in pairs:
             track, index = tracks[row], candidates[column]
             track.kalman.update(_xyah(boxes[index]))
+            track.confidence = float(scores[index])
             if not weak_stage:
                 track.confident_size = _size(boxes[index])
             if track.confirmed:
