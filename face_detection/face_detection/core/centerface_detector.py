@@ -47,10 +47,11 @@ class CenterFaceDetector:
                 and all(dims_match(shape, [None, channels, None, None])
                         for shape, channels in zip(outputs.values(), _OUTPUT_CHANNELS)))
 
-    def input_tensor(self, bgr: np.ndarray):
-        """The network input for `bgr` and the scale from image to input pixels."""
+    def input_tensor(self, bgr: np.ndarray, max_scale: float = 1.0):
+        """The network input for `bgr` and the scale from image to input pixels (at most
+        `max_scale`)."""
         height, width = bgr.shape[:2]
-        scale = min(1.0, self.max_input_side / max(height, width))
+        scale = min(max_scale, self.max_input_side / max(height, width))
         input_h = _round_up(round(height * scale), _SIZE_MULTIPLE)
         input_w = _round_up(round(width * scale), _SIZE_MULTIPLE)
         rgb = cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
@@ -61,8 +62,10 @@ class CenterFaceDetector:
             canvas[:height, :width] = rgb
         return canvas.transpose(2, 0, 1)[np.newaxis].astype(np.float32), scale
 
-    def detect(self, bgr: np.ndarray) -> FaceBoxes:
-        tensor, scale = self.input_tensor(bgr)
+    def detect(self, bgr: np.ndarray, max_scale: float = 1.0) -> FaceBoxes:
+        """The faces in `bgr`, read scaled by at most `max_scale` (below 1: fewer pixels,
+        for faces known to be large)."""
+        tensor, scale = self.input_tensor(bgr, max_scale)
         heatmap, log_size, offset, landmarks = self.session.run(
             self._output_names, {self._input_name: tensor})
         boxes = decode(heatmap[0], log_size[0], offset[0], landmarks[0],

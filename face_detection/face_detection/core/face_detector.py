@@ -21,7 +21,8 @@ class FaceDetector(Protocol):
     """What the node needs of a face detector."""
 
     model_path: Path
-    # whether a smaller image costs less (so searching regions beats the whole frame)
+    # whether a smaller image costs less (so searching regions beats the whole frame); such
+    # a detector also takes detect(bgr, max_scale) to read an image scaled down
     cost_follows_pixels: bool
 
     def detect(self, bgr: np.ndarray) -> FaceBoxes:

@@ -3,7 +3,7 @@ person each face belongs to, depth and 3-D position. No ROS here; the node wires
 
 Two stages: `find` (the models: faces and head poses), then `identify` (persons, ids,
 depth, positions). `find` reads the whole frame, or only the regions where the person boxes
-are (search_regions), which costs a fraction of the frame's pass."""
+and last frame's faces are (search_regions), which costs a fraction of the frame's pass."""
 
 from dataclasses import dataclass
 from typing import List, Optional, Sequence, Tuple
@@ -18,7 +18,7 @@ from face_detection.core.face_ids import OwnFaceIds
 from face_detection.core.head_pose import HeadPose, is_mutual_gaze
 from face_detection.core.head_pose_estimator import HeadPoseEstimator
 from face_detection.core.person_tracks import PersonBoxes
-from face_detection.core.search_regions import search_regions
+from face_detection.core.search_regions import FACE_SIDE_PX, search_regions
 
 # Below this box side (pixels) a face is too small for its head pose to mean anything
 # (a face of 16 px is 5 m or more from the camera): its pose is unknown, never mutual gaze.
@@ -37,6 +37,7 @@ class FoundFaces:
     poses: List[HeadPose]
     color_size: Tuple[int, int]             # width, height
     regions: Optional[np.ndarray] = None    # [M, 4] the regions read; None: the whole frame
+    scales: Optional[np.ndarray] = None     # [M] the scale each region was read at
 
 
 @dataclass(frozen=True)
@@ -62,8 +63,11 @@ def box_centre(xyxy: Sequence[float]) -> Tuple[float, float]:
 class FacePipeline:
 
     def __init__(self, detector: FaceDetector, head_pose: HeadPoseEstimator,
-                 gaze_angle_deg: float):
+                 gaze_angle_deg: float, region_face_side_px: Optional[float] = FACE_SIDE_PX):
+        """`region_face_side_px`: regions whose faces are known are scaled down to give their
+        smallest face this side (search_regions.region_scales); None reads them full size."""
         self.detector = detector
+        self.region_face_side_px = region_face_side_px
         self.head_pose = head_pose
         self.gaze_angle_deg = gaze_angle_deg
         self._own_ids = OwnFaceIds()
@@ -97,19 +101,22 @@ class FacePipeline:
 
     def find(self, bgr: np.ndarray, person_xyxy: Optional[np.ndarray] = None) -> FoundFaces:
         """The faces on the whole frame, or, given the frame's person boxes ([N, 4], maybe
-        none), in the regions over them and around the faces found the frame before (with a
-        detector whose cost follows the pixels it reads; others read the whole frame)."""
+        none), in search_regions: over the persons and around the faces found the frame
+        before, scaled down where the faces are known to be large (with a detector whose
+        cost follows the pixels it reads; others read the whole frame)."""
         size = (bgr.shape[1], bgr.shape[0])
-        regions = (None if person_xyxy is None or not self.detector.cost_follows_pixels
-                   else search_regions(person_xyxy, self._previous_faces, size))
-        faces = self.detector.detect(bgr) if regions is None else self._detect_in(bgr, regions)
+        searched = (None if person_xyxy is None or not self.detector.cost_follows_pixels
+                    else search_regions(person_xyxy, self._previous_faces, size,
+                                        self.region_face_side_px))
+        regions, scales = (None, None) if searched is None else searched
+        faces = self.detector.detect(bgr) if searched is None else self._detect_in(bgr, *searched)
         self._previous_faces = faces.xyxy
-        return FoundFaces(faces, self.head_poses(bgr, faces), size, regions)
+        return FoundFaces(faces, self.head_poses(bgr, faces), size, regions, scales)
 
-    def _detect_in(self, bgr: np.ndarray, regions: np.ndarray) -> FaceBoxes:
+    def _detect_in(self, bgr: np.ndarray, regions: np.ndarray, scales: np.ndarray) -> FaceBoxes:
         found = []
-        for x1, y1, x2, y2 in regions:
-            faces = self.detector.detect(bgr[y1:y2, x1:x2])
+        for (x1, y1, x2, y2), scale in zip(regions, scales):
+            faces = self.detector.detect(bgr[y1:y2, x1:x2], scale)
             if len(faces) == 0:
                 continue
             offset = np.array([x1, y1], np.float32)

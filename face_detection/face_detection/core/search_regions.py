@@ -5,10 +5,17 @@ crops instead of the whole frame (its cost grows with the pixels it reads).
 A face is tied to a person only when its centre is in the top TOP_SHARE of the person's box
 (face_association), so regions over that part, with a margin for the rest of the face, lose
 no face that could be tied to a person. Around last frame's faces keeps a face whose person
-was missed on this frame.
+was missed on this frame. (Searching a person whose face was found only around that face
+read 16.2 % of the real video's pixels against 16.6 % and lost 9 of its 49 faces: CenterFace
+scores a face lower without the body around it; docs/benchmarks.md.)
+
+A region whose every person had a face on the frame before is read scaled down so that the
+smallest of those faces is FACE_SIDE_PX on a side (`region_scales`): a face near the camera
+costs no more than a far one. A region with a person whose face was not found, or a new
+person, is read at full size, so that a small or new face is not lost to the scaling.
 """
 
-from typing import Optional, Tuple
+from typing import List, Optional, Tuple
 
 import numpy as np
 
@@ -30,6 +37,9 @@ SIZE_MULTIPLE = 32
 # regions covering more than this share of the frame: one pass over the frame is as cheap
 # (the detector's time follows the pixels read, plus a little per region)
 FULL_FRAME_SHARE = 0.75
+# a region whose persons all had a face on the frame before is scaled down so that the
+# smallest of them is this many pixels on a side (CenterFace finds faces from about 10 px)
+FACE_SIDE_PX = 32
 
 
 def person_regions(person_xyxy: np.ndarray) -> np.ndarray:
@@ -50,24 +60,64 @@ def face_regions(face_xyxy: np.ndarray) -> np.ndarray:
 
 
 def search_regions(person_xyxy: np.ndarray, previous_faces_xyxy: np.ndarray,
-                   image_size: Tuple[int, int]) -> Optional[np.ndarray]:
-    """int [M, 4] x1, y1, x2, y2 regions of the image (width, height), or None when reading
-    the whole frame is as cheap. Regions may overlap where joining them would read more."""
+                   image_size: Tuple[int, int], face_side_px: Optional[float] = FACE_SIDE_PX
+                   ) -> Optional[Tuple[np.ndarray, np.ndarray]]:
+    """int [M, 4] x1, y1, x2, y2 regions of the image (width, height) and [M] the scale to
+    read each at (region_scales; all 1 with `face_side_px` None), or None when reading the
+    whole frame is as cheap. Regions may overlap where joining them would read more."""
     width, height = image_size
     context = np.array([-1, -1, 1, 1]) * CONTEXT_PX
+    faces = np.asarray(previous_faces_xyxy, np.float64).reshape(-1, 4)
     regions = [_fitted(region + context, width, height)
                for region in person_regions(person_xyxy)]
     regions = [region for region in regions if region is not None]
     # a face of the frame before that a person's region holds is searched for there already
-    unsearched = [face for face in np.asarray(previous_faces_xyxy).reshape(-1, 4)
-                  if not any(_holds(region, face) for region in regions)]
+    unsearched = [face for face in faces if not any(_holds(region, face) for region in regions)]
     regions += [_fitted(region + context, width, height)
                 for region in face_regions(np.array(unsearched).reshape(-1, 4))]
-    regions = _merged([region for region in regions if region is not None], width, height)
-    covered = sum(_area(region) for region in regions)
-    if covered > FULL_FRAME_SHARE * width * height:
+    regions = np.array(_merged([region for region in regions if region is not None], width,
+                               height), np.int64).reshape(-1, 4)
+    scales = (np.ones(len(regions)) if face_side_px is None else
+              region_scales(regions, person_xyxy, previous_faces_xyxy, face_side_px))
+    # the detector's cost follows the pixels it reads, scaled or not
+    read = sum(_area(region) * scale ** 2 for region, scale in zip(regions, scales))
+    if read > FULL_FRAME_SHARE * width * height:
         return None
-    return np.array(regions, np.int64).reshape(-1, 4)
+    return regions, scales
+
+
+def region_scales(regions: np.ndarray, person_xyxy: np.ndarray,
+                  previous_faces_xyxy: np.ndarray,
+                  face_side_px: float = FACE_SIDE_PX) -> np.ndarray:
+    """[M] the scale (at most 1) each of `regions` can be read at: `face_side_px` over the
+    smallest face of the frame before in it, when every person whose region it holds had a
+    face there; 1 otherwise."""
+    faces = np.asarray(previous_faces_xyxy, np.float64).reshape(-1, 4)
+    face_centres = _centres(faces)
+    face_sides = np.minimum(faces[:, 2] - faces[:, 0], faces[:, 3] - faces[:, 1])
+    unseen_heads = _centres(person_regions(person_xyxy)[~_seen(person_xyxy, faces)])
+    scales: List[float] = []
+    for region in np.asarray(regions).reshape(-1, 4):
+        smallest = min((side for side, centre in zip(face_sides, face_centres)
+                        if _contains(region, centre)), default=0.0)
+        unseen = any(_contains(region, centre) for centre in unseen_heads)
+        scales.append(1.0 if unseen or smallest <= 0 else min(1.0, face_side_px / smallest))
+    return np.array(scales, np.float64)
+
+
+def _seen(person_xyxy: np.ndarray, faces_xyxy: np.ndarray) -> np.ndarray:
+    """[N] whether a face of the frame before lies in each person's region."""
+    return np.array([any(_contains(head, centre) for centre in _centres(faces_xyxy))
+                     for head in person_regions(person_xyxy)], bool)
+
+
+def _centres(boxes: np.ndarray) -> np.ndarray:
+    boxes = np.asarray(boxes, np.float64).reshape(-1, 4)
+    return (boxes[:, :2] + boxes[:, 2:]) / 2
+
+
+def _contains(region, point) -> bool:
+    return region[0] <= point[0] < region[2] and region[1] <= point[1] < region[3]
 
 
 def _fitted(region: np.ndarray, width: int, height: int) -> Optional[Tuple[int, int, int, int]]:
