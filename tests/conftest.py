@@ -5,6 +5,7 @@ see (or disturb) another ROS graph on the machine or the network.
 """
 
 import os
+import signal
 import subprocess
 import threading
 import time
@@ -114,9 +115,12 @@ def process_runner(tmp_path):
 
     yield start
     for popen, log in started:
-        if popen.poll() is None:
-            popen.kill()
-            popen.wait(timeout=10)
+        # the whole session: `ros2 run` leaves its node behind when only it is killed
+        try:
+            os.killpg(popen.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        popen.wait(timeout=10)
         log.close()
 
 

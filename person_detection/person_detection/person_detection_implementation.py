@@ -23,7 +23,7 @@ from dec_common.parameters import declare_parameters, watch_live_parameters
 from dec_interfaces.msg import PersonDetection
 from person_detection import topics
 from person_detection.core import debug_view
-from person_detection.core.detectors import class_ids_for, load_detector
+from person_detection.core.detectors import class_ids_for, kept_by, load_detector
 from person_detection.core.localization import locate
 from person_detection.core.tracking import PersonTracker
 from person_detection.person_detection_parameters import PARAMETERS
@@ -108,7 +108,10 @@ class PersonDetectionNode(Node):
             self._inference.append(self._detector.last_inference_s)
             self._detected += 1
         else:
-            tracked = self._tracker.predict((width, height))
+            # a live change of confidenceThreshold or targetClasses holds on the next frame,
+            # predicted or not
+            tracked = kept_by(self._tracker.predict((width, height)),
+                              self.config.confidenceThreshold, self._class_filter)
         objects = locate(tracked, self._detector.class_names, frame.depth, (width, height),
                          frame.intrinsics)
         self._publisher.publish(_message(frame, objects))

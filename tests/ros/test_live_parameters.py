@@ -91,14 +91,16 @@ def _ros2_param(*args, timeout=60.0):
 @needs_ros2_cli
 def test_ros2_param_changes_person_detection_while_it_runs(ros, process_runner):
     """`ros2 param set` as a user types it: the threshold and class list take effect on the
-    next frames, verboseMode starts the debug images, bad values and read-only parameters are
-    refused with the reason, and `describe` says which is which."""
+    next frames, those the detector skips too (at detectionInterval 10 nine in ten are the
+    tracker's predictions), verboseMode starts the debug images, bad values and read-only
+    parameters are refused with the reason, and `describe` says which is which."""
     answers, debug = [], []
     ros.node.create_subscription(PersonDetection, person_topics.DATA,
                                  lambda m: answers.append((time.monotonic(), m)), 50)
     ros.node.create_subscription(Image, person_topics.DEBUG, debug.append, 5)
     node = process_runner(['ros2', 'run', 'person_detection', 'person_detection', '--ros-args',
-                           '-p', 'camera:=bag'], name='person_detection')
+                           '-p', 'camera:=bag', '-p', 'detectionInterval:=10'],
+                          name='person_detection')
     wait_for(lambda: node.poll() is not None or 'ready:' in log_text(node), 60,
              what='person_detection to be ready')
     feed = CameraFeed(ros.node)

@@ -14,8 +14,8 @@ from dec_common.core.depth_sampling import Intrinsics
 from dec_common.core.onnx_sessions import ModelLoadError
 from face_test_media import astronaut, cameraman, grace_hopper
 from person_detection.core import tracking
-from person_detection.core.detectors import (COCO_CLASSES, class_ids_for, letterbox,
-                                        load_detector, nms_per_class)
+from person_detection.core.detectors import (COCO_CLASSES, class_ids_for, kept_by,
+                                        letterbox, load_detector, nms_per_class)
 from person_detection.core.localization import locate
 from person_detection.core.tracking import PersonTracker
 
@@ -50,6 +50,22 @@ def test_class_filter_person_versus_all(nanodet):
     assert {'person', 'tie'} <= {nanodet.class_names[c] for c in everything.class_id}
     with pytest.raises(ValueError, match="unknown class name"):
         class_ids_for(nanodet.class_names, ['persn'])
+
+
+def test_boxes_not_from_the_detector_are_kept_as_the_detector_would_keep_them(nanodet):
+    """The tracker's predicted boxes on a frame the detector skips obey the threshold and
+    classes of that frame, as the detector's own would (a live change holds at once)."""
+    image = grace_hopper()
+    everything = nanodet.detect(image, 0.3, None, 0.45)
+    people_filter = class_ids_for(nanodet.class_names, ['person'])
+    for threshold, classes in ((0.3, people_filter), (0.6, None), (0.6, people_filter)):
+        direct = nanodet.detect(image, threshold, classes, 0.45)
+        kept = kept_by(everything, threshold, classes)
+        assert sorted(kept.confidence.tolist()) == pytest.approx(
+            sorted(direct.confidence.tolist()))
+    assert len(kept_by(everything, 0.3, class_ids_for(nanodet.class_names, ['dog']))) == 0
+    assert len(kept_by(everything, 1.0, None)) == 0
+    assert len(kept_by(everything, 0.3, None)) == len(everything) > 1
 
 
 def test_letterbox_keeps_the_aspect_ratio_and_maps_boxes_back():

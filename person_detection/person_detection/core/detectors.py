@@ -104,6 +104,16 @@ def class_ids_for(names: Sequence[str], target_classes: Sequence[str]) -> Option
     return np.array([names.index(c) for c in target_classes], dtype=int)
 
 
+def kept_by(detections: sv.Detections, confidence_threshold: float,
+            class_filter: Optional[np.ndarray]) -> sv.Detections:
+    """The detections that `detect` with this threshold and class filter (None: all) would
+    keep: for boxes that did not come from it (the tracker's predictions)."""
+    keep = np.asarray(detections.confidence, np.float64) >= confidence_threshold
+    if class_filter is not None:
+        keep &= np.isin(detections.class_id, class_filter)
+    return detections[keep]
+
+
 def nms_per_class(boxes: np.ndarray, scores: np.ndarray, class_ids: np.ndarray,
                   iou_threshold: float) -> np.ndarray:
     """Indices kept by non-maximum suppression applied within each class."""
