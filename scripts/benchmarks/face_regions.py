@@ -32,11 +32,11 @@ import numpy as np
 from dec_bags import real_people
 from dec_common.core.models import resolve_model
 from face_detection.core.face_association import associate
-from face_detection.core.face_boxes import areas, iou_matrix
+from face_detection.core.face_boxes import iou_matrix
 from face_detection.core.face_detector import load_face_detector
 from face_detection.core.face_pipeline import FacePipeline
 from face_detection.core.head_pose_estimator import load_head_pose_estimator
-from face_detection.core.search_regions import FACE_SIDE_PX
+from face_detection.core.search_regions import FACE_SIDE_PX, pixels_read
 from face_detection.face_detection_parameters import PARAMETERS as FACE_PARAMETERS
 from person_detection.core.detectors import class_ids_for, load_detector
 from person_detection.core.tracking import PersonTracker
@@ -98,8 +98,7 @@ class Measure:
                 sum(a and t for a, t in zip(also, tied['frame'])))
             self.pixels_read[area].append(
                 1.0 if regions.regions is None else
-                float((areas(regions.regions) * regions.scales ** 2).sum()) /
-                (bgr.shape[0] * bgr.shape[1]))
+                pixels_read(regions.regions, regions.scales) / (bgr.shape[0] * bgr.shape[1]))
 
     def result(self):
         return dict(self.counts,

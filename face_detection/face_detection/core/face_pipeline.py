@@ -109,7 +109,8 @@ class FacePipeline:
                     else search_regions(person_xyxy, self._previous_faces, size,
                                         self.region_face_side_px))
         regions, scales = (None, None) if searched is None else searched
-        faces = self.detector.detect(bgr) if searched is None else self._detect_in(bgr, *searched)
+        faces = self.detector.detect(bgr) if searched is None else self._detect_in(
+            bgr, regions, scales)
         self._previous_faces = faces.xyxy
         return FoundFaces(faces, self.head_poses(bgr, faces), size, regions, scales)
 

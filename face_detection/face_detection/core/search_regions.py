@@ -15,7 +15,7 @@ costs no more than a far one. A region with a person whose face was not found, o
 person, is read at full size, so that a small or new face is not lost to the scaling.
 """
 
-from typing import List, Optional, Tuple
+from typing import Optional, Tuple
 
 import numpy as np
 
@@ -78,12 +78,17 @@ def search_regions(person_xyxy: np.ndarray, previous_faces_xyxy: np.ndarray,
     regions = np.array(_merged([region for region in regions if region is not None], width,
                                height), np.int64).reshape(-1, 4)
     scales = (np.ones(len(regions)) if face_side_px is None else
-              region_scales(regions, person_xyxy, previous_faces_xyxy, face_side_px))
-    # the detector's cost follows the pixels it reads, scaled or not
-    read = sum(_area(region) * scale ** 2 for region, scale in zip(regions, scales))
-    if read > FULL_FRAME_SHARE * width * height:
+              region_scales(regions, person_xyxy, faces, face_side_px))
+    if pixels_read(regions, scales) > FULL_FRAME_SHARE * width * height:
         return None
     return regions, scales
+
+
+def pixels_read(regions: np.ndarray, scales: np.ndarray) -> float:
+    """The pixels the detector reads for `regions` read at `scales` (its cost follows them)."""
+    regions = np.asarray(regions, np.float64).reshape(-1, 4)
+    sizes = regions[:, 2:] - regions[:, :2]
+    return float((sizes[:, 0] * sizes[:, 1] * np.square(scales)).sum())
 
 
 def region_scales(regions: np.ndarray, person_xyxy: np.ndarray,
@@ -95,29 +100,24 @@ def region_scales(regions: np.ndarray, person_xyxy: np.ndarray,
     faces = np.asarray(previous_faces_xyxy, np.float64).reshape(-1, 4)
     face_centres = _centres(faces)
     face_sides = np.minimum(faces[:, 2] - faces[:, 0], faces[:, 3] - faces[:, 1])
-    unseen_heads = _centres(person_regions(person_xyxy)[~_seen(person_xyxy, faces)])
-    scales: List[float] = []
-    for region in np.asarray(regions).reshape(-1, 4):
-        smallest = min((side for side, centre in zip(face_sides, face_centres)
-                        if _contains(region, centre)), default=0.0)
-        unseen = any(_contains(region, centre) for centre in unseen_heads)
-        scales.append(1.0 if unseen or smallest <= 0 else min(1.0, face_side_px / smallest))
-    return np.array(scales, np.float64)
-
-
-def _seen(person_xyxy: np.ndarray, faces_xyxy: np.ndarray) -> np.ndarray:
-    """[N] whether a face of the frame before lies in each person's region."""
-    return np.array([any(_contains(head, centre) for centre in _centres(faces_xyxy))
-                     for head in person_regions(person_xyxy)], bool)
+    heads = person_regions(person_xyxy)
+    unseen_heads = heads[~_holding(heads, face_centres).any(axis=1)]
+    regions = np.asarray(regions, np.float64).reshape(-1, 4)
+    holds_face = _holding(regions, face_centres) & (face_sides > 0)
+    smallest = np.where(holds_face, face_sides, np.inf).min(axis=1, initial=np.inf)
+    scaled = holds_face.any(axis=1) & ~_holding(regions, _centres(unseen_heads)).any(axis=1)
+    return np.where(scaled, np.minimum(1.0, face_side_px / smallest), 1.0)
 
 
 def _centres(boxes: np.ndarray) -> np.ndarray:
-    boxes = np.asarray(boxes, np.float64).reshape(-1, 4)
     return (boxes[:, :2] + boxes[:, 2:]) / 2
 
 
-def _contains(region, point) -> bool:
-    return region[0] <= point[0] < region[2] and region[1] <= point[1] < region[3]
+def _holding(regions: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """[M, P] whether each of the M regions holds each of the P points."""
+    x, y = points[None, :, 0], points[None, :, 1]
+    return ((regions[:, None, 0] <= x) & (x < regions[:, None, 2])
+            & (regions[:, None, 1] <= y) & (y < regions[:, None, 3]))
 
 
 def _fitted(region: np.ndarray, width: int, height: int) -> Optional[Tuple[int, int, int, int]]:
