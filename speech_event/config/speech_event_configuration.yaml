@@ -4,10 +4,15 @@ speech_recognition:
   ros__parameters:
     # Topic of the raw audio stream (naoqi_bridge_msgs/AudioBuffer).
     microphone_topic: "/naoqi_driver/audio"
-    # Microphone transcribed, as an AudioBuffer channel id (looked up in each message's
-    # channel_map): 0 front-left, 2 front-right, 3 rear-left, 5 rear-right on Pepper. Range 0
-    # to 9.
+    # Microphone the VAD listens to (and Whisper hears, with beamformer channel), as an
+    # AudioBuffer channel id (looked up in each message's channel_map): 0 front-left, 2
+    # front-right, 3 rear-left, 5 rear-right on Pepper. Range 0 to 9.
     channel: 0
+    # What Whisper hears: delay_and_sum steers the four microphones at the utterance's
+    # loudest direction (SRP-PHAT over its audio) and averages them; channel: the microphone
+    # 'channel' alone. The VAD always listens to 'channel'; an utterance for which some
+    # microphone was missing is heard on that one. One of delay_and_sum, channel.
+    beamformer: "delay_and_sum"
     # Sample rate (Hz) of the incoming audio; buffers at another rate are skipped with a
     # warning. Range 8000 to 192000.
     input_sample_rate: 48000
@@ -37,6 +42,11 @@ speech_recognition:
     # last reaches this; at most min_silence_duration_ms, every segment is an utterance. Range
     # 32 to 10000.
     utterance_pause_ms: 800
+    # An utterance whose transcript so far ends a sentence (Whisper writes . ? or !) ends
+    # once min_silence_duration_ms of silence is heard, without waiting out
+    # utterance_pause_ms; speech resuming within the pause is then the next utterance.
+    # false: every utterance waits utterance_pause_ms.
+    end_turn_on_sentence: true
     # Shortest speech segment (s) kept; shorter ones are discarded. Range 0.0 to 60.0.
     min_speech_duration: 0.3
     # Longest speech segment (s); longer ones are cut there. Range 0.5 to 60.0.

@@ -28,6 +28,9 @@ class RecognitionCounts:
     transcription_s: float = 0.0     # denoising + Whisper, all segments
     transcribed_audio_s: float = 0.0
     last_latency_s: float = 0.0      # segment end -> text, last segment
+    beamformed: int = 0              # transcriptions of the array steered at the speaker
+    one_microphone: int = 0          # utterances heard on one microphone: the array incomplete
+    last_azimuth_deg: float = float('nan')   # where the last beamformed utterance came from
 
 
 class RecognitionStats:
@@ -77,6 +80,9 @@ def recognition_report(counts: RecognitionCounts, previous: Optional[Recognition
         ('transcription s (mean)',
          f'{counts.transcription_s / max(counts.segments_transcribed, 1):.3f}'),
         ('latency after segment end s (last)', f'{counts.last_latency_s:.3f}'),
+        ('beamformed', str(counts.beamformed)),
+        ('one microphone', str(counts.one_microphone)),
+        ('last azimuth deg', f'{counts.last_azimuth_deg:.1f}'),
     ])
     return level, message, values
 

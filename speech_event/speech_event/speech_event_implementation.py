@@ -20,9 +20,11 @@ rejection get through meanwhile); the service and the diagnostics timer share a 
 import math
 import threading
 import time
+from collections import deque
 from dataclasses import replace
 from typing import Optional
 
+import numpy as np
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.node import Node
@@ -42,8 +44,9 @@ from speech_event import topics
 from speech_event.audio_qos import audio_subscription_qos
 from speech_event.core import speech_recognition_setup as setup
 from speech_event.core.audio_input import AudioFormatError, decode_buffer
+from speech_event.core.beamformer import ArrayRecorder
 from speech_event.core.listen_goal import SPEECH, TRANSCRIBING, WAITING, ListenGoal
-from speech_event.core.segment_transcriber import SegmentTranscriber
+from speech_event.core.segment_transcriber import SegmentTranscriber, ends_sentence
 from speech_event.core.speech_front_end import SpeechFrontEnd
 from speech_event.core.speech_segmenter import (SegmentDiscarded, SegmentEnded, SpeechPaused,
                                            SpeechResumed, SpeechStarted)
@@ -62,6 +65,10 @@ SPEECH_OVERRUN_S = 3.0
 DIAGNOSTICS_PERIOD_S = 1.0
 # How far back utterance positions can be timed: the longest utterance, its lead-in and more.
 TIMELINE_MARGIN_S = 30.0
+# Speech resuming in a pause before the early transcript came waits this long for it (the
+# transcript decides whether the speech joins the utterance; it began at least
+# min_silence_duration_ms ago): past it, the speech joins, as without end_turn_on_sentence.
+SENTENCE_VERDICT_WAIT_S = 2.0
 
 
 class SpeechRecognitionNode(Node):
@@ -75,13 +82,26 @@ class SpeechRecognitionNode(Node):
         self.config = config = declare_parameters(self, SPEECH_RECOGNITION_PARAMETERS)
         setup.check_configuration(config)
         denoiser = setup.load_denoiser(config) if config.noise_cleaning_enabled else None
+        self._denoiser = denoiser
+        self._array, self._beamformer = setup.load_beamformer(config)
+        # the microphones decoded from each buffer: the array's, or the one channel
+        self._channels = list(self._array.channels) if self._beamformer else [config.channel]
+        self._recorder = ArrayRecorder(
+            len(self._channels), config.input_sample_rate, config.sample_rate,
+            config.max_speech_duration_s + (config.pre_speech_buffer_ms
+                                            + config.onset_lookback_ms) / 1000
+            + TIMELINE_MARGIN_S) if self._beamformer else None
         self._front_end = SpeechFrontEnd(
             config.input_sample_rate, setup.load_vad(), setup.segmenter_config(config),
             config.intensity_threshold, config.utterance_pause_ms,
-            on_noise=denoiser.observe_noise if denoiser else None)
+            on_noise=denoiser.observe_noise if denoiser else None,
+            is_complete=self._reads_complete if config.end_turn_on_sentence else None)
+        # keys of announced utterances whose early transcript ended a sentence, from the
+        # transcriber's thread to the audio thread, which alone drives the front end
+        self._sentences_ended = deque()
         whisper = setup.load_whisper(config)
         whisper.warm_up()
-        self._transcriber = SegmentTranscriber(whisper, prepare=denoiser,
+        self._transcriber = SegmentTranscriber(whisper, prepare=self._prepare_audio,
                                                context_window_s=config.context_window_s)
         # driver stamps are arrival times: gaps are judged by sample counts (stream_clock)
         self._stream_clock = StreamClock(config.input_sample_rate)
@@ -155,14 +175,22 @@ class SpeechRecognitionNode(Node):
 
     def _on_audio(self, msg: AudioBuffer) -> None:
         arrival_stamp_ns = stamp_ns(msg.header.stamp)
+        channels = self._channels
+        if self._recorder is not None and not set(channels) <= set(msg.channel_map):
+            channels = [self.config.channel]
+            self._problems.warn(
+                f'audio buffer lacks some of the array\'s channels {self._channels} '
+                f'(channel_map {list(msg.channel_map)}): utterances in it are heard on '
+                f'channel {self.config.channel} alone, not beamformed')
         try:
             samples = decode_buffer(msg.data, msg.channel_map, msg.frequency,
-                                    [self.config.channel], self.config.input_sample_rate)
+                                    channels, self.config.input_sample_rate)
         except AudioFormatError as error:
             self._stats.add(bad_buffers=1)
             self._problems.warn(str(error))
             return
-        self._stats.add(messages=1, audio_s=samples.shape[1] / self.config.input_sample_rate)
+        reference = samples[channels.index(self.config.channel)]
+        self._stats.add(messages=1, audio_s=reference.size / self.config.input_sample_rate)
         with self._lock:
             listening = self._listening()
             if listening and not self._was_listening:
@@ -170,7 +198,7 @@ class SpeechRecognitionNode(Node):
             self._was_listening = listening
             if not listening:
                 return
-            reading = self._stream_clock.observe(arrival_stamp_ns, samples.shape[1])
+            reading = self._stream_clock.observe(arrival_stamp_ns, reference.size)
             gap = reading.gap
             if gap:
                 self._stats.add(gaps=1)
@@ -180,9 +208,15 @@ class SpeechRecognitionNode(Node):
                     'progress ends here')
                 self._route(self._front_end.finish())
                 self._restart_stream(keep_clock=True)
-            self._timeline.add_buffer(reading.start_ns, samples.shape[1])
+            self._timeline.add_buffer(reading.start_ns, reference.size)
             self._audio_frame_id = msg.header.frame_id
-            output = self._front_end.push(samples[0])
+            while self._sentences_ended:
+                self._route(self._front_end.joiner.completed(self._sentences_ended.popleft()))
+            if self._recorder is not None:
+                complete = len(channels) == len(self._channels)
+                self._recorder.push(samples if complete else
+                                    np.zeros((len(self._channels), reference.size)), complete)
+            output = self._front_end.push(reference)
             self._route(output.events)
         for probability in output.probabilities:
             self._probability_pub.publish(Float32(data=probability))
@@ -195,6 +229,9 @@ class SpeechRecognitionNode(Node):
     def _restart_stream(self, keep_clock: bool = False) -> None:
         """Forget the stream; its clock too unless it has just measured a gap in it."""
         self._front_end.reset()
+        if self._recorder is not None:
+            self._recorder.reset()
+        self._sentences_ended.clear()
         self._timeline.reset()
         self._transcriber.forget_context()
         if not keep_clock:
@@ -214,9 +251,54 @@ class SpeechRecognitionNode(Node):
                 if self._goal is not None:
                     self._goal.speech_discarded(event.number)
             elif self._wanted(_segment_number(event)):
-                transcription = self._transcriber.handle(event)
+                transcription = self._transcriber.handle(self._with_array_audio(event))
                 if isinstance(event, SegmentEnded):
                     self._deliver(event, transcription)
+                elif isinstance(event, SpeechPaused) and self.config.end_turn_on_sentence:
+                    key = event.segment.key
+                    transcription.add_done_callback(
+                        lambda future: self._on_early_transcript(future, key))
+
+    def _with_array_audio(self, event):
+        """A segment announced or ended, with every microphone's audio (time-major) for the
+        beamformer instead of the reference channel's; as it was when they are not held."""
+        if self._recorder is None or not isinstance(event, (SpeechPaused, SegmentEnded)):
+            return event
+        segment = event.segment
+        signals = self._recorder.span(segment.end_sample - len(segment.audio),
+                                      segment.end_sample)
+        if signals is None:
+            self._stats.add(one_microphone=int(isinstance(event, SegmentEnded)))
+            return event
+        return replace(event, segment=replace(segment, audio=signals.T))
+
+    def _prepare_audio(self, audio: np.ndarray) -> np.ndarray:
+        """On the transcriber's thread: the array's audio beamformed, then denoised."""
+        if audio.ndim == 2:
+            beamformed = self._beamformer(audio.T)
+            self._stats.add(beamformed=1)
+            self._stats.set(last_azimuth_deg=beamformed.azimuth_deg)
+            audio = beamformed.audio
+        return self._denoiser(audio) if self._denoiser is not None else audio
+
+    def _on_early_transcript(self, future, key) -> None:
+        """On the transcriber's thread: a transcript that ends a sentence ends its turn at
+        the next audio message, without waiting out utterance_pause_ms."""
+        if not future.cancelled() and future.exception() is None and \
+                ends_sentence(future.result().text):
+            self._sentences_ended.append(key)
+
+    def _reads_complete(self, utterance) -> bool:
+        """Asked by the joiner (audio thread, lock held) when speech resumes in a pause before
+        the early transcript said whether the utterance ended a sentence."""
+        try:
+            text = self._transcriber.early_text(utterance.key, SENTENCE_VERDICT_WAIT_S)
+        except TimeoutError:
+            self._problems.warn('speech resumed in a pause before the transcript of the '
+                                f'utterance so far came (waited {SENTENCE_VERDICT_WAIT_S} s); '
+                                'joining the two, as if it did not end a sentence')
+            return False
+        return text is not None and ends_sentence(text)
 
     def _wanted(self, number: int) -> bool:
         """Segments are transcribed in continuous mode, and in action mode for a goal."""

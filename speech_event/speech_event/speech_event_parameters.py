@@ -15,9 +15,16 @@ _AUDIO_TOPIC = ParameterSpec(
 SPEECH_RECOGNITION_PARAMETERS = (
     _AUDIO_TOPIC,
     ParameterSpec('channel', 0,
-                  'Microphone transcribed, as an AudioBuffer channel id (looked up in each '
-                  "message's channel_map): 0 front-left, 2 front-right, 3 rear-left, "
-                  '5 rear-right on Pepper.', minimum=0, maximum=9),
+                  'Microphone the VAD listens to (and Whisper hears, with beamformer channel), '
+                  "as an AudioBuffer channel id (looked up in each message's channel_map): "
+                  '0 front-left, 2 front-right, 3 rear-left, 5 rear-right on Pepper.',
+                  minimum=0, maximum=9),
+    ParameterSpec('beamformer', 'delay_and_sum',
+                  'What Whisper hears: delay_and_sum steers the four microphones at the '
+                  "utterance's loudest direction (SRP-PHAT over its audio) and averages them; "
+                  "channel: the microphone 'channel' alone. The VAD always listens to "
+                  "'channel'; an utterance for which some microphone was missing is heard "
+                  'on that one.', choices=('delay_and_sum', 'channel')),
     ParameterSpec('input_sample_rate', 48000,
                   'Sample rate (Hz) of the incoming audio; buffers at another rate are '
                   'skipped with a warning.', minimum=8000, maximum=192000),
@@ -49,6 +56,11 @@ SPEECH_RECOGNITION_PARAMETERS = (
                   'once the silence after the last reaches this; at most '
                   'min_silence_duration_ms, every segment is an utterance.',
                   minimum=32, maximum=10000),
+    ParameterSpec('end_turn_on_sentence', True,
+                  'An utterance whose transcript so far ends a sentence (Whisper writes . ? or '
+                  '!) ends once min_silence_duration_ms of silence is heard, without waiting '
+                  'out utterance_pause_ms; speech resuming within the pause is then the next '
+                  'utterance. false: every utterance waits utterance_pause_ms.'),
     ParameterSpec('min_speech_duration', 0.3,
                   'Shortest speech segment (s) kept; shorter ones are discarded.',
                   minimum=0.0, maximum=60.0),

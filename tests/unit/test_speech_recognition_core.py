@@ -85,8 +85,9 @@ def test_an_early_transcription_is_used_when_the_segment_ends_as_announced():
     whisper = _RecordingWhisper()
     transcriber = SegmentTranscriber(whisper)
     segment = _segment(1, 16000)
-    assert transcriber.handle(SpeechPaused(segment)) is None
+    early = transcriber.handle(SpeechPaused(segment))
     future = transcriber.handle(SegmentEnded(segment, 'silence'))
+    assert future is early
     assert future.result(10).text == 'text 1' and len(whisper.calls) == 1
     assert transcriber.early_results_used == 1
     transcriber.shutdown()

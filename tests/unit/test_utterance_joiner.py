@@ -18,14 +18,24 @@ needs_speech_dev = pytest.mark.skipif(
     reason=f'the real speech clips are not at {audio_scene.SPEECH_DEV}')
 
 
-def run(probabilities, pause_ms=700, finish=False, **overrides):
-    """Segmenter and joiner on chunks whose samples are their own index; all events."""
+def run(probabilities, pause_ms=700, finish=False, is_complete=None, completed_after=None,
+        **overrides):
+    """Segmenter and joiner on chunks whose samples are their own index; all events.
+    `completed_after` (chunks): each announced utterance is said to read complete that many
+    chunks after its announcement, as the node does when its early transcript ends a
+    sentence."""
     segmenter = SpeechSegmenter(config(**overrides))
-    joiner = UtteranceJoiner(RATE, pause_ms, segmenter.config.max_speech_s)
-    events = []
+    joiner = UtteranceJoiner(RATE, pause_ms, segmenter.config.max_speech_s, is_complete)
+    events, verdicts = [], {}
     for index, probability in enumerate(probabilities):
         chunk = np.full(CHUNK_SAMPLES, index, np.float32)
-        events += joiner.push(chunk, segmenter.push(chunk, probability))
+        if index in verdicts:
+            events += joiner.completed(verdicts.pop(index))
+        new = joiner.push(chunk, segmenter.push(chunk, probability))
+        if completed_after is not None:
+            verdicts.update({index + completed_after: e.segment.key
+                             for e in of_type(new, SpeechPaused)})
+        events += new
     if finish:
         events += joiner.finish(segmenter.finish())
     return events, joiner
@@ -130,6 +140,44 @@ def test_finish_ends_the_utterance_held_in_its_pause():
     events, joiner = run(quiet(0.5) + speech(1.0) + quiet(0.5), finish=True)
     ended = of_type(events, SegmentEnded)
     assert len(ended) == 1 and joiner.open_utterance is None
+
+
+def test_an_utterance_that_reads_complete_ends_with_its_segment_not_its_pause():
+    # verdict before the segment ends (400 ms of silence): it ends there, 700 ms not waited
+    events, joiner = run(quiet(0.5) + speech(1.0) + quiet(0.45), is_complete=lambda _: False,
+                         completed_after=3)
+    assert len(of_type(events, SegmentEnded)) == 1 and joiner.open_utterance is None
+    # verdict after the segment ended, in the pause: it ends at the verdict
+    events, _ = run(quiet(0.5) + speech(1.0) + quiet(0.6), is_complete=lambda _: False,
+                    completed_after=16)
+    ended = of_type(events, SegmentEnded)
+    assert len(ended) == 1 and ended[0].segment.speech_s == pytest.approx(1.0, abs=0.04)
+    assert of_type(events, SpeechPaused)[-1].segment.key == ended[0].segment.key
+    # no verdict: the pause is waited out, as without the judge
+    events, _ = run(quiet(0.5) + speech(1.0) + quiet(0.6), is_complete=lambda _: False)
+    assert not of_type(events, SegmentEnded)
+
+
+def test_speech_resuming_in_the_pause_asks_the_judge_and_follows_its_answer():
+    probabilities = quiet(0.5) + speech(1.0) + quiet(0.5) + speech(0.8) + quiet(1.0)
+    asked = []
+
+    def judge(answer):
+        return lambda utterance: asked.append(utterance.key) or answer
+
+    split, _ = run(probabilities, is_complete=judge(True))
+    assert [e.segment.number for e in of_type(split, SegmentEnded)] == [1, 2]
+    assert [e.number for e in of_type(split, SpeechStarted)] == [1, 2]
+    first, second = (e.segment for e in of_type(split, SegmentEnded))
+    assert asked == [first.key] and first.speech_s == pytest.approx(1.0, abs=0.04)
+    assert second.speech_s == pytest.approx(0.8, abs=0.07)
+    joined, _ = run(probabilities, is_complete=judge(False))
+    assert [e.segment.number for e in of_type(joined, SegmentEnded)] == [1]
+    assert of_type(joined, SegmentEnded)[0].segment.speech_s == pytest.approx(1.8, abs=0.07)
+    # an utterance already known to read complete is not asked about again
+    asked.clear()
+    known, _ = run(probabilities, is_complete=judge(False), completed_after=14)
+    assert [e.segment.number for e in of_type(known, SegmentEnded)] == [1, 2] and not asked
 
 
 def test_reset_drops_the_held_utterance():

@@ -17,7 +17,7 @@ price of decoding the prefix again (0.44 -> 0.56 s per utterance on 2 cores).
 import os
 import threading
 import time
-from concurrent.futures import Future, ThreadPoolExecutor
+from concurrent.futures import Future, ThreadPoolExecutor, wait
 from dataclasses import dataclass
 from typing import Callable, Optional
 
@@ -45,6 +45,13 @@ class Transcription:
     audio_s: float       # duration of the audio transcribed
     compute_s: float     # denoising and Whisper
     as_context: Context  # this utterance as the next one's context
+
+
+def ends_sentence(text: str) -> bool:
+    """Whether Whisper's transcript ends a sentence (its punctuation: . ? !, not an
+    ellipsis): the speaker has probably finished the turn."""
+    text = text.rstrip()
+    return text.endswith(('.', '?', '!')) and not text.endswith('..')
 
 
 class UnsupportedLanguage(ValueError):
@@ -114,10 +121,12 @@ class SegmentTranscriber:
         self.early_results_used = 0
 
     def handle(self, event) -> Optional[Future]:
-        """Follow one segmenter event; for a segment that ended, the future of its text."""
+        """Follow one segmenter event; for a segment announced or ended, the future of its
+        text."""
         if isinstance(event, SpeechPaused):
             self._withdraw_early()
             self._early = (event.segment.key, self._submit(event.segment))
+            return self._early[1]
         elif isinstance(event, SpeechResumed):
             self._withdraw_early()
         elif isinstance(event, SegmentEnded):
@@ -134,6 +143,19 @@ class SegmentTranscriber:
             final.add_done_callback(lambda done: self._remember(done, stream))
             return final
         return None
+
+    def early_text(self, key, timeout_s: float) -> Optional[str]:
+        """The early transcript of the segment announced with `key`, waited for up to
+        `timeout_s` (then TimeoutError); None when there is none or it failed."""
+        if self._early is None or self._early[0] != key:
+            return None
+        future = self._early[1]
+        done = wait([future], timeout=timeout_s).done
+        if not done:
+            raise TimeoutError(f'no early transcript within {timeout_s} s')
+        if future.cancelled() or future.exception() is not None:
+            return None       # a failure is logged where the result is used
+        return future.result().text
 
     def forget_context(self) -> None:
         """The stream restarted (a gap, a pause): what came before is no one's context."""

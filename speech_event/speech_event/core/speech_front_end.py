@@ -15,7 +15,7 @@ import numpy as np
 
 from speech_event.core.audio_input import rms
 from speech_event.core.silero_vad import CHUNK_SAMPLES, SAMPLE_RATE, SileroVad
-from speech_event.core.speech_segmenter import SegmenterConfig, SpeechSegmenter
+from speech_event.core.speech_segmenter import Segment, SegmenterConfig, SpeechSegmenter
 from speech_event.core.streaming_resampler import StreamingResampler
 from speech_event.core.utterance_joiner import UtteranceJoiner
 
@@ -37,7 +37,8 @@ class SpeechFrontEnd:
 
     def __init__(self, input_rate: int, vad: SileroVad, segmenter_config: SegmenterConfig,
                  intensity_threshold: float, utterance_pause_ms: int,
-                 on_noise: Optional[Callable[[np.ndarray], None]] = None):
+                 on_noise: Optional[Callable[[np.ndarray], None]] = None,
+                 is_complete: Optional[Callable[[Segment], bool]] = None):
         if segmenter_config.sample_rate != SAMPLE_RATE:
             raise ValueError(f'the VAD runs at {SAMPLE_RATE} Hz, not '
                              f'{segmenter_config.sample_rate} Hz')
@@ -46,7 +47,7 @@ class SpeechFrontEnd:
         vad.reset()
         self.segmenter = SpeechSegmenter(segmenter_config)
         self.joiner = UtteranceJoiner(SAMPLE_RATE, utterance_pause_ms,
-                                      segmenter_config.max_speech_s)
+                                      segmenter_config.max_speech_s, is_complete)
         self.intensity_threshold = intensity_threshold
         self._on_noise = on_noise
         self.cost = VadCost()

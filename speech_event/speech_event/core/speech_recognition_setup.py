@@ -10,6 +10,8 @@ from pathlib import Path
 from ament_index_python.packages import get_package_share_directory
 
 from dec_common.core.startup_error import StartupError
+from speech_event.core.beamformer import DelayAndSum
+from speech_event.core.microphone_array import load_pepper_microphone_array
 from speech_event.core.noise_profile import NoiseProfileError, load_noise_profile
 from speech_event.core.segment_transcriber import UnsupportedLanguage, WhisperTranscriber
 from speech_event.core.silero_vad import SAMPLE_RATE, SileroVad
@@ -47,6 +49,19 @@ def segmenter_config(config) -> SegmenterConfig:
         neg_threshold=config.neg_threshold, min_silence_ms=config.min_silence_duration_ms,
         min_speech_s=config.min_speech_duration, max_speech_s=config.max_speech_duration_s,
         pre_speech_ms=config.pre_speech_buffer_ms, onset_lookback_ms=config.onset_lookback_ms)
+
+
+def load_beamformer(config):
+    """Pepper's microphone array and the beamformer (None for beamformer 'channel')."""
+    array = load_pepper_microphone_array()
+    if config.beamformer == 'channel':
+        return array, None
+    if config.channel not in array.channels:
+        raise StartupError(
+            f"parameter 'channel' = {config.channel} is not one of the array's microphones "
+            f"{list(array.channels)} (data/pepper_microphones.yaml), which beamformer "
+            f"'{config.beamformer}' needs as its reference; choose one, or beamformer 'channel'")
+    return array, DelayAndSum(array.positions, config.sample_rate)
 
 
 def load_vad() -> SileroVad:

@@ -15,13 +15,21 @@ first, softest words of a turn below the onset threshold but for a blip, then fi
 words after); otherwise it is discarded once the pause is over. Inside an utterance's pause
 such a segment is only part of the pause's audio.
 
+A turn that already reads as finished need not wait out the pause. With `is_complete` (a
+judge of the utterance so far, in practice: does its early transcript end a sentence?), the
+utterance ends as soon as its segment has ended (`min_silence_ms`) once `completed(key)`
+says so; and when speech resumes within the pause before that is known, `is_complete` is
+asked (it may wait for the early transcript): a complete one ends there and the speech is
+the next utterance. Which audio makes an utterance thus depends only on the transcripts,
+never on how fast they came, so replays stay repeatable; only the time of the end does.
+
 Events in and out are the segmenter's, numbered by utterance; an utterance of
 `max_speech_s` or more takes no further segment; a segment cut at `max_speech_s` or by
 `finish()` ends its utterance at once.
 """
 
 from dataclasses import replace
-from typing import Optional
+from typing import Callable, Optional
 
 import numpy as np
 
@@ -31,7 +39,9 @@ from speech_event.core.speech_segmenter import (Segment, SegmentDiscarded, Segme
 
 class UtteranceJoiner:
 
-    def __init__(self, sample_rate: int, pause_ms: int, max_speech_s: float):
+    def __init__(self, sample_rate: int, pause_ms: int, max_speech_s: float,
+                 is_complete: Optional[Callable[[Segment], bool]] = None):
+        self._is_complete = is_complete
         self._pause = round(pause_ms * sample_rate / 1000)
         self._max_audio = round(max_speech_s * sample_rate)
         # the pause's audio, from the end of one segment's audio to the next one's lead-in
@@ -52,6 +62,7 @@ class UtteranceJoiner:
         self._recent = np.zeros(0, np.float32)   # the stream's last samples, up to _position
         self._since_held = self._recent          # from the held one's end to a new onset
         self._segment_open = False
+        self._completed_key = None               # the utterance known to read complete
 
     def push(self, chunk: np.ndarray, events: list) -> list:
         """The segmenter's events for `chunk`, the stream's next chunk, as utterance events."""
@@ -65,6 +76,17 @@ class UtteranceJoiner:
             joined.append(self._end_held())
         return joined
 
+    def completed(self, key) -> list:
+        """The utterance announced with `key` reads complete: if it is held in its pause, it
+        ends now; if its segment is still ending, it ends with the segment."""
+        if self._is_complete is None:
+            return []
+        self._completed_key = key
+        if self._held is not None and not self._segment_open and not self._held_too_short \
+                and self._held.key == key:
+            return [self._end_held()]
+        return []
+
     def finish(self, events: list) -> list:
         """The segmenter's events from `finish()`: the utterance in progress ends now."""
         joined = []
@@ -77,7 +99,8 @@ class UtteranceJoiner:
     def _follow(self, event) -> list:
         if isinstance(event, SpeechStarted):
             self._segment_open = True
-            if self._held is not None and len(self._held.audio) < self._max_audio:
+            if self._held is not None and len(self._held.audio) < self._max_audio and \
+                    (self._held_too_short or not self._reads_complete()):
                 recent_start = self._position - len(self._recent)
                 self._since_held = self._recent[self._held.end_sample - recent_start:]
                 return [SpeechResumed(self._utterances)]    # the early result is void
@@ -97,10 +120,18 @@ class UtteranceJoiner:
         utterance = self._joined(event.segment)
         self._held_too_short = False
         if event.cause == 'silence':
+            if self._is_complete is not None and utterance.key == self._completed_key:
+                self._held = None
+                return [SegmentEnded(utterance, 'silence')]
             self._held = utterance
             return []
         self._held = None
         return [SegmentEnded(utterance, event.cause)]
+
+    def _reads_complete(self) -> bool:
+        if self._is_complete is None:
+            return False
+        return self._held.key == self._completed_key or self._is_complete(self._held)
 
     def _joined(self, segment: Segment) -> Segment:
         """`segment` as the utterance's: after what is held and the pause between them."""
