@@ -1,6 +1,7 @@
 """Golden-output regression: the short sample replayed lock-step through the whole stack
-(in one process) scores within bounds against its ground truth; scripts/compare fails a run
-past a bound and agrees with itself."""
+(in one process) scores within bounds against its ground truth, under each of the CPU's
+Whisper kernels (cpu_kernels); scripts/compare fails a run past a bound and agrees with
+itself."""
 
 import json
 import subprocess
@@ -8,6 +9,7 @@ import subprocess
 import pytest
 
 from conftest import WORKSPACE, needs_fan_recording
+from cpu_kernels import kernel_env, transcript_kernels
 from dec_bags.compare import score_against_truth, verdicts, TRUTH_BOUNDS
 from dec_bags.generate import SCENARIOS, write_bag
 from dec_bags.run_outputs import Box, RunOutputs
@@ -15,14 +17,14 @@ from dec_bags.run_outputs import Box, RunOutputs
 CONTINUOUS = WORKSPACE / 'launch_all' / 'config' / 'continuous_speech.yaml'
 
 
-def script(name, *args, timeout=240):
+def script(name, *args, timeout=240, env=None):
     return subprocess.run([str(WORKSPACE / 'scripts' / name), *map(str, args)],
-                          capture_output=True, text=True, timeout=timeout)
+                          capture_output=True, text=True, timeout=timeout, env=env)
 
 
-@pytest.fixture(scope='module')
-def golden_run(tmp_path_factory):
-    out = tmp_path_factory.mktemp('regression')
+@pytest.fixture(scope='module', params=transcript_kernels())
+def golden_run(tmp_path_factory, request):
+    out = tmp_path_factory.mktemp(f'regression_{request.param}')
     bag = write_bag(SCENARIOS['sample_short'](), out)
     configs = [WORKSPACE / package / 'config' / name for package, name in (
         ('person_detection', 'person_detection_configuration.yaml'),
@@ -30,7 +32,7 @@ def golden_run(tmp_path_factory):
         ('speech_event', 'speech_event_configuration.yaml'))]
     params = [item for path in configs + [CONTINUOUS] for item in ('--params-file', path)]
     result = script('replay', '--bag', bag, '--out', out / 'run', '--lockstep',
-                    '--in-one-process', *params)
+                    '--in-one-process', *params, env=kernel_env(request.param))
     assert result.returncode == 0, result.stdout + result.stderr
     return out / 'run', out / 'sample_short.truth.json'
 

@@ -13,9 +13,9 @@ from speech_event import topics as speech_topics
 REPLAY = WORKSPACE / 'scripts' / 'replay'
 
 
-def replay(*args, timeout=120):
+def replay(*args, timeout=120, env=None):
     return subprocess.run([str(REPLAY), *map(str, args)], capture_output=True, text=True,
-                          timeout=timeout)
+                          timeout=timeout, env=env)
 
 
 def read_bag(path):

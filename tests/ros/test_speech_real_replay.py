@@ -1,13 +1,16 @@
-"""Real speech, stamped as naoqi_driver stamps it, replayed twice through speech_recognition
-(continuous mode) and speech_localization together: each turn is one transcript, the
-sentence said with a pause included; the same transcripts both times; the speaker's
-direction for each clip, with no estimate lost to the driver's timing."""
+"""Real speech, stamped as naoqi_driver stamps it, replayed through speech_recognition
+(continuous mode) and speech_localization together, twice under the CPU's first Whisper
+kernel and once under each other (cpu_kernels): each turn is one transcript, the sentence
+said with a pause included, under every kernel; the same transcripts in the two replays
+under one kernel; the speaker's direction for each clip, with no estimate lost to the
+driver's timing."""
 
 import json
 
 import pytest
 
 from conftest import needs_fan_recording
+from cpu_kernels import kernel_env, transcript_kernels
 from dec_bags import audio_scene
 from dec_bags.generate import SCENARIOS, write_bag
 from dec_bags.processes import default_params_file
@@ -26,23 +29,27 @@ AZIMUTH_TOLERANCE_DEG = 15.0
 HALF_WINDOW_S = 3 * audio_scene.CHUNK_SAMPLES / audio_scene.FS
 
 
+KERNELS = transcript_kernels()
+
+
 @pytest.fixture(scope='module')
 def runs(tmp_path_factory):
+    """{kernel: [the replays' outputs]}: two under the first kernel, one under the others."""
     out = tmp_path_factory.mktemp('real_speech')
     bag = write_bag(SCENARIOS['real_speech'](), out)
     params = out / 'continuous.yaml'
     params.write_text('speech_recognition:\n  ros__parameters:\n    action_server: false\n')
-    outputs = []
-    for k in range(2):
+    outputs = {}
+    for k, kernel in enumerate([KERNELS[0]] + KERNELS):
         result = replay('--bag', bag, '--out', out / f'run{k}',
                         '--nodes', 'speech_recognition,speech_localization', '--lockstep',
                         '--params-file', default_params_file(NODES['speech_recognition']),
                         '--params-file', params, '--rate', '1',
                         # the last transcript may come seconds after the audio on a loaded
                         # machine: replay's default 1 s of quiet output could end it first
-                        '--settle', '6', timeout=240)
+                        '--settle', '6', timeout=240, env=kernel_env(kernel))
         assert result.returncode == 0, result.stdout + result.stderr
-        outputs.append(read_bag(out / f'run{k}'))
+        outputs.setdefault(kernel, []).append(read_bag(out / f'run{k}'))
     return outputs, json.loads((out / 'real_speech.truth.json').read_text())
 
 
@@ -56,8 +63,10 @@ def _last_diagnostics(messages, prefix):
     return {v.key: v.value for v in arrays[-1].values}
 
 
-def test_each_turn_is_one_transcript_and_the_words_are_heard(runs):
-    (first, _), truth = runs
+@pytest.mark.parametrize('kernel', KERNELS)
+def test_each_turn_is_one_transcript_and_the_words_are_heard(runs, kernel):
+    replays, truth = runs
+    first = replays[kernel][0]
     segments = truth['audio']['segments']
     texts = _texts(first)
     # seven clips in six turns: the sentence said with a pause comes out whole
@@ -69,12 +78,14 @@ def test_each_turn_is_one_transcript_and_the_words_are_heard(runs):
 
 
 def test_two_lockstep_replays_give_the_same_transcripts(runs):
-    (first, second), _ = runs
+    replays, _ = runs
+    first, second = replays[KERNELS[0]]
     assert _texts(first) and _texts(first) == _texts(second)
 
 
 def test_each_clip_is_located_with_no_estimate_lost(runs):
-    (first, _), truth = runs
+    replays, truth = runs
+    first = replays[KERNELS[0]][0]
     start_ns = truth['start_ns']
     estimates = [((d.header.stamp.sec * 10**9 + d.header.stamp.nanosec - start_ns) / 1e9, a.data)
                  for d, a in zip(first[speech_topics.DIRECTION],
