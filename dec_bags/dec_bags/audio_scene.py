@@ -336,6 +336,21 @@ def asr_utterances(snr_db: Optional[float] = 10.0, pause_s: float = 2.0) -> Audi
     return AudioScenario(round(end_s, 1), utterances, snr_db=snr_db)
 
 
+# Requests naming the robot, people and places of a deployment: what `hotwords` is for.
+NAMED_REQUESTS = (
+    'pepper please take me to the kigali room', 'ask amara to meet me at the reception',
+    'pepper where is the nyerere library', 'please tell kwame that his taxi is here',
+    'take me to the mandela hall pepper', 'is doctor okonkwo in her office today',
+)
+NAMED_REQUEST_HOTWORDS = 'Pepper, Kigali, Amara, Nyerere, Kwame, Mandela, Okonkwo'
+
+
+def named_requests(snr_db: Optional[float] = 10.0) -> AudioScenario:
+    """NAMED_REQUESTS from in front of the robot, 2 s apart, in Pepper's fan noise."""
+    utterances, end_s = _one_after_another(NAMED_REQUESTS, 1.0, 2.0, (0.0, 30.0, -30.0))
+    return AudioScenario(round(end_s, 1), utterances, snr_db=snr_db)
+
+
 def long_utterance() -> AudioScenario:
     """One sentence of about 12 s without a pause: longer than a segment may be (10 s)."""
     utterances, end_s = _one_after_another([LONG_SENTENCE], 1.0, 1.5, (0.0,))

@@ -2,6 +2,7 @@
 on generated speech, and against the same model on perfectly cut real speech.
 
     scripts/bench asr [--seeds 2] [--real-seeds 3] [--channel ID] [--noise-cleaning]
+                      [--beamformer channel|delay_and_sum] [--end-turn-on-sentence B]
                       [--context-window-s S] [--utterance-pause-ms MS]
                       [--onset-lookback-ms MS] [--pre-speech-buffer-ms MS] [--noise-s 20]
                       [--log-dir DIR]
@@ -28,12 +29,15 @@ For each sentence:
 Then fan noise alone (`--noise-s` seconds, sent 4x faster) must give no transcript. The
 node's /diagnostics give the VAD cost per chunk and Whisper's real-time factor.
 
-Baselines, in the same run, on the same microphone (resampled whole):
+Baselines, in the same run, on the same recordings (resampled whole):
   - generated set: faster-whisper's `transcribe(vad_filter=True)` (its own Silero VAD with
-    its defaults) on each whole recording, as an offline recogniser would do it: its latency
-    is the time from each sentence's end to the end of the recording plus the processing;
+    its defaults) on each whole recording of the node's `channel` microphone, as an offline
+    recogniser would do it: its latency is the time from each sentence's end to the end of
+    the recording plus the processing;
   - real set: the node's Whisper model on each clip cut at its true start and end (oracle
-    cuts, no context): what the node's segmentation can at best give that model.
+    cuts, no context), on the `channel` microphone and on the array steered at the clip's
+    true direction by the node's delay-and-sum: what the node's segmentation can at best
+    give that model on what it hears.
 
 Prints one JSON line. Timings come from this 2-core machine, shared with other work.
 """
@@ -63,6 +67,7 @@ from dec_bags.word_error_rate import word_error_rate
 from dec_common.core.percentile import percentile
 from launch_all.core.nodes import NODES
 from speech_event import topics as speech_topics
+from speech_event.core.beamformer import DelayAndSum
 from speech_event.core.segment_transcriber import WhisperTranscriber
 from speech_event.core.silero_vad import SAMPLE_RATE
 
@@ -197,14 +202,17 @@ def percentiles(values):
             'p95': round(percentile(values, 0.95), 3)} if values else None
 
 
-def oracle_cuts(transcribe, recordings, row: int):
-    """The node's Whisper call on each sentence cut at its true start and end."""
+def oracle_cuts(transcribe, recordings, row: int, beamformed: bool = False):
+    """The node's Whisper call on each sentence cut at its true start and end, heard on
+    microphone `row` or (beamformed) on the array steered at its true direction."""
+    steer = DelayAndSum(audio_scene.microphone_positions(), SAMPLE_RATE).steer
     hypotheses = []
     for audio, truth in recordings:
-        mono = as_heard(audio, row)
-        hypotheses += [transcribe(mono[round(s['start_s'] * SAMPLE_RATE):
-                                       round(s['end_s'] * SAMPLE_RATE)])
-                       for s in truth['segments']]
+        heard = np.stack([as_heard(audio, k) for k in range(len(audio))])
+        for s in truth['segments']:
+            cut = heard[:, round(s['start_s'] * SAMPLE_RATE):round(s['end_s'] * SAMPLE_RATE)]
+            hypotheses.append(transcribe(steer(cut, s['azimuth_deg']) if beamformed
+                                         else cut[row]))
     return hypotheses
 
 
@@ -221,6 +229,13 @@ def run_set(node: NodeUnderTest, recordings):
     return hypotheses, latencies
 
 
+def cpu_model() -> str:
+    for line in Path('/proc/cpuinfo').read_text().splitlines():
+        if line.startswith('model name'):
+            return line.split(':', 1)[1].strip()
+    return 'unknown'
+
+
 def wer(references, hypotheses) -> float:
     return round(word_error_rate([' '.join(references)], [' '.join(hypotheses)]), 3)
 
@@ -234,6 +249,10 @@ def main() -> None:
     parser.add_argument('--channel', type=int,
                         help="the node's channel (AudioBuffer id; default: its configuration's)")
     parser.add_argument('--noise-cleaning', action='store_true', help='run the denoiser')
+    parser.add_argument('--beamformer', choices=('channel', 'delay_and_sum'),
+                        help="the node's beamformer (default: its configuration's)")
+    parser.add_argument('--end-turn-on-sentence', choices=('true', 'false'),
+                        help="the node's end_turn_on_sentence (default: its configuration's)")
     parser.add_argument('--context-window-s', type=float,
                         help='the node\'s context_window_s (default: its configuration\'s)')
     parser.add_argument('--utterance-pause-ms', type=int,
@@ -268,6 +287,9 @@ def main() -> None:
             ('onset_lookback_ms', args.onset_lookback_ms),
             ('pre_speech_buffer_ms', args.pre_speech_buffer_ms),
             ('channel', args.channel),
+            ('beamformer', args.beamformer),
+            ('end_turn_on_sentence', None if args.end_turn_on_sentence is None
+             else args.end_turn_on_sentence == 'true'),
             ('whisper_model_id', args.whisper_model_id)) if value is not None}
         node = NodeUnderTest(ros, args.noise_cleaning, overrides, log_dir)
         try:
@@ -286,8 +308,10 @@ def main() -> None:
     row = microphone_row(channel)
     base_hypotheses, base_latencies, base_processing = baseline(
         whisper_model(model_name), recordings, row)
-    oracle = oracle_cuts(WhisperTranscriber(str(MODELS_DIR / model_name), 'cpu', 'int8', 'en',
-                                            local_files_only=True), real, row)
+    whisper = WhisperTranscriber(str(MODELS_DIR / model_name), 'cpu', 'int8', 'en',
+                                 local_files_only=True)
+    oracle = oracle_cuts(whisper, real, row)
+    oracle_beamformed = oracle_cuts(whisper, real, row, beamformed=True)
     audio_s = sum(truth['duration_s'] for _, truth in recordings)
     microphone = list(audio_scene.MICROPHONES)[row].lower().replace('_', '-')
     report = {
@@ -296,6 +320,10 @@ def main() -> None:
                f'10 dB SNR, {microphone} microphone (channel {channel}), naoqi-like stamps',
         'node': {
             'model': f'{model_name} cpu int8',
+            'beamformer': configured('beamformer', args.beamformer),
+            'end_turn_on_sentence': configured('end_turn_on_sentence',
+                                               None if args.end_turn_on_sentence is None
+                                               else args.end_turn_on_sentence == 'true'),
             'noise_cleaning': args.noise_cleaning,
             'context_window_s': configured('context_window_s', args.context_window_s),
             'utterance_pause_ms': configured('utterance_pause_ms', args.utterance_pause_ms),
@@ -324,11 +352,14 @@ def main() -> None:
                    'RT60 0.3 s, fan noise 15 dB SNR, naoqi-like stamps',
             'node_wer': wer(real_references, real_hypotheses),
             'oracle_cut_wer': wer(real_references, oracle),
+            'oracle_cut_wer_beamformed': wer(real_references, oracle_beamformed),
             'node_latency_s': percentiles(real_latencies),
             'transcripts': [h for h in real_hypotheses if h],
         } if real else ('skipped: --real-seeds 0' if real_available else
                         f'skipped: no clips at {audio_scene.SPEECH_DEV}'),
-        'machine': {'cpus': os.cpu_count(), 'load_1min': load, 'shared': True},
+        'machine': {'cpus': os.cpu_count(), 'cpu': cpu_model(), 'load_1min': load,
+                    'whisper_kernel': os.environ.get('CT2_FORCE_CPU_ISA', 'default'),
+                    'shared': True},
     }
     print(json.dumps(report))
 

@@ -29,6 +29,10 @@ speech_recognition:
     # installed models/ folder) or a Hugging Face model id, e.g. the robot's
     # deepdml/faster-whisper-large-v3-turbo-ct2 (with device: cuda, compute_type: float16).
     whisper_model_id: faster-whisper-tiny.en
+    # Words and phrases the deployment expects (the robot's name, places, commands), e.g.
+    # 'Pepper, Kigali, follow me': given to Whisper as hotwords, a hint in its prompt (not for
+    # an utterance transcribed with context, whose prompt is the previous text); empty: none.
+    hotwords: ""
     # VAD probability at or above which speech onset is declared. Range 0.0 to 1.0.
     # Can be set at run time.
     speech_threshold: 0.7

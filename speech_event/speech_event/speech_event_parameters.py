@@ -42,6 +42,11 @@ SPEECH_RECOGNITION_PARAMETERS = (
                   'faster-whisper model: a CTranslate2 directory (absolute, or a name in the '
                   "package's installed models/ folder) or a Hugging Face model id, e.g. "
                   "the robot's deepdml/faster-whisper-large-v3-turbo-ct2."),
+    ParameterSpec('hotwords', '',
+                  "Words and phrases the deployment expects (the robot's name, places, "
+                  "commands), e.g. 'Pepper, Kigali, follow me': given to Whisper as hotwords, "
+                  'a hint in its prompt (not for an utterance transcribed with context, whose '
+                  'prompt is the previous text); empty: none.'),
     ParameterSpec('speech_threshold', 0.7,
                   'VAD probability at or above which speech onset is declared.',
                   minimum=0.0, maximum=1.0, live=True),

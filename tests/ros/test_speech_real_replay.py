@@ -18,6 +18,7 @@ from dec_bags.word_error_rate import word_error_rate
 from launch_all.core.nodes import NODES
 from test_replay import read_bag, replay
 from speech_event import topics as speech_topics
+from speech_event.core.segment_transcriber import ends_sentence
 
 pytestmark = [needs_fan_recording, pytest.mark.skipif(
     not (audio_scene.SPEECH_DEV / 'transcripts.tsv').is_file(),
@@ -69,9 +70,14 @@ def test_each_turn_is_one_transcript_and_the_words_are_heard(runs, kernel):
     first = replays[kernel][0]
     segments = truth['audio']['segments']
     texts = _texts(first)
-    # seven clips in six turns: the sentence said with a pause comes out whole
-    assert len(texts) == len(audio_scene.REAL_SPEECH_TURNS), texts
-    assert 'young man' in texts[0].lower() and 'selfish' in texts[0].lower(), texts[0]
+    # seven clips in six turns: the sentence said with a pause comes out whole, or, where
+    # Whisper heard its first clip as a finished sentence (end_turn_on_sentence), in two
+    # transcripts, the first ending the sentence; never in more
+    split = len(texts) == len(audio_scene.REAL_SPEECH_TURNS) + 1
+    assert split or len(texts) == len(audio_scene.REAL_SPEECH_TURNS), texts
+    assert not split or (ends_sentence(texts[0]) and 'selfish' not in texts[0].lower()), texts
+    first_turn = ' '.join(texts[:1 + split]).lower()
+    assert 'young man' in first_turn and 'selfish' in first_turn, texts
     wer = word_error_rate([' '.join(s['text'] for s in segments)], [' '.join(texts)])
     assert wer <= WER_BOUND, list(zip([s['text'] for s in segments], texts))
     assert _last_diagnostics(first, 'speech_recognition')['gaps'] == '0'

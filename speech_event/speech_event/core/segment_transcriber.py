@@ -62,7 +62,7 @@ class WhisperTranscriber:
     """A faster-whisper model: a local CTranslate2 directory or a Hugging Face model id."""
 
     def __init__(self, model: str, device: str, compute_type: str, language: str,
-                 local_files_only: bool):
+                 local_files_only: bool, hotwords: str = ''):
         from faster_whisper import WhisperModel   # heavy import, only where it is used
         self._model = WhisperModel(model, device=device, compute_type=compute_type,
                                    cpu_threads=os.cpu_count() or 0,
@@ -74,6 +74,8 @@ class WhisperTranscriber:
                 if supported == ['en'] else
                 f"'{language}' is not a Whisper language code (e.g. 'en', 'fr', 'sw', 'rw')")
         self.language = language
+        # faster-whisper puts them in the prompt, except where a prefix is forced
+        self.hotwords = hotwords.strip() or None
 
     def __call__(self, audio: np.ndarray, context: Optional[Context] = None) -> str:
         prefix = None
@@ -81,6 +83,7 @@ class WhisperTranscriber:
             audio, prefix = np.concatenate([context.audio, audio]), context.text
         segments, _info = self._model.transcribe(
             np.asarray(audio, np.float32), language=self.language, prefix=prefix,
+            hotwords=self.hotwords,
             # a segment is one utterance: no timestamps, nothing carried between segments,
             # and no second VAD (ours has already cut the audio); beam search only, never
             # the fallback to sampling, so that the same audio always gives the same text

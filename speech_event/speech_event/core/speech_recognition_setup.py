@@ -88,7 +88,8 @@ def load_whisper(config) -> WhisperTranscriber:
     try:
         return WhisperTranscriber(name if is_hub_id else str(path), config.device,
                                   config.compute_type, config.language,
-                                  local_files_only=offline or not is_hub_id)
+                                  local_files_only=offline or not is_hub_id,
+                                  hotwords=config.hotwords)
     except UnsupportedLanguage as error:
         raise StartupError(f"parameter 'language' = {config.language!r}: {error}") from None
     except Exception as error:  # noqa: BLE001 - CTranslate2 and the hub raise many kinds
