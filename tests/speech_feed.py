@@ -110,9 +110,10 @@ class AudioFeed:
         wait_for(lambda: self._publisher.get_subscription_count() > 0, 30,
                  what='the node to match the audio publisher')
 
-    def send(self, payload: np.ndarray) -> None:
+    def send(self, payload: np.ndarray,
+             channel_map=tuple(audio_scene.CHANNEL_MAP)) -> None:
         """Publish one message of int16 interleaved samples, stamped after the last one."""
-        self._publisher.publish(buffer(payload, self._next_stamp_ns))
+        self._publisher.publish(buffer(payload, self._next_stamp_ns, channel_map=channel_map))
         self._next_stamp_ns += round(MESSAGE_S * 1e9)
 
     def skip(self, seconds: float) -> None:
@@ -122,15 +123,18 @@ class AudioFeed:
     def publish(self, message: AudioBuffer) -> None:
         self._publisher.publish(message)
 
-    def play(self, audio: np.ndarray, speed: float = 1.0) -> None:
+    def play(self, audio: np.ndarray, speed: float = 1.0,
+             channel_map=tuple(audio_scene.CHANNEL_MAP)) -> None:
         """Send `audio` ([4, n], rows in audio_scene.MICROPHONES order) at `speed` times
-        real time; returns when it is all sent."""
+        real time, the microphones of `channel_map` only; returns when it is all sent."""
+        kept = [audio_scene.CHANNEL_MAP.index(channel) for channel in channel_map]
         started = time.monotonic()
         for k, payload in enumerate(audio_scene.naoqi_chunks(audio)):
             delay = started + (k + 1) * MESSAGE_S / speed - time.monotonic()
             if delay > 0:
                 time.sleep(delay)    # pacing like the driver, not waiting for a result
-            self.send(payload)
+            frames = payload.reshape(-1, len(audio_scene.CHANNEL_MAP))
+            self.send(frames[:, kept].reshape(-1), channel_map)
 
 
 class LiveMicrophone:

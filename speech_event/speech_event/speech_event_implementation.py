@@ -83,6 +83,7 @@ class SpeechRecognitionNode(Node):
         setup.check_configuration(config)
         denoiser = setup.load_denoiser(config) if config.noise_cleaning_enabled else None
         self._denoiser = denoiser
+        vad = setup.load_vad()
         self._array, self._beamformer = setup.load_beamformer(config)
         # the microphones decoded from each buffer: the array's, or the one channel
         self._channels = list(self._array.channels) if self._beamformer else [config.channel]
@@ -92,7 +93,7 @@ class SpeechRecognitionNode(Node):
                                             + config.onset_lookback_ms) / 1000
             + TIMELINE_MARGIN_S) if self._beamformer else None
         self._front_end = SpeechFrontEnd(
-            config.input_sample_rate, setup.load_vad(), setup.segmenter_config(config),
+            config.input_sample_rate, vad, setup.segmenter_config(config),
             config.intensity_threshold, config.utterance_pause_ms,
             on_noise=denoiser.observe_noise if denoiser else None,
             is_complete=self._reads_complete if config.end_turn_on_sentence else None)

@@ -152,6 +152,21 @@ def test_bad_buffers_are_skipped_with_a_warning_each_and_audio_goes_on(node, mod
     assert word_error_rate([sentence], listener.texts[texts:]) <= 0.35
 
 
+def test_a_stream_lacking_a_microphone_is_heard_on_the_channel_alone(node):
+    """naoqi_driver configured for three microphones: the beamformer cannot run, the
+    utterance is transcribed on `channel` (front-left), warned and counted."""
+    process, feed, listener = node
+    sentence = 'please follow me to the kitchen'
+    texts = len(listener.texts)
+    feed.play(scene(sentence, spoken_seconds(sentence) + TAIL_S, seed=1, snr_db=CLEAR_SNR_DB),
+              speed=2.0, channel_map=(3, 0, 2))
+    wait_for(lambda: len(listener.texts) > texts, 20, what='the sentence on three microphones')
+    assert word_error_rate([sentence], listener.texts[texts:]) <= 0.35
+    assert "lacks some of the array's channels" in log_text(process)
+    wait_for(lambda: int(listener.latest_values()['one microphone']) >= 1, 5,
+             what="'one microphone' counted in /diagnostics")
+
+
 def test_a_gap_in_the_audio_is_noticed_and_ends_the_utterance(node):
     process, feed, listener = node
     sentence = 'could you tell me more about the exhibition in the main hall'

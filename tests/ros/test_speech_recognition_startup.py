@@ -36,7 +36,10 @@ def _failure(process_runner, *parameters, env=None):
     (['language:=fr'], 'English-only'),                          # tiny.en cannot do French
     (['compute_type:=float16'], "'compute_type'"),               # not on this CPU
     (['channel:=12'], "'channel'"),
-], ids=['thresholds', 'durations', 'language', 'english_only', 'compute_type', 'channel'])
+    (['channel:=7'], "not one of the array's microphones"),     # delay_and_sum's reference
+    (['beamformer:=mvdr'], "'beamformer'"),
+], ids=['thresholds', 'durations', 'language', 'english_only', 'compute_type', 'channel',
+        'channel_outside_the_array', 'beamformer'])
 def test_bad_configuration_is_refused_by_name(process_runner, parameters, named):
     assert named in _failure(process_runner, *parameters)
 

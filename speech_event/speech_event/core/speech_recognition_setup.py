@@ -11,7 +11,7 @@ from ament_index_python.packages import get_package_share_directory
 
 from dec_common.core.startup_error import StartupError
 from speech_event.core.beamformer import DelayAndSum
-from speech_event.core.microphone_array import load_pepper_microphone_array
+from speech_event.core.microphone_array import GeometryError, load_pepper_microphone_array
 from speech_event.core.noise_profile import NoiseProfileError, load_noise_profile
 from speech_event.core.segment_transcriber import UnsupportedLanguage, WhisperTranscriber
 from speech_event.core.silero_vad import SAMPLE_RATE, SileroVad
@@ -53,7 +53,10 @@ def segmenter_config(config) -> SegmenterConfig:
 
 def load_beamformer(config):
     """Pepper's microphone array and the beamformer (None for beamformer 'channel')."""
-    array = load_pepper_microphone_array()
+    try:
+        array = load_pepper_microphone_array()
+    except GeometryError as error:
+        raise StartupError(f'{error}; reinstall the speech_event package') from None
     if config.beamformer == 'channel':
         return array, None
     if config.channel not in array.channels:
