@@ -256,9 +256,9 @@ class SpeechRecognitionNode(Node):
                 if isinstance(event, SegmentEnded):
                     self._deliver(event, transcription)
                 elif isinstance(event, SpeechPaused) and self.config.end_turn_on_sentence:
-                    key = event.segment.key
                     transcription.add_done_callback(
-                        lambda future: self._on_early_transcript(future, key))
+                        lambda future, key=event.segment.key:
+                        self._on_early_transcript(future, key))
 
     def _with_array_audio(self, event):
         """A segment announced or ended, with every microphone's audio (time-major) for the
