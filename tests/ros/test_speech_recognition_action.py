@@ -13,6 +13,7 @@ from std_msgs.msg import Float32
 from std_srvs.srv import SetBool
 
 from conftest import log_text, wait_for
+from cpu_kernels import kernel_env, transcript_kernels
 from dec_bags.word_error_rate import word_error_rate, words
 from dec_common.core.stamps import stamp_ns
 from dec_interfaces.action import SpeechRecognition
@@ -30,9 +31,11 @@ PRE_SPEECH_S = next(spec.default for spec in SPEECH_RECOGNITION_PARAMETERS
                     if spec.name == 'pre_speech_buffer_ms') / 1000
 
 
-@pytest.fixture(scope='module')
-def server(module_ros, module_processes):  # noqa: F811 (fixtures)
-    process = start_node(module_processes, module_ros, f'max_speech_duration_s:={MAX_SPEECH_S}')
+@pytest.fixture(scope='module', params=transcript_kernels())
+def server(module_ros, module_processes, request):  # noqa: F811 (fixtures)
+    """The action server, once under each of the CPU's Whisper kernels."""
+    process = start_node(module_processes, module_ros, f'max_speech_duration_s:={MAX_SPEECH_S}',
+                         env=kernel_env(request.param))
     client = ActionClient(module_ros.node, SpeechRecognition, speech_topics.RECOGNITION_ACTION)
     assert client.wait_for_server(timeout_sec=30), log_text(process)
     probabilities = []

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from conftest import log_text, needs_fan_recording, wait_for
+from cpu_kernels import kernel_env, transcript_kernels
 from dec_bags import audio_scene
 from dec_bags.generate import SCENARIOS, write_bag
 from dec_bags.processes import default_params_file
@@ -49,10 +50,12 @@ class Listener:
         return {v.key: v.value for v in status.values}
 
 
-@pytest.fixture(scope='module')
-def node(module_ros, module_processes):  # noqa: F811 (fixtures)
+@pytest.fixture(scope='module', params=transcript_kernels())
+def node(module_ros, module_processes, request):  # noqa: F811 (fixtures)
+    """The node in continuous mode, once under each of the CPU's Whisper kernels."""
     listener = Listener(module_ros)
-    process = start_node(module_processes, module_ros, CONTINUOUS)
+    process = start_node(module_processes, module_ros, CONTINUOUS,
+                         env=kernel_env(request.param))
     feed = AudioFeed(module_ros)
     feed.play(scene(None, 1.0), speed=4.0)       # lets discovery settle on the node's side
     yield process, feed, listener
