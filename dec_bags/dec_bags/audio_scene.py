@@ -69,6 +69,8 @@ class AudioScenario:
     duration_s: float
     utterances: List[Utterance]
     snr_db: Optional[float] = 10.0  # None: no noise
+    # FAN_MODELS: how the fan reaches the microphones
+    fan_model: str = 'copies'
     rt60_s: Optional[float] = None  # None: anechoic
     room_dim_m: Tuple[float, float, float] = (7.0, 6.0, 3.0)
     # The microphones' centroid; the robot's axes are the room's (it faces +x).
@@ -143,27 +145,67 @@ def source_position(scenario: AudioScenario, azimuth_deg: float) -> np.ndarray:
     return np.array([x + d * np.cos(az), y + d * np.sin(az), scenario.source_height_m])
 
 
-def _fan_noise(n: int, rng: np.random.Generator, path: Path) -> Tuple[np.ndarray, str]:
-    """[4, n] fan noise of unit RMS: the recording looped from a random offset per
-    microphone, or harmonics of FAN_HZ plus faint pink noise when it is missing."""
+# How Pepper's fan reaches the four microphones: 'copies', the recording at each microphone
+# from its own random offset (incoherent across the array, as every bag before 2026-12-21);
+# 'in_head', one copy radiated from a point inside the head (FAN_POSITION_M), as the real
+# fan is: coherent, from a fixed place; 'mixed', half the power each way.
+FAN_MODELS = ('copies', 'in_head', 'mixed')
+# Head frame (x forward, y left, z up; the microphones' frame): behind and below the
+# array's centre (../shared/research/array-front-end.md).
+FAN_POSITION_M = (-0.05, 0.0, 0.15)
+
+
+def _radiated(signal: np.ndarray, source_m, positions_m: np.ndarray) -> np.ndarray:
+    """A point source's free-field signal at each position, [positions, n]: delayed by
+    distance / c (fractional, in the frequency domain) and attenuated as 1 / distance."""
+    distances = np.linalg.norm(positions_m - np.asarray(source_m), axis=1)
+    n = len(signal)
+    omega = 2 * np.pi * np.fft.rfftfreq(n, 1 / FS)
+    delays = distances / pra.constants.get('c')
+    spectra = np.fft.rfft(signal)[None] * np.exp(-1j * omega[None] * delays[:, None])
+    return np.fft.irfft(spectra, n) * (distances.min() / distances)[:, None]
+
+
+def _fan_noise(n: int, rng: np.random.Generator, path: Path,
+               model: str = 'copies') -> Tuple[np.ndarray, str]:
+    """[4, n] fan noise of unit RMS (over all microphones) as FAN_MODELS `model` says, made
+    of the recording looped from random offsets, or of harmonics of FAN_HZ plus faint pink
+    noise when it is missing."""
+    if model not in FAN_MODELS:
+        raise ValueError(f'fan model {model!r}: one of {FAN_MODELS}')
     if path.is_file():
         fan = np.load(path)
         fan = fan - fan.mean()
-        noise = np.stack([fan[(np.arange(n) + rng.integers(len(fan))) % len(fan)]
-                          for _ in MICROPHONES])
+
+        def one_fan():
+            return fan[(np.arange(n) + rng.integers(len(fan))) % len(fan)]
         kind = 'pepper_fan'
     else:
-        t = np.arange(n) / FS
-        noise = np.zeros((len(MICROPHONES), n))
-        for row in noise:
-            for k in range(1, 11):
-                row += np.sin(2 * np.pi * k * FAN_HZ * t + rng.uniform(0, 2 * np.pi)) / k
-        spectrum = np.fft.rfft(rng.standard_normal((len(MICROPHONES), n)))
-        spectrum /= np.sqrt(np.maximum(np.fft.rfftfreq(n, 1 / FS), 1.0))
-        pink = np.fft.irfft(spectrum, n)
-        noise += 0.3 * pink * noise.std() / pink.std()
+        def one_fan():
+            return _synthetic_fan(n, rng)
         kind = 'synthetic_fan'
-    return noise / np.sqrt(np.mean(noise ** 2)), kind
+
+    def unit(noise):
+        return noise / np.sqrt(np.mean(noise ** 2))
+
+    copies = unit(np.stack([one_fan() for _ in MICROPHONES]))
+    if model == 'copies':
+        return copies, kind
+    in_head = unit(_radiated(one_fan(), FAN_POSITION_M, microphone_positions()))
+    if model == 'in_head':
+        return in_head, f'{kind}_in_head'
+    return unit(copies + in_head), f'{kind}_mixed'
+
+
+def _synthetic_fan(n: int, rng: np.random.Generator) -> np.ndarray:
+    t = np.arange(n) / FS
+    row = np.zeros(n)
+    for k in range(1, 11):
+        row += np.sin(2 * np.pi * k * FAN_HZ * t + rng.uniform(0, 2 * np.pi)) / k
+    spectrum = np.fft.rfft(rng.standard_normal(n))
+    spectrum /= np.sqrt(np.maximum(np.fft.rfftfreq(n, 1 / FS), 1.0))
+    pink = np.fft.irfft(spectrum, n)
+    return row + 0.3 * pink * row.std() / pink.std()
 
 
 def synthesize(scenario: AudioScenario, seed: int = 0,
@@ -196,7 +238,8 @@ def synthesize(scenario: AudioScenario, seed: int = 0,
         audio *= 10 ** (SPEECH_RMS_DBFS / 20) / speech_rms
     noise_kind = None
     if scenario.snr_db is not None:
-        noise, noise_kind = _fan_noise(n, np.random.default_rng(seed), fan_noise_path)
+        noise, noise_kind = _fan_noise(n, np.random.default_rng(seed), fan_noise_path,
+                                       scenario.fan_model)
         audio += noise * 10 ** ((SPEECH_RMS_DBFS - scenario.snr_db) / 20)
     truth = {
         'fs': FS,

@@ -1,7 +1,8 @@
 """What `hotwords` does for the names a deployment expects: the named requests
 (dec_bags.audio_scene.named_requests: six requests naming the robot, people and places, in
 Pepper's fan noise at 10 dB SNR) as speech_recognition hears them (the array steered at each
-request by the node's delay-and-sum, from its true start - 0.4 s to its end + 0.1 s), through
+request by the node's beamformer (MVDR against the 0.4 s of noise before it), from its true
+start - 0.4 s to its end + 0.1 s), through
 the node's Whisper call without and with audio_scene.NAMED_REQUEST_HOTWORDS.
 
     scripts/bench hotwords [--seeds 3]
@@ -18,7 +19,7 @@ import numpy as np
 
 from dec_bags import audio_scene
 from dec_bags.word_error_rate import word_error_rate
-from speech_event.core.beamformer import ArrayRecorder, DelayAndSum
+from speech_event.core.beamformer import ArrayBeamformer, ArrayRecorder
 from speech_event.core.segment_transcriber import WhisperTranscriber
 from speech_event.core.silero_vad import SAMPLE_RATE
 
@@ -33,9 +34,10 @@ def heard_requests(seed: int):
     recorder = ArrayRecorder(len(pcm), audio_scene.FS, SAMPLE_RATE, truth['duration_s'] + 1)
     for start in range(0, pcm.shape[1], audio_scene.CHUNK_SAMPLES):
         recorder.push(pcm[:, start:start + audio_scene.CHUNK_SAMPLES])
-    beamformer = DelayAndSum(audio_scene.microphone_positions(), SAMPLE_RATE)
+    beamformer = ArrayBeamformer(audio_scene.microphone_positions(), SAMPLE_RATE, mvdr=True)
     return [(s['text'], beamformer(recorder.span(round((s['start_s'] - LEAD_S) * SAMPLE_RATE),
-                                                 round((s['end_s'] + TAIL_S) * SAMPLE_RATE))).audio)
+                                                 round((s['end_s'] + TAIL_S) * SAMPLE_RATE)),
+                                   round(LEAD_S * SAMPLE_RATE)).audio)
             for s in truth['segments']]
 
 

@@ -273,10 +273,11 @@ class SpeechRecognitionNode(Node):
             return event
         return replace(event, segment=replace(segment, audio=signals.T))
 
-    def _prepare_audio(self, audio: np.ndarray) -> np.ndarray:
+    def _prepare_audio(self, segment) -> np.ndarray:
         """On the transcriber's thread: the array's audio beamformed, then denoised."""
+        audio = segment.audio
         if audio.ndim == 2:
-            beamformed = self._beamformer(audio.T)
+            beamformed = self._beamformer(audio.T, segment.noise_samples)
             self._stats.add(beamformed=1)
             self._stats.set(last_azimuth_deg=beamformed.azimuth_deg)
             audio = beamformed.audio

@@ -19,12 +19,15 @@ SPEECH_RECOGNITION_PARAMETERS = (
                   "as an AudioBuffer channel id (looked up in each message's channel_map): "
                   '0 front-left, 2 front-right, 3 rear-left, 5 rear-right on Pepper.',
                   minimum=0, maximum=9),
-    ParameterSpec('beamformer', 'delay_and_sum',
-                  'What Whisper hears: delay_and_sum steers the four microphones at the '
-                  "utterance's loudest direction (SRP-PHAT over its audio) and averages them; "
-                  "channel: the microphone 'channel' alone. The VAD always listens to "
-                  "'channel'; an utterance for which some microphone was missing is heard "
-                  'on that one.', choices=('delay_and_sum', 'channel')),
+    ParameterSpec('beamformer', 'mvdr',
+                  'What Whisper hears: mvdr steers the four microphones at the speaker '
+                  "against the noise of the utterance's own lead-in (the pre-speech buffer), "
+                  'so the robot\'s fan is neither steered at nor passed; delay_and_sum '
+                  "steers at the utterance's loudest direction and averages; channel: the "
+                  "microphone 'channel' alone. The VAD always listens to 'channel'; an "
+                  'utterance for which some microphone was missing is heard on that one, '
+                  'and one with less than 32 ms of lead-in is delay-and-summed.',
+                  choices=('mvdr', 'delay_and_sum', 'channel')),
     ParameterSpec('input_sample_rate', 48000,
                   'Sample rate (Hz) of the incoming audio; buffers at another rate are '
                   'skipped with a warning.', minimum=8000, maximum=192000),

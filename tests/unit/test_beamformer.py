@@ -101,3 +101,72 @@ def test_a_generated_request_is_steered_at_its_speaker_and_heard_louder_than_the
     beamformed_snr = snr_db(beamformer.steer(speech, heard.azimuth_deg),
                             beamformer.steer(fan, heard.azimuth_deg))
     assert beamformed_snr > snr_db(speech[front_left], fan[front_left]) + 4.0
+
+
+@needs_fan_recording
+def test_the_fan_inside_the_head_is_one_source_that_averaging_keeps():
+    """audio_scene's fan models: the copies are incoherent across the array, the in-head fan
+    coherent; delay-and-sum towards a speaker at 30 degrees averages the copies down by 6 dB
+    and the in-head fan by about 4 (its 1.7-3.4 kHz energy arrives with other delays than
+    the speaker's): less, which issue 24's MVDR is for."""
+    from scipy.signal import coherence
+
+    front_left, rear_right = (list(audio_scene.MICROPHONES).index(name)
+                              for name in ('FRONT_LEFT', 'REAR_RIGHT'))
+    beamformer = DelayAndSum(POSITIONS, audio_scene.FS)
+    results = {}
+    for model in ('copies', 'in_head'):
+        fan, truth = audio_scene.synthesize(audio_scene.AudioScenario(
+            2.0, [], fan_model=model), seed=2)
+        frequencies, msc = coherence(fan[front_left], fan[rear_right], fs=audio_scene.FS,
+                                     nperseg=1024)
+        band = (frequencies > 300) & (frequencies < 4000)
+        steered = beamformer.steer(fan, 30.0)
+        results[model] = (float(msc[band].mean()),
+                          10 * np.log10(np.var(fan[front_left]) / np.var(steered)))
+        assert truth['noise'].startswith('pepper_fan')
+    assert results['copies'][0] < 0.1 and results['in_head'][0] > 0.9, results
+    assert results['copies'][1] > 5.0 and results['in_head'][1] < results['copies'][1] - 1.0, \
+        results
+
+
+
+@needs_fan_recording
+def test_mvdr_finds_the_speaker_past_the_fan_inside_the_head_and_nulls_the_fan():
+    """A request from 60 degrees with the in-head fan at 10 dB SNR, the utterance's first
+    0.8 s noise only (its pre-speech buffer): SRP-PHAT's loudest direction is the fan's,
+    MVDR's whitened response the speaker's, and MVDR's weights give a far better SNR than
+    delay-and-sum steered at the right direction."""
+    from speech_event.core.beamformer import ArrayBeamformer, Mvdr
+
+    scenario = audio_scene.AudioScenario(4.0, [audio_scene.Utterance('please follow me', 1.3,
+                                                                     60.0)], fan_model='in_head')
+    audio, truth = audio_scene.synthesize(scenario, seed=4)
+    speech_only, _ = audio_scene.synthesize(audio_scene.AudioScenario(
+        4.0, scenario.utterances, snr_db=None), seed=4)
+    recorder, clean = ArrayRecorder(4, 48000, RATE, 5.0), ArrayRecorder(4, 48000, RATE, 5.0)
+    for start in range(0, audio.shape[1], 4096):
+        recorder.push(audio[:, start:start + 4096])
+        clean.push(speech_only[:, start:start + 4096])
+    lead_in = round(0.8 * RATE)
+    span = (round(truth['segments'][0]['start_s'] * RATE) - lead_in,
+            round(truth['segments'][0]['end_s'] * RATE))
+    heard, speech = recorder.span(*span), clean.span(*span)
+    fan = heard - speech
+    assert abs(wrap_degrees(DelayAndSum(POSITIONS, RATE)(heard).azimuth_deg - 60.0)) > 30.0
+    mvdr = Mvdr(POSITIONS, RATE)
+    weights, azimuth_deg, _ = mvdr.weights(heard, lead_in)
+    assert abs(wrap_degrees(azimuth_deg - 60.0)) <= 5.0
+
+    def snr_db(speech_part, fan_part):
+        return 10 * np.log10(np.var(speech_part[lead_in:]) / np.var(fan_part[lead_in:]))
+
+    steer = DelayAndSum(POSITIONS, RATE).steer
+    mvdr_snr = snr_db(mvdr.apply(weights, speech), mvdr.apply(weights, fan))
+    delay_and_sum_snr = snr_db(steer(speech, 60.0), steer(fan, 60.0))
+    assert mvdr_snr > delay_and_sum_snr + 10.0, (mvdr_snr, delay_and_sum_snr)
+    # the node's choice: MVDR with a lead-in, delay-and-sum without one
+    choice = ArrayBeamformer(POSITIONS, RATE, mvdr=True)
+    np.testing.assert_allclose(choice(heard, lead_in).audio, mvdr.apply(weights, heard),
+                               atol=1e-6)
+    assert choice(heard, 100).azimuth_deg == DelayAndSum(POSITIONS, RATE)(heard).azimuth_deg

@@ -72,6 +72,15 @@ def test_the_lead_in_reaches_back_to_likely_speech_within_the_lookback():
         assert segment.audio[0] == first_chunk, lookback_ms
         assert segment.audio[round(0.2 * RATE)] == first_chunk + 7
         assert segment.speech_s == pytest.approx(chunks(1.0) * CHUNK_S)   # from the onset
+        # the noise-only part, the beamformer's sample of the noise: the 200 ms buffer
+        assert segment.noise_samples == round(0.2 * RATE), lookback_ms
+
+
+def test_a_stream_begun_just_before_speech_has_only_its_audio_before_as_noise():
+    segmenter = SpeechSegmenter(config())
+    (segment,) = [e.segment for e in run(segmenter, [0.1] * 3 + [0.9] * chunks(1.0)
+                                         + [0.1] * 20) if isinstance(e, SegmentEnded)]
+    assert segment.noise_samples == 3 * CHUNK_SAMPLES
 
 
 def test_probabilities_between_the_thresholds_neither_start_nor_end_silence():

@@ -1,12 +1,15 @@
-"""The microphone array's recent audio, and delay-and-sum beamforming of an utterance towards
-its speaker. Pure numpy and scipy, no ROS.
+"""The microphone array's recent audio, and beamforming of an utterance towards its
+speaker. Pure numpy and scipy, no ROS.
 
-Whisper on one microphone hears the fan as loud as the array does. Steering the four
-microphones at the speaker and averaging them keeps the speech and averages the parts of the
-noise that differ between microphones down (about +6 dB for Pepper's fan as the bags give it,
-one independent copy at each microphone; a coherent source inside the head gains less, see
-issue 24). The speaker's direction comes from the utterance itself: SRP-PHAT over its audio
-(the same steered response as speech_localization's), so no other node is needed.
+Whisper on one microphone hears the fan as loud as the array does. `Mvdr` (the node's
+default) learns the noise's spatial statistics (a 4 x 4 cross-spectral matrix per
+frequency) from the utterance's own lead-in, the pre-speech buffer, which is noise only;
+finds the speaker where the noise-whitened response is strongest; and passes that direction
+undistorted while minimising everything else. Pepper's fan sits inside the head: one
+coherent source a few centimetres from all four microphones, which SRP-PHAT steers at and
+averaging hardly removes, but which MVDR nulls. `DelayAndSum` steers at SRP-PHAT's loudest
+direction (speech_localization's steered response) and averages: about +6 dB against a fan
+heard as independent copies, as the generated bags had it before the in-head fan model.
 
 `ArrayRecorder` keeps the array's audio resampled to the recognizer's rate, addressed by the
 same stream positions as the front end's reference channel (both resample the same blocks
@@ -106,3 +109,106 @@ class DelayAndSum:
         omega = 2 * np.pi * rfftfreq(n, 1.0 / self._rate)
         aligned = rfft(signals, axis=1) * np.exp(-1j * omega[None, :] * lead_s[:, None])
         return irfft(aligned.mean(axis=0), n).astype(np.float32)
+
+
+# MVDR: 32 ms frames, half overlapping (a Hann window, which sums to a constant at that hop),
+# the noise's spatial statistics from the utterance's lead-in, diagonal loading for the
+# few frames there are, and directions every 5 degrees.
+MVDR_NFFT = 512
+MVDR_LOADING = 1e-2
+
+
+class Mvdr:
+    """Minimum-variance distortionless response towards the speaker, against the noise of
+    the utterance's own lead-in (the pre-speech buffer: noise only, just before the
+    speech). The speaker's direction is where the noise-whitened array response is
+    strongest, so a fan inside the head (coherent, loud, always there) is neither steered
+    at nor passed, as HARK's GEVD-MUSIC whitens by the robot's own noise."""
+
+    def __init__(self, positions: np.ndarray, sample_rate: int, speed_of_sound: float = 343.0):
+        positions = np.asarray(positions, dtype=float)
+        self._window = np.hanning(MVDR_NFFT + 1)[:-1].astype(np.float32)
+        frequencies = rfftfreq(MVDR_NFFT, 1.0 / sample_rate)
+        self.azimuths_deg = np.arange(DIRECTION_GRID) * (360.0 / DIRECTION_GRID)
+        azimuths = np.radians(self.azimuths_deg)
+        directions = np.column_stack([np.cos(azimuths), np.sin(azimuths),
+                                      np.zeros_like(azimuths)])
+        lead_s = directions @ positions.T / speed_of_sound              # [azimuths, mics]
+        # a far source's phase at each microphone, [azimuths, frequencies, mics]
+        self._steering = np.exp(2j * np.pi * frequencies[None, :, None] * lead_s[:, None, :])
+        low, high = DIRECTION_BAND_HZ
+        self._band = (frequencies >= low) & (frequencies < high)
+
+    def __call__(self, signals: np.ndarray, noise_samples: int) -> Beamformed:
+        """`signals` [microphones, n]; its first `noise_samples` are noise only."""
+        weights, azimuth_deg, confidence = self.weights(signals, noise_samples)
+        return Beamformed(self.apply(weights, signals), azimuth_deg, confidence)
+
+    def weights(self, signals: np.ndarray, noise_samples: int):
+        """The MVDR weights [bins, microphones], the speaker's azimuth and its confidence."""
+        spectra = self._stft(signals)                                  # [mics, frames, bins]
+        noise_frames = max(1, (noise_samples - MVDR_NFFT) // (MVDR_NFFT // 2) + 1)
+        noise = _covariance(spectra[:, :noise_frames])
+        n_mics = len(signals)
+        loading = MVDR_LOADING * np.real(np.trace(noise, axis1=1, axis2=2)) / n_mics
+        inverse = np.linalg.inv(noise + loading[:, None, None] * np.eye(n_mics))
+        azimuth, confidence = self._direction(inverse, _covariance(spectra))
+        steering = self._steering[azimuth]                             # [bins, mics]
+        numerator = np.einsum('fij,fj->fi', inverse, steering)
+        weights = numerator / np.einsum('fi,fi->f', steering.conj(), numerator)[:, None]
+        return weights, float(self.azimuths_deg[azimuth]), confidence
+
+    def apply(self, weights: np.ndarray, signals: np.ndarray) -> np.ndarray:
+        """The weights' output for `signals` [microphones, n]: float32 mono."""
+        output = np.einsum('fm,mtf->tf', weights.conj(), self._stft(signals))
+        return self._istft(output, signals.shape[1])
+
+    def _direction(self, inverse: np.ndarray, everything: np.ndarray):
+        """The azimuth maximising the whitened response d^H N^-1 X N^-1 d / d^H N^-1 d
+        summed over the band (each frequency normalised by its best), and its
+        (peak - mean) / mean."""
+        steering = self._steering[:, self._band]                       # [az, bins, mics]
+        inverse, everything = inverse[self._band], everything[self._band]
+        whitened = np.einsum('fij,fjk,fkl->fil', inverse, everything, inverse)
+        signal = np.real(np.einsum('afi,fij,afj->af', steering.conj(), whitened, steering))
+        noise = np.real(np.einsum('afi,fij,afj->af', steering.conj(), inverse, steering))
+        response = signal / np.maximum(noise, 1e-30)
+        response = (response / response.max(axis=0, keepdims=True)).sum(axis=1)
+        peak = int(np.argmax(response))
+        mean = float(response.mean())
+        return peak, (float(response[peak]) - mean) / mean
+
+    def _stft(self, signals: np.ndarray) -> np.ndarray:
+        hop = MVDR_NFFT // 2
+        padded = np.pad(signals, ((0, 0), (hop, MVDR_NFFT)))
+        starts = range(0, padded.shape[1] - MVDR_NFFT + 1, hop)
+        frames = np.stack([padded[:, k:k + MVDR_NFFT] for k in starts], axis=1)
+        return rfft(frames * self._window, axis=-1)
+
+    def _istft(self, spectra: np.ndarray, n: int) -> np.ndarray:
+        """Overlap-add of the frames (the Hann windows at half overlap sum to one)."""
+        hop = MVDR_NFFT // 2
+        frames = irfft(spectra, MVDR_NFFT, axis=-1)
+        output = np.zeros(hop * (len(frames) + 1))
+        for k, frame in enumerate(frames):
+            output[k * hop:k * hop + MVDR_NFFT] += frame
+        return output[hop:hop + n].astype(np.float32)
+
+
+def _covariance(spectra: np.ndarray) -> np.ndarray:
+    """Per-frequency spatial covariance of [mics, frames, bins]: [bins, mics, mics]."""
+    return np.einsum('itf,jtf->fij', spectra, spectra.conj()) / spectra.shape[1]
+
+
+class ArrayBeamformer:
+    """The node's choice: MVDR where the utterance brings enough of its noise, else
+    delay-and-sum."""
+
+    def __init__(self, positions: np.ndarray, sample_rate: int, mvdr: bool):
+        self._mvdr = Mvdr(positions, sample_rate) if mvdr else None
+        self._delay_and_sum = DelayAndSum(positions, sample_rate)
+
+    def __call__(self, signals: np.ndarray, noise_samples: int) -> Beamformed:
+        if self._mvdr is not None and noise_samples >= MVDR_NFFT:
+            return self._mvdr(signals, noise_samples)
+        return self._delay_and_sum(signals)

@@ -108,10 +108,10 @@ def _after_prefix(text: str, prefix: str) -> str:
 class SegmentTranscriber:
 
     def __init__(self, transcribe: Callable[..., str],
-                 prepare: Optional[Callable[[np.ndarray], np.ndarray]] = None,
+                 prepare: Optional[Callable[[Segment], np.ndarray]] = None,
                  context_window_s: float = 0.0):
-        """`transcribe(audio[, context])` turns 16 kHz audio into text; `prepare` (the
-        denoiser) runs first. An utterance beginning at most `context_window_s` after the
+        """`transcribe(audio[, context])` turns 16 kHz audio into text; `prepare(segment)`
+        first makes the audio Whisper hears (the beamformer, the denoiser). An utterance beginning at most `context_window_s` after the
         previous transcribed one ended gets that one as context (0: never)."""
         self._transcribe = transcribe
         self._prepare = prepare
@@ -202,9 +202,8 @@ class SegmentTranscriber:
         # chosen here, on the worker: the job before has finished and been remembered
         context = self._context_for(segment)
         started = time.perf_counter()
-        audio = segment.audio
-        cleaned = self._prepare(audio) if self._prepare is not None else audio
+        cleaned = self._prepare(segment) if self._prepare is not None else segment.audio
         text = self._transcribe(cleaned) if context is None else \
             self._transcribe(cleaned, context)
-        return Transcription(text, len(audio) / SAMPLE_RATE, time.perf_counter() - started,
+        return Transcription(text, len(segment.audio) / SAMPLE_RATE, time.perf_counter() - started,
                              Context(cleaned, text, segment.end_sample))

@@ -10,7 +10,7 @@ from pathlib import Path
 from ament_index_python.packages import get_package_share_directory
 
 from dec_common.core.startup_error import StartupError
-from speech_event.core.beamformer import DelayAndSum
+from speech_event.core.beamformer import ArrayBeamformer
 from speech_event.core.microphone_array import GeometryError, load_pepper_microphone_array
 from speech_event.core.noise_profile import NoiseProfileError, load_noise_profile
 from speech_event.core.segment_transcriber import UnsupportedLanguage, WhisperTranscriber
@@ -52,7 +52,7 @@ def segmenter_config(config) -> SegmenterConfig:
 
 
 def load_beamformer(config):
-    """Pepper's microphone array and the beamformer (None for beamformer 'channel')."""
+    """Pepper's microphone array and its beamformer (None for beamformer 'channel')."""
     try:
         array = load_pepper_microphone_array()
     except GeometryError as error:
@@ -64,7 +64,8 @@ def load_beamformer(config):
             f"parameter 'channel' = {config.channel} is not one of the array's microphones "
             f"{list(array.channels)} (data/pepper_microphones.yaml), which beamformer "
             f"'{config.beamformer}' needs as its reference; choose one, or beamformer 'channel'")
-    return array, DelayAndSum(array.positions, config.sample_rate)
+    return array, ArrayBeamformer(array.positions, config.sample_rate,
+                                  mvdr=config.beamformer == 'mvdr')
 
 
 def load_vad() -> SileroVad:

@@ -49,6 +49,9 @@ class Segment:
     speech_s: float        # from the onset to the start of the silence (or the cut)
     end_sample: int        # stream position just after the audio
     speech_end_sample: int  # stream position where the silence began (or the cut)
+    # leading samples before any chunk that sounded like speech: noise only, the
+    # beamformer's sample of the noise (the pre-speech buffer, as far as it was heard)
+    noise_samples: int = 0
 
     @property
     def key(self):
@@ -126,6 +129,7 @@ class SpeechSegmenter:
         self._likely_speech = deque()             # starts of recent chunks >= neg_threshold
         self._chunks: Optional[List[np.ndarray]] = None
         self._audio_start = 0                     # stream position of the segment's audio
+        self._noise_samples = 0
         self._onset = 0
         self._silence_start: Optional[int] = None
         self._announced = False
@@ -178,6 +182,7 @@ class SpeechSegmenter:
         lead_in = lead_in[max(0, len(lead_in) - (start - earliest) - self._pre_speech):]
         self._chunks = [lead_in, chunk]
         self._audio_start = start - len(lead_in)
+        self._noise_samples = max(0, earliest - self._audio_start)
         self._onset = start
         self._silence_start = None
         self._announced = False
@@ -190,7 +195,8 @@ class SpeechSegmenter:
         audio = np.concatenate(self._chunks)[:end - self._audio_start]
         speech_end = self._position if self._silence_start is None else self._silence_start
         return Segment(self._segments_opened, audio,
-                       (speech_end - self._onset) / self.config.sample_rate, end, speech_end)
+                       (speech_end - self._onset) / self.config.sample_rate, end, speech_end,
+                       self._noise_samples)
 
     def _close(self, cause: str):
         segment = self._segment()

@@ -141,7 +141,7 @@ class UtteranceJoiner:
         pause = self._since_held[:segment.end_sample - len(segment.audio) - held.end_sample]
         return Segment(self._utterances, np.concatenate([held.audio, pause, segment.audio]),
                        held.speech_s + segment.speech_s, segment.end_sample,
-                       segment.speech_end_sample)
+                       segment.speech_end_sample, held.noise_samples)
 
     def _end_held(self):
         held, self._held = self._held, None
