@@ -8,9 +8,10 @@ from conftest import WORKSPACE, needs_fan_recording
 from dec_bags import audio_scene
 from speech_event.core.silero_vad import CHUNK_SAMPLES, SileroVad
 from speech_event.core.speech_front_end import SpeechFrontEnd
-from speech_event.core.speech_segmenter import (TRAILING_PAD_MS, SegmentDiscarded, SegmentEnded,
-                                           SegmenterConfig, SpeechPaused, SpeechResumed,
-                                           SpeechSegmenter, SpeechStarted)
+from speech_event.core.speech_segmenter import (TRAILING_PAD_MS, VAD_ONSET_LAG_MS,
+                                                SegmentDiscarded, SegmentEnded,
+                                                SegmenterConfig, SpeechPaused, SpeechResumed,
+                                                SpeechSegmenter, SpeechStarted)
 from speech_event.speech_event_parameters import SPEECH_RECOGNITION_PARAMETERS
 
 VAD_MODEL = WORKSPACE / 'speech_event' / 'models' / 'silero_vad_v6.onnx'
@@ -66,21 +67,29 @@ def test_the_lead_in_reaches_back_to_likely_speech_within_the_lookback():
     probabilities = [0.1] * 20 + [0.5] * 5 + [0.1] * 10 + [0.9] * chunks(1.0) + [0.1] * 20
     for lookback_ms, first_chunk in ((0, 35 - 7), (1000, 20 - 7), (300, 35 - 7)):
         segmenter = SpeechSegmenter(config(onset_lookback_ms=lookback_ms))
+        noise_config = SpeechSegmenter(config(onset_lookback_ms=lookback_ms, pre_speech_ms=600))
+        (noisy,) = [e.segment for e in run(noise_config, [0.1] * 20 + probabilities)
+                    if isinstance(e, SegmentEnded)]
         (segment,) = [e.segment for e in run(segmenter, probabilities)
                       if isinstance(e, SegmentEnded)]
         # 200 ms before the earliest likely chunk (or the onset): from inside chunk 13 or 28
         assert segment.audio[0] == first_chunk, lookback_ms
         assert segment.audio[round(0.2 * RATE)] == first_chunk + 7
         assert segment.speech_s == pytest.approx(chunks(1.0) * CHUNK_S)   # from the onset
-        # the noise-only part, the beamformer's sample of the noise: the 200 ms buffer
-        assert segment.noise_samples == round(0.2 * RATE), lookback_ms
+        # the noise-only part, the beamformer's sample of the noise: the 600 ms buffer
+        # less the VAD's onset lag before the first likely chunk
+        assert noisy.noise_samples == round((0.6 - VAD_ONSET_LAG_MS / 1000) * RATE), \
+            lookback_ms
 
 
 def test_a_stream_begun_just_before_speech_has_only_its_audio_before_as_noise():
-    segmenter = SpeechSegmenter(config())
-    (segment,) = [e.segment for e in run(segmenter, [0.1] * 3 + [0.9] * chunks(1.0)
+    segmenter = SpeechSegmenter(config(pre_speech_ms=600))
+    (segment,) = [e.segment for e in run(segmenter, [0.1] * 10 + [0.9] * chunks(1.0)
                                          + [0.1] * 20) if isinstance(e, SegmentEnded)]
-    assert segment.noise_samples == 3 * CHUNK_SAMPLES
+    assert segment.noise_samples == 10 * CHUNK_SAMPLES - round(VAD_ONSET_LAG_MS * RATE / 1000)
+    (segment,) = [e.segment for e in run(SpeechSegmenter(config()), [0.1] * 3 + [0.9] * chunks(
+        1.0) + [0.1] * 20) if isinstance(e, SegmentEnded)]
+    assert segment.noise_samples == 0          # less than the lag: no noise sample
 
 
 def test_probabilities_between_the_thresholds_neither_start_nor_end_silence():

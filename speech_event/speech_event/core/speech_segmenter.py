@@ -30,6 +30,11 @@ import numpy as np
 TRAILING_PAD_MS = 32
 
 
+# How long before its first likely-speech chunk speech may already have begun (Silero
+# scores a soft onset low for a while in fan noise): kept out of a segment's noise sample.
+VAD_ONSET_LAG_MS = 250
+
+
 @dataclass(frozen=True)
 class SegmenterConfig:
     sample_rate: int
@@ -49,8 +54,9 @@ class Segment:
     speech_s: float        # from the onset to the start of the silence (or the cut)
     end_sample: int        # stream position just after the audio
     speech_end_sample: int  # stream position where the silence began (or the cut)
-    # leading samples before any chunk that sounded like speech: noise only, the
-    # beamformer's sample of the noise (the pre-speech buffer, as far as it was heard)
+    # leading samples that are noise only, the beamformer's sample of the noise: the
+    # pre-speech buffer as far as it was heard, less VAD_ONSET_LAG_MS before the first
+    # chunk that sounded like speech
     noise_samples: int = 0
 
     @property
@@ -114,6 +120,7 @@ class SpeechSegmenter:
         self._min_speech = round(config.min_speech_s * rate)
         self._pre_speech = round(config.pre_speech_ms * rate / 1000)
         self._lookback = round(config.onset_lookback_ms * rate / 1000)
+        self._onset_lag = round(VAD_ONSET_LAG_MS * rate / 1000)
         self._segments_opened = 0
         self.reset()
 
@@ -182,7 +189,7 @@ class SpeechSegmenter:
         lead_in = lead_in[max(0, len(lead_in) - (start - earliest) - self._pre_speech):]
         self._chunks = [lead_in, chunk]
         self._audio_start = start - len(lead_in)
-        self._noise_samples = max(0, earliest - self._audio_start)
+        self._noise_samples = max(0, earliest - self._audio_start - self._onset_lag)
         self._onset = start
         self._silence_start = None
         self._announced = False
