@@ -37,7 +37,7 @@ def _failure(process_runner, *parameters, env=None):
     (['compute_type:=float16'], "'compute_type'"),               # not on this CPU
     (['channel:=12'], "'channel'"),
     (['channel:=7'], "not one of the array's microphones"),     # delay_and_sum's reference
-    (['beamformer:=mvdr'], "'beamformer'"),
+    (['beamformer:=gsc'], "'beamformer'"),                      # not one of the choices
 ], ids=['thresholds', 'durations', 'language', 'english_only', 'compute_type', 'channel',
         'channel_outside_the_array', 'beamformer'])
 def test_bad_configuration_is_refused_by_name(process_runner, parameters, named):

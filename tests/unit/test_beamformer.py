@@ -26,6 +26,21 @@ def plane_wave(azimuth_deg, n, rng):
     return np.fft.irfft(source[None] * np.exp(2j * np.pi * frequencies * lead[:, None]), n)
 
 
+def request_from_60_degrees(duration_s, onset_s, fan_model, seed):
+    """'please follow me' from 60 degrees in the fan at 10 dB, through an ArrayRecorder, and
+    the same speech without the fan: (recorder, clean recorder, truth)."""
+    utterances = [audio_scene.Utterance('please follow me', onset_s, 60.0)]
+    audio, truth = audio_scene.synthesize(
+        audio_scene.AudioScenario(duration_s, utterances, fan_model=fan_model), seed=seed)
+    speech_only, _ = audio_scene.synthesize(
+        audio_scene.AudioScenario(duration_s, utterances, snr_db=None), seed=seed)
+    recorder, clean = ArrayRecorder(4, 48000, RATE, 5.0), ArrayRecorder(4, 48000, RATE, 5.0)
+    for start in range(0, audio.shape[1], 4096):
+        recorder.push(audio[:, start:start + 4096])
+        clean.push(speech_only[:, start:start + 4096])
+    return recorder, clean, truth
+
+
 def test_the_recorder_gives_back_any_span_as_the_front_end_numbers_it():
     rng = np.random.default_rng(1)
     signals = rng.standard_normal((4, 48000 * 2)).astype(np.float32)
@@ -77,15 +92,7 @@ def test_the_speaker_is_found_and_the_incoherent_noise_averaged_down(azimuth_deg
 def test_a_generated_request_is_steered_at_its_speaker_and_heard_louder_than_the_fan():
     """A request from 60 degrees in Pepper's fan noise (its copies, as the bags have them):
     the direction within 5 degrees, the fan 4 dB further down than at front-left."""
-    scenario = audio_scene.AudioScenario(3.0, [audio_scene.Utterance('please follow me', 0.5,
-                                                                     60.0)])
-    audio, truth = audio_scene.synthesize(scenario, seed=3)
-    speech_only, _ = audio_scene.synthesize(audio_scene.AudioScenario(
-        3.0, scenario.utterances, snr_db=None), seed=3)
-    recorder, clean = ArrayRecorder(4, 48000, RATE, 5.0), ArrayRecorder(4, 48000, RATE, 5.0)
-    for start in range(0, audio.shape[1], 4096):
-        recorder.push(audio[:, start:start + 4096])
-        clean.push(speech_only[:, start:start + 4096])
+    recorder, clean, truth = request_from_60_degrees(3.0, 0.5, 'copies', seed=3)
     span = (round(truth['segments'][0]['start_s'] * RATE), round(truth['segments'][0]['end_s']
                                                                * RATE))
     beamformer = DelayAndSum(POSITIONS, RATE)
@@ -139,15 +146,7 @@ def test_mvdr_finds_the_speaker_past_the_fan_inside_the_head_and_nulls_the_fan()
     delay-and-sum steered at the right direction."""
     from speech_event.core.beamformer import ArrayBeamformer, Mvdr
 
-    scenario = audio_scene.AudioScenario(4.0, [audio_scene.Utterance('please follow me', 1.3,
-                                                                     60.0)], fan_model='in_head')
-    audio, truth = audio_scene.synthesize(scenario, seed=4)
-    speech_only, _ = audio_scene.synthesize(audio_scene.AudioScenario(
-        4.0, scenario.utterances, snr_db=None), seed=4)
-    recorder, clean = ArrayRecorder(4, 48000, RATE, 5.0), ArrayRecorder(4, 48000, RATE, 5.0)
-    for start in range(0, audio.shape[1], 4096):
-        recorder.push(audio[:, start:start + 4096])
-        clean.push(speech_only[:, start:start + 4096])
+    recorder, clean, truth = request_from_60_degrees(4.0, 1.3, 'in_head', seed=4)
     lead_in = round(0.8 * RATE)
     span = (round(truth['segments'][0]['start_s'] * RATE) - lead_in,
             round(truth['segments'][0]['end_s'] * RATE))
