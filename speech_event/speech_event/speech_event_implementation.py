@@ -63,7 +63,8 @@ GOAL_POLL_S = 0.05
 # A goal in 'speech' longer than the longest segment plus this has lost its audio.
 SPEECH_OVERRUN_S = 3.0
 DIAGNOSTICS_PERIOD_S = 1.0
-# How far back utterance positions can be timed: the longest utterance, its lead-in and more.
+# How much more than the longest utterance and its lead-in the stream is kept (timed, and
+# every microphone's audio for the beamformer).
 TIMELINE_MARGIN_S = 30.0
 # Speech resuming in a pause before the early transcript came waits this long for it (the
 # transcript decides whether the speech joins the utterance; it began at least
@@ -84,14 +85,16 @@ class SpeechRecognitionNode(Node):
         denoiser = setup.load_denoiser(config) if config.noise_cleaning_enabled else None
         self._denoiser = denoiser
         vad = setup.load_vad()
-        self._array, self._beamformer = setup.load_beamformer(config)
         # the microphones decoded from each buffer: the array's, or the one channel
-        self._channels = list(self._array.channels) if self._beamformer else [config.channel]
-        self._recorder = ArrayRecorder(
-            len(self._channels), config.input_sample_rate, config.sample_rate,
-            config.max_speech_duration_s + (config.pre_speech_buffer_ms
-                                            + config.onset_lookback_ms) / 1000
-            + TIMELINE_MARGIN_S) if self._beamformer else None
+        array_channels, self._beamformer = setup.load_beamformer(config)
+        self._channels = list(array_channels) if self._beamformer else [config.channel]
+        # how far back the stream is kept: the longest utterance, its lead-in and more
+        history_s = config.max_speech_duration_s + (config.pre_speech_buffer_ms
+                                                    + config.onset_lookback_ms) / 1000 \
+            + TIMELINE_MARGIN_S
+        self._recorder = ArrayRecorder(len(self._channels), config.input_sample_rate,
+                                       config.sample_rate, history_s) \
+            if self._beamformer else None
         self._front_end = SpeechFrontEnd(
             config.input_sample_rate, vad, setup.segmenter_config(config),
             config.intensity_threshold, config.utterance_pause_ms,
@@ -108,7 +111,7 @@ class SpeechRecognitionNode(Node):
         self._stream_clock = StreamClock(config.input_sample_rate)
         self._timeline = StreamTimeline(
             config.input_sample_rate, config.sample_rate,
-            config.max_speech_duration_s + config.onset_lookback_ms / 1000 + TIMELINE_MARGIN_S)
+            history_s)
         self._audio_frame_id = ''
         self._stats = RecognitionStats()
         self._previous_counts = None

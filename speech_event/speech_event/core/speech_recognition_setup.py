@@ -52,20 +52,20 @@ def segmenter_config(config) -> SegmenterConfig:
 
 
 def load_beamformer(config):
-    """Pepper's microphone array and its beamformer (None for beamformer 'channel')."""
+    """The array's channel ids and its beamformer; ((), None) for beamformer 'channel'."""
+    if config.beamformer == 'channel':
+        return (), None
     try:
         array = load_pepper_microphone_array()
     except GeometryError as error:
         raise StartupError(f'{error}; reinstall the speech_event package') from None
-    if config.beamformer == 'channel':
-        return array, None
     if config.channel not in array.channels:
         raise StartupError(
             f"parameter 'channel' = {config.channel} is not one of the array's microphones "
             f"{list(array.channels)} (data/pepper_microphones.yaml), which beamformer "
             f"'{config.beamformer}' needs as its reference; choose one, or beamformer 'channel'")
-    return array, ArrayBeamformer(array.positions, config.sample_rate,
-                                  mvdr=config.beamformer == 'mvdr')
+    return array.channels, ArrayBeamformer(array.positions, config.sample_rate,
+                                           mvdr=config.beamformer == 'mvdr')
 
 
 def load_vad() -> SileroVad:
