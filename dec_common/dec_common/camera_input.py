@@ -132,13 +132,13 @@ class RgbdInput:
         self._worker = LatestWorker(self._process, self._report_failure,
                                     name=f'{node.get_name()}-frames', capacity=waiting_frames)
         group = MutuallyExclusiveCallbackGroup()   # the pairer is used from one thread
-        node.create_timer(1.0, self._check_timeout, callback_group=group)
-        node.create_subscription(CameraInfo, topics.color_info, self._on_info,
-                                 qos_profile_sensor_data, callback_group=group)
-        node.create_subscription(topics.depth_type, topics.depth, self._on_depth,
-                                 qos_profile_sensor_data, callback_group=group)
-        node.create_subscription(topics.color_type, topics.color, self._on_color,
-                                 qos_profile_sensor_data, callback_group=group)
+        self._timer = node.create_timer(1.0, self._check_timeout, callback_group=group)
+        self._subscriptions = [node.create_subscription(
+            message_type, topic, callback, qos_profile_sensor_data, callback_group=group)
+            for message_type, topic, callback in (
+                (CameraInfo, topics.color_info, self._on_info),
+                (topics.depth_type, topics.depth, self._on_depth),
+                (topics.color_type, topics.color, self._on_color))]
 
     @property
     def dropped(self) -> int:
@@ -225,4 +225,8 @@ class RgbdInput:
             f'{self._topics.slop_s:g} s')
 
     def close(self) -> None:
+        """Unsubscribe and stop the worker (after the frame in progress)."""
+        for subscription in self._subscriptions:
+            self._node.destroy_subscription(subscription)
+        self._node.destroy_timer(self._timer)
         self._worker.stop()

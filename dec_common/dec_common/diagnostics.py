@@ -19,7 +19,7 @@ class DiagnosticsPublisher:
                  hardware_id: str = ''):
         self._node = node
         self._collect = collect
-        self._hardware_id = hardware_id
+        self.hardware_id = hardware_id   # may be set later (a managed node, once configured)
         self._publisher = node.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self._timer = node.create_timer(period_s, self._publish)
 
@@ -27,7 +27,7 @@ class DiagnosticsPublisher:
         level, message, values = self._collect()
         status = DiagnosticStatus(
             level=level, name=f'{self._node.get_name()}', message=message,
-            hardware_id=self._hardware_id,
+            hardware_id=self.hardware_id,
             values=[KeyValue(key=k, value=_text(v)) for k, v in values.items()])
         array = DiagnosticArray(status=[status])
         array.header.stamp = self._node.get_clock().now().to_msg()

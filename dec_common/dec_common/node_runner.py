@@ -18,11 +18,11 @@ from typing import Callable, Dict, List, Optional
 import rclpy
 from rclpy.executors import (Executor, ExternalShutdownException, MultiThreadedExecutor,
                               SingleThreadedExecutor)
-from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from dec_common.core import exit_codes
 from dec_common.core.startup_error import StartupError
+from dec_common.managed_node import ManagedNode
 
 
 # How often the spin loop looks at the stop flag; bounds the delay of a SIGTERM shutdown.
@@ -34,8 +34,10 @@ class _StartupInterrupted(BaseException):
     `except Exception` in start-up code swallows it)."""
 
 
-def run_node(node_factory: Callable[[], Node], args: Optional[List[str]] = None) -> int:
-    """Create the node, spin it until Ctrl-C or SIGTERM, then shut down cleanly.
+def run_node(node_factory: Callable[[], ManagedNode], args: Optional[List[str]] = None) -> int:
+    """Create the managed node, configure and activate it (unless its `autostart` parameter
+    is false: then a lifecycle manager does), spin it until Ctrl-C or SIGTERM, then shut it
+    down from whichever state it is in, cleanly.
 
     A node whose callbacks can run for long (an action goal waiting for speech) may define
     `on_stop_requested()`: it is called when the stop is requested, before the executor
@@ -49,7 +51,7 @@ def run_node(node_factory: Callable[[], Node], args: Optional[List[str]] = None)
     return run_nodes({'': node_factory}, args)
 
 
-def run_nodes(node_factories: Dict[str, Callable[[], Node]],
+def run_nodes(node_factories: Dict[str, Callable[[], ManagedNode]],
               args: Optional[List[str]] = None) -> int:
     """run_node for several nodes, created in order, each spun on its own executor thread.
 
@@ -69,11 +71,14 @@ def run_nodes(node_factories: Dict[str, Callable[[], Node]],
 
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, interrupt_startup)
-    nodes: List[Node] = []
+    nodes: List[ManagedNode] = []
     label = ''
     try:
         for label, node_factory in node_factories.items():
             nodes.append(node_factory())
+        for label, node in zip(node_factories, nodes):
+            if node.autostart:
+                node.bring_up()
         # from here a stop request ends the spin loop below
         for signum in (signal.SIGINT, signal.SIGTERM):
             signal.signal(signum, request_stop)
@@ -116,7 +121,7 @@ def run_nodes(node_factories: Dict[str, Callable[[], Node]],
             spinner.join()
         for executor in executors:
             executor.shutdown()
-        _destroy_and_shut_down(nodes)
+        _destroy_and_shut_down(nodes)   # each shut down from its state (finalized), destroyed
     if failures:
         # a callback's exception ends the process, as rclpy.spin would, as a crash
         error = failures[0]
@@ -126,7 +131,7 @@ def run_nodes(node_factories: Dict[str, Callable[[], Node]],
     return exit_codes.STOPPED
 
 
-def _executor_for(node: Node) -> Executor:
+def _executor_for(node: ManagedNode) -> Executor:
     if getattr(node, 'CONCURRENT_CALLBACKS', False):
         executor: Executor = MultiThreadedExecutor()
     else:
@@ -152,7 +157,7 @@ def _named(label: str) -> str:
     return f'{label}: ' if label else ''
 
 
-def _destroy_and_shut_down(nodes: List[Node]) -> None:
+def _destroy_and_shut_down(nodes: List[ManagedNode]) -> None:
     for node in nodes:
         node.destroy_node()
     _shutdown_rclpy()

@@ -44,8 +44,13 @@ def declare_parameters(node: Node, specs: Iterable[ParameterSpec]) -> SimpleName
     values = {}
     for spec in specs:
         try:
-            parameter = node.declare_parameter(spec.name, spec.default, _descriptor(spec))
-            value = parameter.value
+            if node.has_parameter(spec.name):
+                # declared before: by a configure before a cleanup, or `autostart` by the
+                # managed node itself; its value may have been set since
+                value = node.get_parameter(spec.name).value
+            else:
+                value = node.declare_parameter(spec.name, spec.default,
+                                               _descriptor(spec)).value
         except InvalidParameterTypeException as error:
             raise StartupError(
                 f"parameter '{spec.name}' has the wrong type: expected "
@@ -70,12 +75,12 @@ LiveApply = Callable[[SimpleNamespace, Dict[str, Any]], None]
 
 
 def watch_live_parameters(node: Node, specs: Iterable[ParameterSpec], config: SimpleNamespace,
-                          apply: Optional[LiveApply] = None) -> None:
+                          apply: Optional[LiveApply] = None) -> Callable:
     """Apply `ros2 param set` of the live parameters in `specs` to `config`.
 
     A value outside the spec's range or choices, or refused by `apply`, is refused with the
-    reason, and `config` keeps its value. Called once the node is built, so a set request never
-    meets a half-built node. Readers see a whole new value: each is one attribute assignment.
+    reason, and `config` keeps its value. Readers see a whole new value: each is one attribute
+    assignment. Returns the callback, for node.remove_on_set_parameters_callback.
     """
     live = {spec.name: spec for spec in specs if spec.live}
 
@@ -104,3 +109,4 @@ def watch_live_parameters(node: Node, specs: Iterable[ParameterSpec], config: Si
         return SetParametersResult(successful=True)
 
     node.add_on_set_parameters_callback(on_set)
+    return on_set

@@ -49,3 +49,7 @@ face_detection:
     # When inferenceDevice cuda or tensorrt cannot be had: true runs on the next provider (the
     # CPU at last) after a warning; false fails at start-up.
     allowDeviceFallback: true
+    # Configure and activate the node at start-up, as a plain node starts. false: it waits
+    # unconfigured for a lifecycle manager or `ros2 lifecycle set <node> configure`, then
+    # `activate`.
+    autostart: true

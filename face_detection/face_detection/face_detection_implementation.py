@@ -15,7 +15,6 @@ from typing import Sequence
 import numpy as np
 from geometry_msgs.msg import Point
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.node import Node
 from sensor_msgs.msg import Image
 
 from dec_common.camera_input import WARNING_PERIOD_S, RgbdFrame, RgbdInput, camera_topics
@@ -25,8 +24,8 @@ from dec_common.core.onnx_sessions import DeviceError, ModelLoadError, used_prov
 from dec_common.core.stamps import stamp_ns
 from dec_common.core.startup_error import StartupError
 from dec_common.detections_qos import DETECTIONS_QOS
-from dec_common.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, percentiles
-from dec_common.parameters import declare_parameters, watch_live_parameters
+from dec_common.diagnostics import ERROR, OK, WARN, percentiles
+from dec_common.managed_node import ACTIVE, ManagedNode
 from dec_interfaces.msg import FaceDetection, PersonDetection
 from face_detection import topics
 from face_detection.core import face_debug_view
@@ -49,12 +48,13 @@ WAITING_FRAMES_WITH_PERSONS = 2
 SLOW_FRAME_S, STALLED_FRAME_S = 0.5, 2.0
 
 
-class FaceDetectionNode(Node):
+class FaceDetectionNode(ManagedNode):
 
-    def __init__(self):
-        super().__init__(PACKAGE)
-        self._input = None   # until the camera is subscribed, last
-        self.config = declare_parameters(self, PARAMETERS)
+    def __init__(self, **kwargs):
+        super().__init__(PACKAGE, **kwargs)
+
+    def configure(self) -> None:
+        self.config = self.read_parameters(PARAMETERS, self._apply_parameters)
         on_device = (self.config.inferenceThreads, self.config.inferenceDevice,
                      self.config.allowDeviceFallback)
         detector = self._load_model(
@@ -68,35 +68,42 @@ class FaceDetectionNode(Node):
             self.get_logger().warning(device_warning)
         self._detector = detector
         self._pipeline = FacePipeline(detector, head_pose, self.config.sixdrepnetHeadposeAngle)
+        self.release_on_cleanup(delattr, self, '_pipeline')
+        self.release_on_cleanup(delattr, self, '_detector')
         self._pipeline.warm_up()
-        self._publisher = self.create_publisher(FaceDetection, topics.DATA,
-                                                DETECTIONS_QOS)
-        self._debug = None
-        if self.config.verboseMode:
-            self._debug = self.create_publisher(Image, topics.DEBUG, 1)
         self._latencies = deque(maxlen=300)   # receipt -> publish, seconds
         self.counts = {'published': 0, 'faces': 0, 'frames_without_persons': 0,
                        'frames_searched_in_regions': 0, 'bad_person_messages': 0}
-        self._diagnostics = DiagnosticsPublisher(
-            self, self._health, hardware_id=f'{detector.model_path.name}, '
-                                            f'{head_pose.model_path.name} on {provider}')
-        # subscriptions last, the camera's very last: a subscribed node is a ready node
+        self.diagnostics.hardware_id = (f'{detector.model_path.name}, '
+                                        f'{head_pose.model_path.name} on {provider}')
         self._persons = None
+        self._camera = camera_topics(self.config.camera, self.config.useCompressed)
+        self.get_logger().info(
+            f'configured: {detector.model_path.name} + {head_pose.model_path.name} on '
+            f'{provider}')
+
+    def activate(self) -> None:
+        self._publisher = self.create_active_publisher(FaceDetection, topics.DATA,
+                                                       DETECTIONS_QOS)
+        self._debug = None
+        self.release_on_deactivate(setattr, self, '_debug', None)
+        if self.config.verboseMode:
+            self._debug = self.create_active_publisher(Image, topics.DEBUG, 1)
+        # subscriptions last, the camera's very last: a subscribed node is a ready node
         if self.config.requirePersonDetection:
             self._persons = PersonTracks(
                 self.config.objectDetectionTimeout,
                 source_present=lambda: self.count_publishers(person_topics.DATA) > 0,
                 startup_grace_s=PERSON_STARTUP_GRACE_S)
-            self.create_subscription(PersonDetection, person_topics.DATA, self._on_persons,
-                                     DETECTIONS_QOS,
-                                     callback_group=MutuallyExclusiveCallbackGroup())
-        camera = camera_topics(self.config.camera, self.config.useCompressed)
-        watch_live_parameters(self, PARAMETERS, self.config, self._apply_parameters)
-        self._input = RgbdInput(self, camera, self._process, self.config.imageTimeout,
+            self._persons_missing = False
+            self.create_active_subscription(PersonDetection, person_topics.DATA,
+                                            self._on_persons, DETECTIONS_QOS,
+                                            callback_group=MutuallyExclusiveCallbackGroup())
+        self._input = RgbdInput(self, self._camera, self._process, self.config.imageTimeout,
                                 WAITING_FRAMES_WITH_PERSONS if self._persons else 1)
+        self.release_on_deactivate(self._input.close)
         self.get_logger().info(
-            f'ready: {detector.model_path.name} + {head_pose.model_path.name} on {provider}, '
-            f'colour {camera.color}, depth {camera.depth}, persons '
+            f'ready: colour {self._camera.color}, depth {self._camera.depth}, persons '
             f'{person_topics.DATA if self._persons else "not used"}')
 
     def _load_model(self, parameter: str, load):
@@ -114,8 +121,8 @@ class FaceDetectionNode(Node):
         self._pipeline.gaze_angle_deg = config.sixdrepnetHeadposeAngle
         if self._persons is not None:
             self._persons.timeout_s = config.objectDetectionTimeout
-        if config.verboseMode and self._debug is None:
-            self._debug = self.create_publisher(Image, topics.DEBUG, 1)
+        if config.verboseMode and self.lifecycle_state == ACTIVE and self._debug is None:
+            self._debug = self.create_active_publisher(Image, topics.DEBUG, 1)
 
     def _on_persons(self, msg: PersonDetection) -> None:
         try:
@@ -150,10 +157,17 @@ class FaceDetectionNode(Node):
         persons = self._persons.for_frame(stamp_ns(frame.header.stamp))
         if persons is None:
             self.counts['frames_without_persons'] += 1
-            self.get_logger().warning(
-                f'no person detections within objectDetectionTimeout '
-                f'({self.config.objectDetectionTimeout:g} s) of the frame; faces get ids '
-                'of their own', throttle_duration_sec=WARNING_PERIOD_S)
+        if (persons is None) != self._persons_missing:
+            # said once each way: person_detection stopped (inactive, gone) or is back
+            self._persons_missing = persons is None
+            if persons is None:
+                self.get_logger().warning(
+                    f'no person detections on {person_topics.DATA} within '
+                    f'objectDetectionTimeout ({self.config.objectDetectionTimeout:g} s) of '
+                    'the frame: faces get ids of their own until they come again')
+            else:
+                self.get_logger().info(f'person detections on {person_topics.DATA} again: '
+                                       'faces tied to person tracks')
         return persons
 
     def _publish_debug(self, frame: RgbdFrame, faces: Sequence[Face]) -> None:
@@ -163,7 +177,7 @@ class FaceDetectionNode(Node):
         msg.data = data
         self._debug.publish(msg)
 
-    def _health(self):
+    def health(self):
         p50, p95 = percentiles(self._latencies)
         values = dict(self._input.counts, **self.counts, dropped=self._input.dropped,
                       latency_p50_s=p50, latency_p95_s=p95)
@@ -172,11 +186,6 @@ class FaceDetectionNode(Node):
         if p50 > SLOW_FRAME_S:
             return WARN, f'slow: median frame latency {p50 * 1000:.0f} ms', values
         return OK, 'ok', values
-
-    def destroy_node(self):
-        if self._input is not None:
-            self._input.close()
-        super().destroy_node()
 
 
 def person_boxes(msg: PersonDetection) -> PersonBoxes:

@@ -7,6 +7,7 @@ from dec_common.core.camera_parameters import (CAMERA_PARAMETER, IMAGE_TIMEOUT_P
                                          USE_COMPRESSED_PARAMETER)
 from dec_common.core.inference_parameters import (ALLOW_DEVICE_FALLBACK_PARAMETER,
                                              INFERENCE_DEVICE_PARAMETER)
+from dec_common.core.lifecycle_parameters import AUTOSTART_PARAMETER
 from dec_common.core.parameter_spec import ParameterSpec
 
 PARAMETERS = (
@@ -53,4 +54,5 @@ PARAMETERS = (
                   minimum=0, maximum=64),
     INFERENCE_DEVICE_PARAMETER,
     ALLOW_DEVICE_FALLBACK_PARAMETER,
+    AUTOSTART_PARAMETER,
 )

@@ -20,3 +20,7 @@ ros4hri_bridge:
     # Publish the face_<id> and gaze_<id> frames on /tf (tf2_msgs/TFMessage) where tf2_msgs is
     # installed; without it the frames are not published and a warning says so.
     publishTf: true
+    # Configure and activate the node at start-up, as a plain node starts. false: it waits
+    # unconfigured for a lifecycle manager or `ros2 lifecycle set <node> configure`, then
+    # `activate`.
+    autostart: true

@@ -8,14 +8,13 @@ id_registry). The stack's own topics are read, never changed.
 import time
 from typing import Dict, Tuple
 
-from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo
 from std_msgs.msg import Bool, String
 
 from dec_common.camera_input import camera_topics
 from dec_common.detections_qos import DETECTIONS_QOS
-from dec_common.parameters import declare_parameters
+from dec_common.managed_node import ManagedNode
 from dec_interfaces.msg import FaceDetection, PersonDetection, SpeakerUtterance
 from face_detection import topics as face_topics
 from hri_bridge import topics
@@ -41,21 +40,27 @@ LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
-class HriBridgeNode(Node):
+class HriBridgeNode(ManagedNode):
 
-    def __init__(self):
-        super().__init__(NODE_NAME)
-        self.config = declare_parameters(self, PARAMETERS)
+    def __init__(self, **kwargs):
+        super().__init__(NODE_NAME, **kwargs)
+
+    def configure(self) -> None:
+        self.config = self.read_parameters(PARAMETERS)
+
+    def activate(self) -> None:
+        # REP-155 ids start afresh: an id kept over a pause would name whoever came back
         self._image_size = (self.config.imageWidth, self.config.imageHeight)
         self._faces, self._bodies = (), ()
         self._registries = {kind: IdRegistry(self.config.lostIdGrace)
                             for kind in ('face', 'body', 'person', 'voice')}
         self._per_id: Dict[Tuple[str, str], list] = {}   # (kind, id) -> its publishers
+        self.release_on_deactivate(self._destroy_per_id_publishers)
         self._person_links: Dict[str, Tuple[str, str]] = {}   # person -> (face, body)
         self._person_ids = []                                  # persons tracked now
         self._voice_of_person: Dict[str, str] = {}             # person -> its voice
         self._voice_links: Dict[str, str] = {}                 # person -> voice published
-        self._tracked = {kind: self.create_publisher(IdsList, topic, LATCHED_QOS)
+        self._tracked = {kind: self.create_active_publisher(IdsList, topic, LATCHED_QOS)
                          for kind, topic in (('face', topics.FACES_TRACKED),
                                              ('body', topics.BODIES_TRACKED),
                                              ('person', topics.PERSONS_TRACKED),
@@ -66,16 +71,22 @@ class HriBridgeNode(Node):
                 self.get_logger().warning(
                     'tf2_msgs is not installed: no face_<id>/gaze_<id> frames on /tf')
             else:
-                self._tf = self.create_publisher(TFMessage, topics.TF, 100)
+                self._tf = self.create_active_publisher(TFMessage, topics.TF, 100)
         # subscriptions last: a subscribed node is a ready node
         info_topic = camera_topics(self.config.camera, False).color_info
-        self.create_subscription(CameraInfo, info_topic, self._on_camera_info, 1)
-        self.create_subscription(PersonDetection, person_topics.DATA, self._on_persons,
-                                 DETECTIONS_QOS)
-        self.create_subscription(FaceDetection, face_topics.DATA, self._on_faces,
-                                 DETECTIONS_QOS)
-        self.create_subscription(SpeakerUtterance, speech_topics.SPEAKER, self._on_speech, 10)
+        for message_type, topic, callback, qos in (
+                (CameraInfo, info_topic, self._on_camera_info, 1),
+                (PersonDetection, person_topics.DATA, self._on_persons, DETECTIONS_QOS),
+                (FaceDetection, face_topics.DATA, self._on_faces, DETECTIONS_QOS),
+                (SpeakerUtterance, speech_topics.SPEAKER, self._on_speech, 10)):
+            self.create_active_subscription(message_type, topic, callback, qos)
         self.get_logger().info(f'ready: image size from {info_topic}, REP-155 under /humans')
+
+    def _destroy_per_id_publishers(self) -> None:
+        for publishers in self._per_id.values():
+            for publisher in publishers:
+                self.destroy_publisher(publisher)
+        self._per_id.clear()
 
     def _on_camera_info(self, msg: CameraInfo) -> None:
         if msg.width > 0 and msg.height > 0:

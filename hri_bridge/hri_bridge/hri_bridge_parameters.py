@@ -4,6 +4,7 @@ config/hri_bridge_configuration.yaml mirrors this table.
 """
 
 from dec_common.core.camera_parameters import CAMERA_PARAMETER
+from dec_common.core.lifecycle_parameters import AUTOSTART_PARAMETER
 from dec_common.core.parameter_spec import ParameterSpec
 
 PARAMETERS = (
@@ -28,4 +29,5 @@ PARAMETERS = (
                   'Publish the face_<id> and gaze_<id> frames on /tf (tf2_msgs/TFMessage) '
                   'where tf2_msgs is installed; without it the frames are not published and a '
                   'warning says so.'),
+    AUTOSTART_PARAMETER,
 )

@@ -6,20 +6,23 @@ component container): where there is no `ros2 launch`, and on the robot to save 
 
 Each node gets `--ros-args -r __node:=<name> --params-file <its file> -p <overrides>` as its
 own arguments, so its parameters are read exactly as by a separate process (node-name keys,
-`/**`); the arguments after the options are global, as for any node. Stops cleanly on Ctrl-C
-and SIGTERM; a node that fails at start-up is named. No camera driver is started.
+`/**`); the arguments after the options are global, as for any node. Each node is configured
+and activated in turn, as `ros2 run` does (`--ros-args -p autostart:=false` leaves them all
+unconfigured for a lifecycle manager). Stops cleanly on Ctrl-C and SIGTERM; a node that fails
+at start-up is named. No camera driver is started.
 """
 
 import argparse
+import functools
 import importlib
 import json
 import sys
 from typing import Callable, Dict, List, Optional, Sequence
 
 from ament_index_python.packages import get_package_share_directory
-from rclpy.node import Node
 
 from dec_common.core.launch_support import NodeLaunch
+from dec_common.managed_node import ManagedNode
 from dec_common.node_runner import run_nodes
 from launch_all.core.stack import CONFIG_FILES, NODES_BY_NAME, chosen_nodes, stack_plan
 
@@ -37,24 +40,13 @@ def node_arguments(launch: NodeLaunch) -> List[str]:
     return arguments
 
 
-def with_arguments(node_class: type, cli_args: List[str]) -> type:
-    """`node_class`, constructed with `cli_args` as its own arguments.
-
-    The nodes call `super().__init__(name)`; a class between them and Node in the method
-    resolution order adds the arguments, so the node classes need no change.
-    """
-    class _NodeArguments(Node):
-        def __init__(self, node_name, **kwargs):
-            super().__init__(node_name, cli_args=cli_args, **kwargs)
-    return type(node_class.__name__, (node_class, _NodeArguments), {})
-
-
-def node_factories(plan: Sequence[NodeLaunch]) -> Dict[str, Callable[[], Node]]:
+def node_factories(plan: Sequence[NodeLaunch]) -> Dict[str, Callable[[], ManagedNode]]:
     factories = {}
     for launch in plan:
         module, class_name = NODES_BY_NAME[launch.name].node_class.split(':')
         node_class = getattr(importlib.import_module(module), class_name)
-        factories[launch.name] = with_arguments(node_class, node_arguments(launch))
+        factories[launch.name] = functools.partial(node_class,
+                                                   cli_args=node_arguments(launch))
     return factories
 
 

@@ -9,7 +9,6 @@ import time
 from collections import deque
 
 from geometry_msgs.msg import Point
-from rclpy.node import Node
 from sensor_msgs.msg import Image
 
 from dec_common.camera_input import RgbdFrame, RgbdInput, camera_topics
@@ -18,8 +17,8 @@ from dec_common.core.models import resolve_model
 from dec_common.core.onnx_sessions import DeviceError, ModelLoadError, used_providers
 from dec_common.core.startup_error import StartupError
 from dec_common.detections_qos import DETECTIONS_QOS
-from dec_common.diagnostics import OK, WARN, DiagnosticsPublisher, percentiles
-from dec_common.parameters import declare_parameters, watch_live_parameters
+from dec_common.diagnostics import OK, WARN, percentiles
+from dec_common.managed_node import ACTIVE, ManagedNode
 from dec_interfaces.msg import PersonDetection
 from person_detection import topics
 from person_detection.core import debug_view
@@ -38,11 +37,13 @@ HOW_TO_GET_MODEL = ('the embedded default is provisioned by scripts/setup.sh (or
 SLOW_FRAME_S = 1.0 / 15
 
 
-class PersonDetectionNode(Node):
+class PersonDetectionNode(ManagedNode):
 
-    def __init__(self):
-        super().__init__(PACKAGE)
-        self.config = declare_parameters(self, PARAMETERS)
+    def __init__(self, **kwargs):
+        super().__init__(PACKAGE, **kwargs)
+
+    def configure(self) -> None:
+        self.config = self.read_parameters(PARAMETERS, self._apply_parameters)
         model_path = resolve_model(PACKAGE, self.config.modelFile, 'modelFile', HOW_TO_GET_MODEL)
         try:
             self._detector = load_detector(model_path, self.config.inferenceThreads,
@@ -52,6 +53,7 @@ class PersonDetectionNode(Node):
             raise StartupError(str(error)) from None
         except ModelLoadError as error:
             raise StartupError(f"parameter 'modelFile': {error}; {HOW_TO_GET_MODEL}") from None
+        self.release_on_cleanup(delattr, self, '_detector')
         provider, device_warning = used_providers(self.config.inferenceDevice,
                                                   (self._detector.session,))
         if device_warning:
@@ -65,25 +67,29 @@ class PersonDetectionNode(Node):
         self._tracker = PersonTracker(self.config.trackThreshold, self.config.trackBuffer,
                                       self.config.matchThreshold, self.config.frameRate,
                                       self.config.trackConfirmationFrames)
-        self._publisher = self.create_publisher(PersonDetection, topics.DATA,
-                                                DETECTIONS_QOS)
-        self._debug_publishers = None
-        if self.config.verboseMode:
-            self._create_debug_publishers()
         self._latencies = deque(maxlen=300)   # receipt -> publish, seconds
         self._processing = deque(maxlen=300)  # decoding -> publish, seconds
         self._inference = deque(maxlen=300)   # session.run alone, seconds (detected frames)
         self._published = 0
         self._detected = 0                    # frames the detector ran on
-        self._diagnostics = DiagnosticsPublisher(self, self._health,
-                                                 hardware_id=f'{model_path.name} on {provider}')
-        camera = camera_topics(self.config.camera, self.config.useCompressed)
-        watch_live_parameters(self, PARAMETERS, self.config, self._apply_parameters)
-        # subscriptions last: a subscribed node is a ready node
-        self._input = RgbdInput(self, camera, self._process, self.config.imageTimeout)
+        self.diagnostics.hardware_id = f'{model_path.name} on {provider}'
+        self._camera = camera_topics(self.config.camera, self.config.useCompressed)
         self.get_logger().info(
-            f'ready: {model_path.name} on {provider}, classes {self.config.targetClasses}, '
-            f'colour {camera.color}, depth {camera.depth}')
+            f'configured: {model_path.name} on {provider}, classes '
+            f'{self.config.targetClasses}')
+
+    def activate(self) -> None:
+        self._publisher = self.create_active_publisher(PersonDetection, topics.DATA,
+                                                       DETECTIONS_QOS)
+        self._debug_publishers = None
+        self.release_on_deactivate(setattr, self, '_debug_publishers', None)
+        if self.config.verboseMode:
+            self._create_debug_publishers()
+        # the camera last: a subscribed node is a ready node
+        self._input = RgbdInput(self, self._camera, self._process, self.config.imageTimeout)
+        self.release_on_deactivate(self._input.close)
+        self.get_logger().info(
+            f'ready: colour {self._camera.color}, depth {self._camera.depth}')
 
     def _apply_parameters(self, config, changes) -> None:
         if 'targetClasses' in changes:
@@ -92,12 +98,13 @@ class PersonDetectionNode(Node):
                                                    config.targetClasses)
             except ValueError as error:
                 raise ValueError(f"parameter 'targetClasses': {error}") from None
-        if config.verboseMode and self._debug_publishers is None:
+        if config.verboseMode and self.lifecycle_state == ACTIVE and \
+                self._debug_publishers is None:
             self._create_debug_publishers()
 
     def _create_debug_publishers(self) -> None:
-        self._debug_publishers = (self.create_publisher(Image, topics.DEBUG, 1),
-                                  self.create_publisher(Image, topics.DEPTH_DEBUG, 1))
+        self._debug_publishers = (self.create_active_publisher(Image, topics.DEBUG, 1),
+                                  self.create_active_publisher(Image, topics.DEPTH_DEBUG, 1))
 
     def _process(self, frame: RgbdFrame) -> None:
         height, width = frame.color.shape[:2]
@@ -134,7 +141,7 @@ class PersonDetectionNode(Node):
             msg.data = data
             publisher.publish(msg)
 
-    def _health(self):
+    def health(self):
         p50, p95 = percentiles(self._latencies)
         processing_p50, _ = percentiles(self._processing)
         inference_p50, _ = percentiles(self._inference)
@@ -144,12 +151,6 @@ class PersonDetectionNode(Node):
         if p50 > SLOW_FRAME_S:
             return WARN, f'slow: median frame latency {p50 * 1000:.0f} ms', values
         return OK, 'ok', values
-
-    def destroy_node(self):
-        # also called by rclpy.shutdown() after a failed start-up, before _input exists
-        if hasattr(self, '_input'):
-            self._input.close()
-        super().destroy_node()
 
 
 def _point(xyz) -> Point:

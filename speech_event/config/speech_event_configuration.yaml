@@ -84,6 +84,10 @@ speech_recognition:
     # voice, but misleading across speakers, and about 0.1 s more per utterance with tiny.en;
     # 0 (the default) disables. Range 0.0 to 60.0.
     context_window_s: 0.0
+    # Configure and activate the node at start-up, as a plain node starts. false: it waits
+    # unconfigured for a lifecycle manager or `ros2 lifecycle set <node> configure`, then
+    # `activate`.
+    autostart: true
 
 speech_localization:
   ros__parameters:
@@ -115,6 +119,10 @@ speech_localization:
     enable_smoothing: true
     # Number of estimates in the circular mean. Range 1 to 100.
     smoothing_window: 5
+    # Configure and activate the node at start-up, as a plain node starts. false: it waits
+    # unconfigured for a lifecycle manager or `ros2 lifecycle set <node> configure`, then
+    # `activate`.
+    autostart: true
 
 # beyond the spec, not in the robot launch file: each transcript tied to a person track
 speaker_matching:
@@ -145,6 +153,10 @@ speaker_matching:
     # Estimates and person tracks are kept this long (s) back from the newest, for utterances
     # transcribed late. Range 1.0 to 600.0.
     history_s: 30.0
+    # Configure and activate the node at start-up, as a plain node starts. false: it waits
+    # unconfigured for a lifecycle manager or `ros2 lifecycle set <node> configure`, then
+    # `activate`.
+    autostart: true
 
 audio_recorder:
   ros__parameters:
@@ -156,3 +168,7 @@ audio_recorder:
     max_duration_s: 60.0
     # Write one mono WAV per microphone instead of one multi-channel WAV.
     split_channels: false
+    # Configure and activate the node at start-up, as a plain node starts. false: it waits
+    # unconfigured for a lifecycle manager or `ros2 lifecycle set <node> configure`, then
+    # `activate`.
+    autostart: true

@@ -27,7 +27,6 @@ from typing import Optional
 import numpy as np
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
-from rclpy.node import Node
 from rclpy.time import Time
 from std_msgs.msg import Float32, Header, String
 from std_srvs.srv import SetBool
@@ -35,8 +34,7 @@ from std_srvs.srv import SetBool
 from dec_common.core.problem_log import ProblemLog
 from dec_common.core.stamps import stamp_ns
 from dec_common.core.startup_error import StartupError
-from dec_common.diagnostics import DiagnosticsPublisher
-from dec_common.parameters import declare_parameters, watch_live_parameters
+from dec_common.managed_node import ManagedNode
 from dec_interfaces.action import SpeechRecognition
 from dec_interfaces.msg import Utterance
 from naoqi_bridge_msgs.msg import AudioBuffer
@@ -62,7 +60,6 @@ WARNING_THROTTLE_S = 5.0
 GOAL_POLL_S = 0.05
 # A goal in 'speech' longer than the longest segment plus this has lost its audio.
 SPEECH_OVERRUN_S = 3.0
-DIAGNOSTICS_PERIOD_S = 1.0
 # How much more than the longest utterance and its lead-in the stream is kept (timed, and
 # every microphone's audio for the beamformer).
 TIMELINE_MARGIN_S = 30.0
@@ -70,17 +67,22 @@ TIMELINE_MARGIN_S = 30.0
 # transcript decides whether the speech joins the utterance; it began at least
 # min_silence_duration_ms ago): past it, the speech joins, as without end_turn_on_sentence.
 SENTENCE_VERDICT_WAIT_S = 2.0
+# Deactivate waits this long for a goal it aborted to end (it polls every GOAL_POLL_S).
+GOAL_END_WAIT_S = 2.0
 
 
-class SpeechRecognitionNode(Node):
+class SpeechRecognitionNode(ManagedNode):
 
     # an action goal's callback waits for speech while audio keeps arriving (node_runner)
     CONCURRENT_CALLBACKS = True
 
-    def __init__(self):
-        super().__init__('speech_recognition')
+    def __init__(self, **kwargs):
+        super().__init__('speech_recognition', **kwargs)
         self._stop_requested = threading.Event()
-        self.config = config = declare_parameters(self, SPEECH_RECOGNITION_PARAMETERS)
+
+    def configure(self) -> None:
+        self.config = config = self.read_parameters(SPEECH_RECOGNITION_PARAMETERS,
+                                                    self._apply_parameters)
         setup.check_configuration(config)
         denoiser = setup.load_denoiser(config) if config.noise_cleaning_enabled else None
         self._denoiser = denoiser
@@ -107,6 +109,7 @@ class SpeechRecognitionNode(Node):
         whisper.warm_up()
         self._transcriber = SegmentTranscriber(whisper, prepare=self._prepare_audio,
                                                context_window_s=config.context_window_s)
+        self.release_on_cleanup(self._transcriber.shutdown)
         # driver stamps are arrival times: gaps are judged by sample counts (stream_clock)
         self._stream_clock = StreamClock(config.input_sample_rate)
         self._timeline = StreamTimeline(
@@ -119,36 +122,69 @@ class SpeechRecognitionNode(Node):
         # Guards the front end, the goal and the switches: audio, action and service threads.
         self._lock = threading.Lock()
         self._enabled = True
+        self._serving = False           # active: audio taken, goals accepted
         self._was_listening = False
         self._goal: Optional[ListenGoal] = None
+        self._no_goal = threading.Event()
+        self._no_goal.set()
+        # publishing (audio and transcriber threads) stops before the publishers go
+        self._publish_lock = threading.Lock()
+        self._publishing = False
 
-        self._probability_pub = self.create_publisher(Float32, topics.VAD_PROBABILITY, 10)
-        self.create_service(SetBool, topics.SET_ENABLED, self._on_set_enabled,
-                            callback_group=MutuallyExclusiveCallbackGroup())
-        self._diagnostics = DiagnosticsPublisher(self, self._health, DIAGNOSTICS_PERIOD_S,
-                                                 hardware_id='pepper_microphones')
-        self._text_pub = None
-        self._action_server = None
+        self.release_on_cleanup(self.destroy_service, self.create_service(
+            SetBool, topics.SET_ENABLED, self._on_set_enabled,
+            callback_group=MutuallyExclusiveCallbackGroup()))
+        self.diagnostics.hardware_id = 'pepper_microphones'
         if config.action_server:
-            self._action_server = ActionServer(
+            action_server = ActionServer(
                 self, SpeechRecognition, topics.RECOGNITION_ACTION, self._execute,
                 goal_callback=self._on_goal, cancel_callback=self._on_cancel,
                 callback_group=ReentrantCallbackGroup())
-        else:
-            self._text_pub = self.create_publisher(String, topics.TEXT, 10)
-        self._utterance_pub = self.create_publisher(Utterance, topics.UTTERANCE, 10)
-        watch_live_parameters(self, SPEECH_RECOGNITION_PARAMETERS, config,
-                              self._apply_parameters)
-        # Last: the node counts as ready once it subscribes, models loaded and warmed up.
-        self.create_subscription(AudioBuffer, config.microphone_topic, self._on_audio, AUDIO_QOS,
-                                 callback_group=MutuallyExclusiveCallbackGroup())
+            self.release_on_cleanup(action_server.destroy)
         mode = f'action server {topics.RECOGNITION_ACTION}' if config.action_server else \
             f'continuous, publishing {topics.TEXT}'
         notches = ', '.join(f'{f:.0f}' for f in sorted(denoiser.notch_hz)) if denoiser else ''
         self.get_logger().info(
-            f'ready: {mode}; channel {config.channel} of {config.microphone_topic}; Whisper '
-            f'{config.whisper_model_id} on {config.device}/{config.compute_type}; denoiser '
-            + (f'on, notches at {notches} Hz' if denoiser else 'off'))
+            f'configured: {mode}; channel {config.channel} of {config.microphone_topic}; '
+            f'Whisper {config.whisper_model_id} on {config.device}/{config.compute_type}; '
+            'denoiser ' + (f'on, notches at {notches} Hz' if denoiser else 'off'))
+
+    def activate(self) -> None:
+        config = self.config
+        self._probability_pub = self.create_active_publisher(Float32, topics.VAD_PROBABILITY,
+                                                             10)
+        self._text_pub = None if config.action_server else \
+            self.create_active_publisher(String, topics.TEXT, 10)
+        self._utterance_pub = self.create_active_publisher(Utterance, topics.UTTERANCE, 10)
+        with self._lock:
+            self._restart_stream()
+            self._was_listening = False
+            self._serving = True
+        with self._publish_lock:
+            self._publishing = True
+        self.release_on_deactivate(self._stop_serving)
+        # Last: the node counts as ready once it subscribes, models loaded and warmed up.
+        self.create_active_subscription(AudioBuffer, config.microphone_topic, self._on_audio,
+                                        AUDIO_QOS,
+                                        callback_group=MutuallyExclusiveCallbackGroup())
+        self.get_logger().info(f'ready: listening on {config.microphone_topic}')
+
+    def _stop_serving(self) -> None:
+        """Deactivate: the utterance in progress is dropped, a goal aborted, nothing more
+        published."""
+        with self._lock:
+            self._serving = False
+            goal = self._goal
+        if goal is not None:
+            goal.wake()
+            self._no_goal.wait(GOAL_END_WAIT_S)
+        with self._publish_lock:
+            self._publishing = False
+
+    def _publish(self, publisher, message) -> None:
+        with self._publish_lock:
+            if self._publishing:
+                publisher.publish(message)
 
     def _apply_parameters(self, config, _changes) -> None:
         """The VAD thresholds, from the next chunk on."""
@@ -166,14 +202,6 @@ class SpeechRecognitionNode(Node):
         """Called by the runner before the executor shuts down: a goal still waiting for
         speech ends now (the executor's shutdown waits for running callbacks)."""
         self._stop_requested.set()
-
-    def destroy_node(self):
-        # also called by rclpy.shutdown() after a failed start-up, on a half-built node
-        if hasattr(self, '_transcriber'):
-            self._transcriber.shutdown()
-        if getattr(self, '_action_server', None) is not None:
-            self._action_server.destroy()
-        super().destroy_node()
 
     # --- audio ---------------------------------------------------------------------------
 
@@ -223,12 +251,13 @@ class SpeechRecognitionNode(Node):
             output = self._front_end.push(reference)
             self._route(output.events)
         for probability in output.probabilities:
-            self._probability_pub.publish(Float32(data=probability))
+            self._publish(self._probability_pub, Float32(data=probability))
 
     def _listening(self) -> bool:
         """Whether audio is processed now (called with the lock held)."""
-        return self._enabled and (not self.config.action_server or self.config.vad_always_active
-                                  or self._goal is not None)
+        return self._serving and self._enabled and (
+            not self.config.action_server or self.config.vad_always_active
+            or self._goal is not None)
 
     def _restart_stream(self, keep_clock: bool = False) -> None:
         """Forget the stream; its clock too unless it has just measured a gap in it."""
@@ -339,9 +368,9 @@ class SpeechRecognitionNode(Node):
         if not result.text:
             return
         if self._text_pub is not None:
-            self._text_pub.publish(String(data=result.text))
-        self._utterance_pub.publish(Utterance(header=header, text=result.text,
-                                              start=header.stamp, end=end))
+            self._publish(self._text_pub, String(data=result.text))
+        self._publish(self._utterance_pub, Utterance(header=header, text=result.text,
+                                                     start=header.stamp, end=end))
 
     # --- /speech_event/set_enabled ---------------------------------------------------------
 
@@ -371,11 +400,17 @@ class SpeechRecognitionNode(Node):
                                       'finite number of seconds >= 0')
             return GoalResponse.REJECT
         with self._lock:
+            if not self._serving:
+                self.get_logger().warning(
+                    f'goal rejected: the node is {self.lifecycle_state}, not active (ros2 '
+                    f'lifecycle set {self.get_fully_qualified_name()} activate)')
+                return GoalResponse.REJECT
             if self._goal is not None:
                 self.get_logger().warning('goal rejected: another goal is being served; one '
                                           'goal at a time (cancel it first)')
                 return GoalResponse.REJECT
             self._goal = ListenGoal()
+            self._no_goal.clear()
             # an utterance already under way when the goal comes is the goal's (the VAD runs
             # between goals only with vad_always_active)
             if self._listening() and self._was_listening:
@@ -397,6 +432,7 @@ class SpeechRecognitionNode(Node):
         finally:
             with self._lock:
                 self._goal = None
+            self._no_goal.set()
 
     def _listen(self, goal_handle, goal: ListenGoal, wait_s: float):
         deadline = time.monotonic() + wait_s
@@ -412,10 +448,11 @@ class SpeechRecognitionNode(Node):
                 goal_handle.canceled()
                 self.get_logger().info(f'goal canceled (status was {status})')
                 return SpeechRecognition.Result()
-            if self._shutting_down():
+            if self._shutting_down() or not self._serving:
                 goal_handle.abort()
-                self.get_logger().warning(f'goal aborted (status was {status}): the node is '
-                                          'shutting down')
+                self.get_logger().warning(
+                    f'goal aborted (status was {status}): the node is ' +
+                    ('shutting down' if self._shutting_down() else 'deactivated'))
                 return SpeechRecognition.Result()
             now = time.monotonic()
             if status == WAITING:
@@ -450,13 +487,13 @@ class SpeechRecognitionNode(Node):
 
     # --- /diagnostics ----------------------------------------------------------------------
 
-    def _health(self):
+    def health(self):
         cost = self._front_end.cost
         self._stats.set(vad_chunks=cost.chunks, vad_gated=cost.gated, vad_s=cost.seconds,
                         early_results_used=self._transcriber.early_results_used)
         counts = self._stats.snapshot()
         mode = 'action' if self.config.action_server else 'continuous'
-        report = recognition_report(counts, self._previous_counts, DIAGNOSTICS_PERIOD_S,
+        report = recognition_report(counts, self._previous_counts, self.DIAGNOSTICS_PERIOD_S,
                                     self._enabled, mode)
         self._previous_counts = counts
         return report

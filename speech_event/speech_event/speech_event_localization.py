@@ -19,7 +19,6 @@ from dataclasses import replace
 from geometry_msgs.msg import PoseStamped, Quaternion, Vector3Stamped
 from naoqi_bridge_msgs.msg import AudioBuffer
 from rclpy.duration import Duration
-from rclpy.node import Node
 from rclpy.time import Time
 from std_msgs.msg import Float32, Header
 from visualization_msgs.msg import Marker
@@ -28,8 +27,8 @@ from dec_common.core.latest_worker import LatestWorker
 from dec_common.core.problem_log import ProblemLog
 from dec_common.core.stamps import stamp_ns
 from dec_common.core.startup_error import StartupError
-from dec_common.diagnostics import OK, WARN, DiagnosticsPublisher
-from dec_common.parameters import declare_parameters, watch_live_parameters
+from dec_common.diagnostics import OK, WARN
+from dec_common.managed_node import ManagedNode
 from dec_interfaces.msg import SoundDirection
 from speech_event import topics
 from speech_event.audio_qos import audio_subscription_qos
@@ -43,18 +42,20 @@ from speech_event.speech_event_parameters import SPEECH_LOCALIZATION_PARAMETERS
 
 # The array cannot measure range: source_pose and the marker put the source this far away.
 NOMINAL_SOURCE_DISTANCE_M = 1.0
-DIAGNOSTICS_PERIOD_S = 1.0
 WARNING_THROTTLE_S = 5.0
 # Estimate windows of audio the subscription queues while the executor is busy.
 AUDIO_QUEUE_WINDOWS = 2
 _COUNTS = ('messages', 'bad_buffers', 'gaps', 'accepted', 'low_confidence', 'quiet', 'failed')
 
 
-class SpeechLocalizationNode(Node):
+class SpeechLocalizationNode(ManagedNode):
 
-    def __init__(self):
-        super().__init__('speech_localization')
-        self.config = config = declare_parameters(self, SPEECH_LOCALIZATION_PARAMETERS)
+    def __init__(self, **kwargs):
+        super().__init__('speech_localization', **kwargs)
+
+    def configure(self) -> None:
+        self.config = config = self.read_parameters(SPEECH_LOCALIZATION_PARAMETERS,
+                                                    self._apply_parameters)
         try:
             self._array = load_pepper_microphone_array()
             srp = SrpPhat(self._array.positions, SrpPhatSettings(
@@ -65,34 +66,36 @@ class SpeechLocalizationNode(Node):
         self._localizer = Localizer(srp, config.intensity_threshold,
                                     config.confidence_threshold,
                                     config.smoothing_window if config.enable_smoothing else None)
-        self._scheduler = WindowScheduler(config.num_chunks_for_localization,
-                                          1.0 / config.update_rate_hz)
-        self._stream_clock = StreamClock(config.sample_rate)
         self._problems = ProblemLog(self.get_logger(), WARNING_THROTTLE_S)
         self.counts = dict.fromkeys(_COUNTS, 0)
         self._counts_at_last_report = dict(self.counts)
         self._last_bad_buffer = ''
         self._compute_s = deque(maxlen=1000)    # SRP-PHAT time per estimate, this period
         self._compute_lock = threading.Lock()
+        self.diagnostics.hardware_id = 'pepper_head_microphones'
+
+    def activate(self) -> None:
+        config = self.config
+        # a new stream: what came before the deactivation is not continued
+        self._scheduler = WindowScheduler(config.num_chunks_for_localization,
+                                          1.0 / config.update_rate_hz)
+        self._stream_clock = StreamClock(config.sample_rate)
+        self._outputs = {
+            name: self.create_active_publisher(message_type, topic, 10)
+            for name, message_type, topic in (
+                ('azimuth', Float32, topics.AZIMUTH),
+                ('direction', Vector3Stamped, topics.DIRECTION),
+                ('confidence', Float32, topics.CONFIDENCE),
+                ('source_pose', PoseStamped, topics.SOURCE_POSE),
+                ('visualization', Marker, topics.VISUALIZATION),
+                ('estimate', SoundDirection, topics.ESTIMATE))}
         # The newest window waits for the localizer; a newer one replaces it while the
         # localizer is busy (counted as dropped), keeping the break of a window it replaces.
         self._worker = LatestWorker(self._localize, self._report_failure,
                                     name='speech-localization', combine=_keep_break)
-
-        self._outputs = {
-            'azimuth': self.create_publisher(Float32, topics.AZIMUTH, 10),
-            'direction': self.create_publisher(Vector3Stamped, topics.DIRECTION, 10),
-            'confidence': self.create_publisher(Float32, topics.CONFIDENCE, 10),
-            'source_pose': self.create_publisher(PoseStamped, topics.SOURCE_POSE, 10),
-            'visualization': self.create_publisher(Marker, topics.VISUALIZATION, 10),
-            'estimate': self.create_publisher(SoundDirection, topics.ESTIMATE, 10),
-        }
-        self._diagnostics = DiagnosticsPublisher(self, self._health, DIAGNOSTICS_PERIOD_S,
-                                                 hardware_id='pepper_head_microphones')
-        watch_live_parameters(self, SPEECH_LOCALIZATION_PARAMETERS, config,
-                              self._apply_parameters)
+        self.release_on_deactivate(self._worker.stop)
         # Last, so that the node is ready once it subscribes (replay waits for this).
-        self.create_subscription(
+        self.create_active_subscription(
             AudioBuffer, config.microphone_topic, self._on_audio,
             audio_subscription_qos(AUDIO_QUEUE_WINDOWS * config.num_chunks_for_localization))
         self.get_logger().info(
@@ -105,10 +108,6 @@ class SpeechLocalizationNode(Node):
     def _apply_parameters(self, config, _changes) -> None:
         self._localizer.intensity_threshold = config.intensity_threshold
         self._localizer.confidence_threshold = config.confidence_threshold
-
-    def destroy_node(self):
-        self._worker.stop()
-        super().destroy_node()
 
     # -- receiving audio (executor thread) -----------------------------------------------
 
@@ -191,7 +190,7 @@ class SpeechLocalizationNode(Node):
 
     # -- diagnostics (executor thread) ---------------------------------------------------
 
-    def _health(self):
+    def health(self):
         counts = dict(self.counts, dropped=self._worker.dropped)
         period = {name: counts[name] - self._counts_at_last_report.get(name, 0)
                   for name in counts}
@@ -212,7 +211,7 @@ class SpeechLocalizationNode(Node):
             problems.append('localizer too slow for update_rate_hz; windows dropped')
         none = 'none this period'
         values = {
-            'audio messages per second': period['messages'] / DIAGNOSTICS_PERIOD_S,
+            'audio messages per second': period['messages'] / self.DIAGNOSTICS_PERIOD_S,
             'bad buffers': counts['bad_buffers'],
             'last bad buffer': self._last_bad_buffer or 'none',
             'audio discontinuities': counts['gaps'],

@@ -5,6 +5,7 @@ config/speech_event_configuration.yaml mirrors these tables, one group per node 
 """
 
 from dec_common.core.camera_parameters import CAMERA_PARAMETER
+from dec_common.core.lifecycle_parameters import AUTOSTART_PARAMETER
 from dec_common.core.parameter_spec import ParameterSpec
 from speech_event import topics
 
@@ -108,6 +109,7 @@ SPEECH_RECOGNITION_PARAMETERS = (
                   'fewer errors on one voice, but misleading across speakers, and about 0.1 s '
                   'more per utterance with tiny.en; 0 (the default) disables.',
                   minimum=0.0, maximum=60.0),
+    AUTOSTART_PARAMETER,
 )
 
 SPEECH_LOCALIZATION_PARAMETERS = (
@@ -139,6 +141,7 @@ SPEECH_LOCALIZATION_PARAMETERS = (
                   'Smooth the azimuth with a circular mean over recent estimates.'),
     ParameterSpec('smoothing_window', 5,
                   'Number of estimates in the circular mean.', minimum=1, maximum=100),
+    AUTOSTART_PARAMETER,
 )
 
 AUDIO_RECORDER_PARAMETERS = (
@@ -150,6 +153,7 @@ AUDIO_RECORDER_PARAMETERS = (
                   minimum=0.1, maximum=86400.0),
     ParameterSpec('split_channels', False,
                   'Write one mono WAV per microphone instead of one multi-channel WAV.'),
+    AUTOSTART_PARAMETER,
 )
 
 # Pepper's forehead camera (CameraTop) in the Head frame, as in Aldebaran's Pepper
@@ -188,4 +192,5 @@ SPEAKER_MATCHING_PARAMETERS = (
                   'Estimates and person tracks are kept this long (s) back from the newest, '
                   'for utterances transcribed late.',
                   minimum=1.0, maximum=600.0),
+    AUTOSTART_PARAMETER,
 )

@@ -2,18 +2,19 @@
 
 One 4-channel WAV `<output_prefix>.wav` with the microphones in the order of the geometry
 file (data/pepper_microphones.yaml), or with split_channels one mono
-`<output_prefix>_<microphone>.wav` each. The files are created at start-up (an unwritable
-path stops the node there) and finalised on reaching max_duration_s or on shutdown.
+`<output_prefix>_<microphone>.wav` each. The files are created by configure (an unwritable
+path fails it, so start-up) and finalised on reaching max_duration_s, at cleanup or on
+shutdown; while inactive nothing is recorded, and activate goes on in the same files.
 """
 
 from typing import Optional
 
 from naoqi_bridge_msgs.msg import AudioBuffer
-from rclpy.node import Node
 
 from dec_common.core.stamps import stamp_ns
 from dec_common.core.startup_error import StartupError
-from dec_common.parameters import declare_parameters
+from dec_common.diagnostics import OK
+from dec_common.managed_node import ManagedNode
 from speech_event.audio_qos import audio_subscription_qos
 from speech_event.core.audio_input import AudioFormatError, deinterleave
 from speech_event.core.microphone_array import GeometryError, load_pepper_microphone_array
@@ -26,28 +27,45 @@ WARNING_THROTTLE_S = 5.0
 AUDIO_QUEUE_DEPTH = 48
 
 
-class AudioRecorderNode(Node):
+class AudioRecorderNode(ManagedNode):
 
-    def __init__(self):
-        super().__init__('audio_recorder')
-        self.config = config = declare_parameters(self, AUDIO_RECORDER_PARAMETERS)
+    def __init__(self, **kwargs):
+        super().__init__('audio_recorder', **kwargs)
+
+    def configure(self) -> None:
+        self.config = config = self.read_parameters(AUDIO_RECORDER_PARAMETERS)
         try:
             self._array = load_pepper_microphone_array()
         except GeometryError as error:
             raise StartupError(str(error)) from None
-        paths = recording_paths(config.output_prefix, self._array.names, config.split_channels)
+        self._paths = recording_paths(config.output_prefix, self._array.names,
+                                      config.split_channels)
         try:
-            self._recording = WavRecording(paths, len(self._array.names), config.max_duration_s)
+            self._recording = WavRecording(self._paths, len(self._array.names),
+                                           config.max_duration_s)
         except OSError as error:
             raise StartupError(f"parameter 'output_prefix': {error}") from None
-        self._stream_clock: Optional[StreamClock] = None     # at the recording's rate, once known
+        self.release_on_cleanup(self._finish_if_recording)
+        self.diagnostics.hardware_id = 'pepper_microphones'
+
+    def activate(self) -> None:
+        # at the recording's rate, once known; a pause is joined without a warning
+        self._stream_clock: Optional[StreamClock] = None
         # Last, so that the node is ready once it subscribes (replay waits for this).
-        self.create_subscription(AudioBuffer, config.microphone_topic, self._on_audio,
-                                 audio_subscription_qos(AUDIO_QUEUE_DEPTH))
+        self.create_active_subscription(AudioBuffer, self.config.microphone_topic,
+                                        self._on_audio,
+                                        audio_subscription_qos(AUDIO_QUEUE_DEPTH))
+        self.release_on_deactivate(self.get_logger().info, 'recording paused (inactive)')
         self.get_logger().info(
-            f'audio_recorder recording {config.microphone_topic} to '
-            f'{", ".join(map(str, paths))} (microphones {", ".join(self._array.names)}), '
-            f'at most {config.max_duration_s:g} s')
+            f'audio_recorder recording {self.config.microphone_topic} to '
+            f'{", ".join(map(str, self._paths))} (microphones {", ".join(self._array.names)}),'
+            f' at most {self.config.max_duration_s:g} s')
+
+    def health(self):
+        recording = self._recording
+        state = 'finalised' if recording.closed else 'recording'
+        return OK, state, {'frames written': recording.frames_written,
+                           'sample rate': recording.sample_rate or 'not yet known'}
 
     def _on_audio(self, message: AudioBuffer) -> None:
         if self._recording.closed:
@@ -88,6 +106,10 @@ class AudioRecorderNode(Node):
                     'buffer skipped')
         return ''
 
+    def _finish_if_recording(self) -> None:
+        if not self._recording.closed:
+            self._finish()
+
     def _finish(self) -> None:
         if self._recording.close():
             recording = self._recording
@@ -96,8 +118,3 @@ class AudioRecorderNode(Node):
                 f'{recording.sample_rate} Hz in {", ".join(map(str, recording.paths))}')
         else:
             self.get_logger().warning('no audio was received; no recording written')
-
-    def destroy_node(self):
-        if not self._recording.closed:
-            self._finish()
-        super().destroy_node()

@@ -9,7 +9,6 @@ into head-frame azimuths as they come), and answers every /speech_event/utteranc
 import math
 
 import numpy as np
-from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo
 
@@ -18,7 +17,7 @@ from dec_common.core.depth_sampling import Intrinsics
 from dec_common.core.stamps import stamp_ns
 from dec_common.core.startup_error import StartupError
 from dec_common.detections_qos import DETECTIONS_QOS
-from dec_common.parameters import declare_parameters
+from dec_common.managed_node import ManagedNode
 from dec_interfaces.msg import PersonDetection, SoundDirection, SpeakerUtterance, Utterance
 from person_detection import topics as person_topics
 from speech_event import topics
@@ -33,29 +32,37 @@ INPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50,
 HEAD_FRAME = 'Head'
 
 
-class SpeakerMatchingNode(Node):
+class SpeakerMatchingNode(ManagedNode):
 
-    def __init__(self):
-        super().__init__('speaker_matching')
-        self.config = config = declare_parameters(self, SPEAKER_MATCHING_PARAMETERS)
+    def __init__(self, **kwargs):
+        super().__init__('speaker_matching', **kwargs)
+
+    def configure(self) -> None:
+        self.config = config = self.read_parameters(SPEAKER_MATCHING_PARAMETERS)
         for name in ('camera_translation', 'camera_rpy_deg'):
             if len(getattr(config, name)) != 3:
                 raise StartupError(f"parameter '{name}' must have 3 values, not "
                                    f'{getattr(config, name)!r}')
         self._mount = CameraMount(tuple(config.camera_translation), tuple(config.camera_rpy_deg))
+        self._intrinsics = None
+
+    def activate(self) -> None:
+        config = self.config
+        # what was heard and seen before a deactivation is not matched with what comes after
         self._matcher = SpeakerMatcher(
             MatchSettings(config.tolerance_deg, config.localization_margin_s,
                           config.person_margin_s), config.history_s)
-        self._intrinsics = None
-        self._publisher = self.create_publisher(SpeakerUtterance, topics.SPEAKER, 10)
+        self._publisher = self.create_active_publisher(SpeakerUtterance, topics.SPEAKER, 10)
         # subscriptions last: a subscribed node is a ready node
         if config.use_image_bearing:
             info_topic = camera_topics(config.camera, False).color_info
-            self.create_subscription(CameraInfo, info_topic, self._on_camera_info, 1)
-        self.create_subscription(SoundDirection, topics.ESTIMATE, self._on_estimate, INPUT_QOS)
-        self.create_subscription(PersonDetection, person_topics.DATA, self._on_persons,
-                                 DETECTIONS_QOS)
-        self.create_subscription(Utterance, topics.UTTERANCE, self._on_utterance, INPUT_QOS)
+            self.create_active_subscription(CameraInfo, info_topic, self._on_camera_info, 1)
+        self.create_active_subscription(SoundDirection, topics.ESTIMATE, self._on_estimate,
+                                        INPUT_QOS)
+        self.create_active_subscription(PersonDetection, person_topics.DATA, self._on_persons,
+                                        DETECTIONS_QOS)
+        self.create_active_subscription(Utterance, topics.UTTERANCE, self._on_utterance,
+                                        INPUT_QOS)
         self.get_logger().info(
             f'ready: {topics.UTTERANCE} tied to {person_topics.DATA} by '
             f'{topics.ESTIMATE} within {config.tolerance_deg:g} deg, on {topics.SPEAKER}; '
