@@ -4,6 +4,10 @@ Respawn: Humble's launch restarts a `respawn=True` node after every exit, for ev
 respawn_max_retries); here a node that crashed is started again, a bounded number of times,
 and a node that failed start-up is not (launch_support.respawn_decision).
 
+Lifecycle: every stack node gets the launch argument `autostart` (default true) as its
+parameter of that name, over its params file's; autostart:=false leaves them unconfigured for
+a lifecycle manager (dec_common.managed_node).
+
 The ros2 daemon: `ros2 node list` and the other ros2 commands ask it; where none runs, the
 first command starts one and answers from its own 0.5 s of discovery, which here takes up to
 about 3 s per node, so it lists only some nodes. Started with the launch, the daemon has been
@@ -13,8 +17,10 @@ discovering since the nodes started.
 import shutil
 from typing import List
 
-from launch.actions import ExecuteProcess, LogInfo, RegisterEventHandler, TimerAction
+from launch.actions import (DeclareLaunchArgument, ExecuteProcess, LogInfo,
+                            RegisterEventHandler, TimerAction)
 from launch.event_handlers import OnProcessExit
+from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
 from dec_common.core.launch_support import NodeLaunch, respawn_decision
@@ -22,16 +28,24 @@ from dec_common.core.launch_support import NodeLaunch, respawn_decision
 RESPAWN_DELAY_S = 2.0
 
 
-def node_action(launch: NodeLaunch) -> Node:
+def node_action(launch: NodeLaunch, *overrides: dict) -> Node:
     return Node(package=launch.package, executable=launch.executable, name=launch.name,
-                namespace=launch.namespace, parameters=list(launch.parameters),
+                namespace=launch.namespace, parameters=[*launch.parameters, *overrides],
                 output='screen')
 
 
+def autostart_argument() -> DeclareLaunchArgument:
+    return DeclareLaunchArgument(
+        'autostart', default_value='true',
+        description='configure and activate the nodes at start-up; false: they wait '
+                    'unconfigured for `ros2 lifecycle set <node> configure` (or a manager)')
+
+
 def respawning_node(launch: NodeLaunch, respawns_so_far: int = 0) -> List:
-    """The actions that start `launch` and, after a crash, a fresh copy of it; the Node
-    action last (an OnProcessStart can target it)."""
-    node = node_action(launch)
+    """The actions that start `launch` (a node of the stack, with the autostart argument)
+    and, after a crash, a fresh copy of it; the Node action last (an OnProcessStart can
+    target it)."""
+    node = node_action(launch, {'autostart': LaunchConfiguration('autostart')})
 
     def on_exit(event, context):
         if context.is_shutdown:     # stopped with the launch

@@ -18,6 +18,7 @@ from typing import Callable, Dict, List, Optional
 import rclpy
 from rclpy.executors import (Executor, ExternalShutdownException, MultiThreadedExecutor,
                               SingleThreadedExecutor)
+from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from dec_common.core import exit_codes
@@ -34,10 +35,10 @@ class _StartupInterrupted(BaseException):
     `except Exception` in start-up code swallows it)."""
 
 
-def run_node(node_factory: Callable[[], ManagedNode], args: Optional[List[str]] = None) -> int:
-    """Create the managed node, configure and activate it (unless its `autostart` parameter
-    is false: then a lifecycle manager does), spin it until Ctrl-C or SIGTERM, then shut it
-    down from whichever state it is in, cleanly.
+def run_node(node_factory: Callable[[], Node], args: Optional[List[str]] = None) -> int:
+    """Create the node; a managed node (all of the stack's) is then configured and activated
+    unless its `autostart` parameter is false (a lifecycle manager does it then). Spin it until
+    Ctrl-C or SIGTERM, then shut it down cleanly, a managed node from whichever state it is in.
 
     A node whose callbacks can run for long (an action goal waiting for speech) may define
     `on_stop_requested()`: it is called when the stop is requested, before the executor
@@ -51,7 +52,7 @@ def run_node(node_factory: Callable[[], ManagedNode], args: Optional[List[str]] 
     return run_nodes({'': node_factory}, args)
 
 
-def run_nodes(node_factories: Dict[str, Callable[[], ManagedNode]],
+def run_nodes(node_factories: Dict[str, Callable[[], Node]],
               args: Optional[List[str]] = None) -> int:
     """run_node for several nodes, created in order, each spun on its own executor thread.
 
@@ -71,13 +72,13 @@ def run_nodes(node_factories: Dict[str, Callable[[], ManagedNode]],
 
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, interrupt_startup)
-    nodes: List[ManagedNode] = []
+    nodes: List[Node] = []
     label = ''
     try:
         for label, node_factory in node_factories.items():
             nodes.append(node_factory())
         for label, node in zip(node_factories, nodes):
-            if node.autostart:
+            if isinstance(node, ManagedNode) and node.autostart:
                 node.bring_up()
         # from here a stop request ends the spin loop below
         for signum in (signal.SIGINT, signal.SIGTERM):
@@ -131,7 +132,7 @@ def run_nodes(node_factories: Dict[str, Callable[[], ManagedNode]],
     return exit_codes.STOPPED
 
 
-def _executor_for(node: ManagedNode) -> Executor:
+def _executor_for(node: Node) -> Executor:
     if getattr(node, 'CONCURRENT_CALLBACKS', False):
         executor: Executor = MultiThreadedExecutor()
     else:
@@ -157,7 +158,7 @@ def _named(label: str) -> str:
     return f'{label}: ' if label else ''
 
 
-def _destroy_and_shut_down(nodes: List[ManagedNode]) -> None:
+def _destroy_and_shut_down(nodes: List[Node]) -> None:
     for node in nodes:
         node.destroy_node()
     _shutdown_rclpy()

@@ -1,7 +1,7 @@
 """Start the camera driver, person_detection and face_detection (ROS 2 installs only).
 
     ros2 launch face_detection face_detection_launch_robot.launch.py [launch_camera:=false]
-        [robot_ip:=<Pepper's address>] [launch_person_detection:=false]
+        [robot_ip:=<Pepper's address>] [launch_person_detection:=false] [autostart:=false]
 
 What starts is decided by face_detection.core.launch_plan (tested where launch cannot run); this
 file only turns its plan into launch actions. face_detection starts once person_detection's
@@ -19,7 +19,8 @@ from launch.event_handlers import OnProcessStart
 from launch.substitutions import LaunchConfiguration
 
 from dec_common.core.launch_support import NAOQI_PORT, fastdds_profile
-from dec_common.launch_actions import node_action, respawning_node, ros2_daemon_start
+from dec_common.launch_actions import (autostart_argument, node_action, respawning_node,
+                                       ros2_daemon_start)
 from face_detection.core.launch_plan import launch_plan
 
 RESPAWNED = ('person_detection', 'face_detection')   # not the camera driver
@@ -62,5 +63,5 @@ def generate_launch_description():
          for name, default, description in ARGUMENTS]
         + [SetEnvironmentVariable('FASTDDS_DEFAULT_PROFILES_FILE', fastdds_profile(
             get_package_share_directory('dec_common'))),
-           OpaqueFunction(function=_nodes)]
+           autostart_argument(), OpaqueFunction(function=_nodes)]
         + ros2_daemon_start())

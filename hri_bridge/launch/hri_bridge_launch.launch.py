@@ -1,7 +1,7 @@
 """ros4hri_bridge beside a running stack (ROS 2 installs only): the stack's faces and
 person tracks as REP-155 topics under /humans.
 
-    ros2 launch hri_bridge hri_bridge_launch.launch.py [params_file:=<yaml>]
+    ros2 launch hri_bridge hri_bridge_launch.launch.py [params_file:=<yaml>] [autostart:=false]
 
 It only reads /personDetection/data, /faceDetection/data and the colour CameraInfo; start
 person_detection and face_detection separately (face_detection's launch file starts both).
@@ -16,7 +16,7 @@ from launch.actions import DeclareLaunchArgument, OpaqueFunction, SetEnvironment
 from launch.substitutions import LaunchConfiguration
 
 from dec_common.core.launch_support import NodeLaunch, fastdds_profile
-from dec_common.launch_actions import respawning_node, ros2_daemon_start
+from dec_common.launch_actions import autostart_argument, respawning_node, ros2_daemon_start
 
 
 def _nodes(context):
@@ -33,5 +33,6 @@ def generate_launch_description():
             description='ros4hri_bridge parameters (YAML)'),
         SetEnvironmentVariable('FASTDDS_DEFAULT_PROFILES_FILE', fastdds_profile(
             get_package_share_directory('dec_common'))),
+        autostart_argument(),
         OpaqueFunction(function=_nodes),
     ] + ros2_daemon_start())

@@ -3,6 +3,7 @@
     ros2 launch launch_all launch_all.launch.py [camera:=realsense|pepper|<bag>]
         [launch_camera:=false] [robot_ip:=<Pepper's address>] [nodes:=all|a,b,...]
         [person_params:=<yaml>] [face_params:=<yaml>] [speech_params:=<yaml>]
+        [autostart:=false]
 
 What starts, in which order and with which parameters is decided by launch_all.core.stack
 (tested where launch cannot run): the camera driver, person_detection, then face_detection
@@ -23,7 +24,8 @@ from launch.substitutions import LaunchConfiguration
 
 from dec_common.core.launch_support import NAOQI_PORT
 from dec_common.core.launch_support import fastdds_profile
-from dec_common.launch_actions import node_action, respawning_node, ros2_daemon_start
+from dec_common.launch_actions import (autostart_argument, node_action, respawning_node,
+                                       ros2_daemon_start)
 from launch_all.core.stack import CONFIG_FILES, NODES_BY_NAME, chosen_nodes, stack_plan
 
 
@@ -70,5 +72,5 @@ def generate_launch_description():
          for name, default, description in ARGUMENTS]
         + [SetEnvironmentVariable('FASTDDS_DEFAULT_PROFILES_FILE', fastdds_profile(
             get_package_share_directory('dec_common'))),
-           OpaqueFunction(function=_nodes)]
+           autostart_argument(), OpaqueFunction(function=_nodes)]
         + ros2_daemon_start())

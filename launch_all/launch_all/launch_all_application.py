@@ -1,14 +1,14 @@
 """The whole stack in one process, each node on an executor thread of its own (like an rclpy
 component container): where there is no `ros2 launch`, and on the robot to save memory.
 
-    launch_all [--nodes all|a,b,...] [--camera C] [--audio-topic T]
+    launch_all [--nodes all|a,b,...] [--camera C] [--audio-topic T] [--autostart false]
                [--person-params F] [--face-params F] [--speech-params F] [--ros-args ...]
 
 Each node gets `--ros-args -r __node:=<name> --params-file <its file> -p <overrides>` as its
 own arguments, so its parameters are read exactly as by a separate process (node-name keys,
 `/**`); the arguments after the options are global, as for any node. Each node is configured
-and activated in turn, as `ros2 run` does (`--ros-args -p autostart:=false` leaves them all
-unconfigured for a lifecycle manager). Stops cleanly on Ctrl-C and SIGTERM; a node that fails
+and activated in turn, as `ros2 run` does (`--autostart false` leaves them all unconfigured
+for a lifecycle manager, over the params files). Stops cleanly on Ctrl-C and SIGTERM; a node that fails
 at start-up is named. No camera driver is started.
 """
 
@@ -17,6 +17,7 @@ import functools
 import importlib
 import json
 import sys
+from dataclasses import replace
 from typing import Callable, Dict, List, Optional, Sequence
 
 from ament_index_python.packages import get_package_share_directory
@@ -59,6 +60,9 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
                         help="camera of both vision nodes (default: person params' camera)")
     parser.add_argument('--audio-topic', default='',
                         help="audio topic of both speech nodes (default: speech params' one)")
+    parser.add_argument('--autostart', choices=('true', 'false'), default='true',
+                        help='configure and activate every node at start-up (default true); '
+                             'false: they wait unconfigured for ros2 lifecycle set')
     for argument, (package, file_name) in CONFIG_FILES.items():
         parser.add_argument('--' + argument.replace('_', '-'), dest=argument,
                             action='append', default=[],
@@ -80,6 +84,8 @@ def main(args: Optional[List[str]] = None) -> None:
     except (ValueError, OSError) as error:
         print(f'start-up failed: {error}', file=sys.stderr, flush=True)
         sys.exit(1)
+    autostart = {'autostart': options.autostart == 'true'}
+    plan = [replace(launch, parameters=(*launch.parameters, autostart)) for launch in plan]
     sys.exit(run_nodes(node_factories(plan), ['launch_all', *ros_args]))
 
 

@@ -2,6 +2,7 @@
 
     ros2 launch person_detection person_detection_launch_robot.launch.py \
         [params_file:=<yaml>] [launch_camera:=true|false] [robot_ip:=<Pepper's address>]
+        [autostart:=false]
 
 The `camera` value of the params file picks the driver (dec_common.core.launch_support): the
 RealSense driver, naoqi_driver for Pepper, or none for any other value (bag replay).
@@ -18,7 +19,8 @@ from launch.substitutions import LaunchConfiguration
 
 from dec_common.core.launch_support import (NAOQI_PORT, NodeLaunch, camera_driver, configured,
                                        fastdds_profile)
-from dec_common.launch_actions import node_action, respawning_node, ros2_daemon_start
+from dec_common.launch_actions import (autostart_argument, node_action, respawning_node,
+                                       ros2_daemon_start)
 
 
 def _nodes(context):
@@ -49,5 +51,6 @@ def generate_launch_description():
         DeclareLaunchArgument('network_interface', default_value='eth0'),
         SetEnvironmentVariable('FASTDDS_DEFAULT_PROFILES_FILE', fastdds_profile(
             get_package_share_directory('dec_common'))),
+        autostart_argument(),
         OpaqueFunction(function=_nodes),
     ] + ros2_daemon_start())

@@ -1,5 +1,8 @@
 """Start speech_recognition and speech_localization on one audio stream (ROS 2 installs only).
 
+    ros2 launch speech_event speech_event_launch_robot.launch.py [params_file:=<yaml>]
+        [autostart:=false]
+
 The audio_recorder is a data-collection tool and is not started here (spec D4.3.2). Both
 nodes are restarted after a crash, not after a start-up failure (dec_common.launch_actions).
 """
@@ -12,7 +15,7 @@ from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 
 from dec_common.core.launch_support import NodeLaunch
-from dec_common.launch_actions import respawning_node, ros2_daemon_start
+from dec_common.launch_actions import autostart_argument, respawning_node, ros2_daemon_start
 
 NODES = ('speech_recognition', 'speech_localization')
 
@@ -29,5 +32,6 @@ def generate_launch_description():
     return LaunchDescription([
         DeclareLaunchArgument('params_file', default_value=default_params,
                               description='speech_event parameters (YAML, one group per node)'),
+        autostart_argument(),
         OpaqueFunction(function=_nodes),
     ] + ros2_daemon_start())

@@ -235,7 +235,10 @@ def test_bad_frames_border_and_tiny_faces_do_not_stop_the_node(tmp_path):
                 assert not face['gaze']
     log = (tmp_path / 'out.logs' / 'face_detection.log').read_text()
     # warnings are throttled: the first bad frame's is in the log, both are counted
-    assert 'truncated' in log and 'no person detections within objectDetectionTimeout' in log
+    assert 'truncated' in log
+    # no person_detection: said once, not at every frame
+    assert log.count('no person detections on /personDetection/data within '
+                     'objectDetectionTimeout') == 1, log
     health = {value.key: value.value
               for value in recorded['/diagnostics'][-1].status[0].values}
     assert health['bad'] == '2' and health['published'] == str(len(good))

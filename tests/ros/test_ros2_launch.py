@@ -175,14 +175,15 @@ def test_a_node_failing_start_up_is_not_restarted(graph, tmp_path):
 @pytest.mark.parametrize('package, launch_file, documented', [
     ('launch_all', 'launch_all.launch.py',
      ['nodes', 'camera', 'launch_camera', 'audio_topic', 'robot_ip', 'robot_port',
-      'network_interface', 'person_params', 'face_params', 'speech_params']),
+      'network_interface', 'person_params', 'face_params', 'speech_params', 'autostart']),
     ('person_detection', 'person_detection_launch_robot.launch.py',
-     ['params_file', 'launch_camera', 'robot_ip', 'robot_port', 'network_interface']),
+     ['params_file', 'launch_camera', 'robot_ip', 'robot_port', 'network_interface',
+      'autostart']),
     ('face_detection', 'face_detection_launch_robot.launch.py',
      ['launch_camera', 'launch_person_detection', 'face_params_file', 'person_params_file',
-      'robot_ip', 'robot_port', 'network_interface']),
-    ('speech_event', 'speech_event_launch_robot.launch.py', ['params_file']),
-    ('hri_bridge', 'hri_bridge_launch.launch.py', ['params_file']),
+      'robot_ip', 'robot_port', 'network_interface', 'autostart']),
+    ('speech_event', 'speech_event_launch_robot.launch.py', ['params_file', 'autostart']),
+    ('hri_bridge', 'hri_bridge_launch.launch.py', ['params_file', 'autostart']),
 ], ids=['launch_all', 'person_detection', 'face_detection', 'speech_event', 'hri_bridge'])
 def test_each_launch_file_declares_its_documented_arguments(package, launch_file, documented):
     shown = ros2_output(['launch', package, launch_file, '--show-args'])
