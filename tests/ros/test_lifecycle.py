@@ -12,6 +12,7 @@ from collections import Counter
 import pytest
 
 from conftest import RosHarness
+from face_test_bags import rewrite
 from dec_bags import audio_scene, rgbd_scene
 from dec_bags.generate import BagScenario, write_bag
 from dec_bags.player import BagPlayer
@@ -54,6 +55,15 @@ def speech_bag(tmp_path_factory):
     return write_bag(BagScenario('request', audio=audio_scene.AudioScenario(
         3.5, [audio_scene.Utterance('please follow me', 0.5, 90.0)])),
         tmp_path_factory.mktemp('speech'))
+
+
+def later(bag, out, seconds: int):
+    """`bag` with every stamp `seconds` later: a replay that continues the one before (the
+    same stamps again would find the first replay's person answers)."""
+    def shifted(_topic, _index, message):
+        message.header.stamp.sec += seconds
+        return message
+    return rewrite(bag, out, change=shifted)
 
 
 def lifecycle(*arguments) -> str:
@@ -307,14 +317,15 @@ def test_the_stack_launched_unconfigured_comes_up_with_ros2_lifecycle(graph, vid
         wait_until(lambda: not graph.count_publishers(person_topics.DATA), 10,
                    'person_detection to stop publishing')
         said_before = len(process.log())
-        replay_into(graph, video_bag, ['face_detection'], [face_topics.DATA])
+        replay_into(graph, later(video_bag, tmp_path / 'later', 10), ['face_detection'],
+                    [face_topics.DATA])
         said = wait_until(lambda: process.log()[said_before:].count(
             'no person detections on /personDetection/data'), 10,
             'face_detection to say that person detections stopped')
         assert said == 1, process.log()[said_before:]
         transition('person_detection', 'activate')
-        replay_into(graph, video_bag, ['person_detection', 'face_detection'],
-                    [person_topics.DATA, face_topics.DATA])
+        replay_into(graph, later(video_bag, tmp_path / 'latest', 20),
+                    ['person_detection', 'face_detection'], [person_topics.DATA, face_topics.DATA])
         log = assert_clean_stop(process)
     finally:
         if process.running():
