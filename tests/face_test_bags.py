@@ -12,7 +12,7 @@ import numpy as np
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 
-import face_test_media as media
+from dec_bags import face_media as media
 from dec_bags import rgbd_scene
 from dec_bags.generate import COLOR, BagScenario, write_bag
 from dec_bags.typestore import typestore

@@ -28,7 +28,7 @@ one (pitch offset -8.5 deg, no landmark fallback) in the same run: the mean sign
 LFW's 100 faces (nearly all frontal, so a reference for the bias), mirrored pairs of the
 package photos (mirroring flips yaw and roll and keeps pitch), the face each reads no pose
 for, and the package photos' faces re-rendered turned by known yaws
-(face_test_media.turned_view). Prints one JSON line.
+(dec_bags.face_media.turned_view). Prints one JSON line.
 """
 
 import argparse
@@ -36,7 +36,6 @@ import json
 import math
 import os
 import statistics
-import sys
 import threading
 import time
 from pathlib import Path
@@ -289,8 +288,7 @@ def _signed_means(poses) -> dict:
 
 
 def head_pose_accuracy() -> dict:
-    sys.path.insert(0, str(WORKSPACE / 'tests'))
-    import face_test_media as media
+    from dec_bags import face_media as media
     from dec_bags import real_people
     reader = HeadPoseReader(packaged_config())
     result = {'benchmark': 'face_head_pose', 'gaze_angle_deg': GAZE_ANGLE_DEG,

@@ -22,7 +22,6 @@ import argparse
 import importlib.util
 import json
 import statistics
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -145,8 +144,7 @@ def face_rows(frames, folder: Path):
     rows = latency_rows(paired_latencies({n: d.detect for n, d in detectors.items()}, frames),
                         'fp32_640')
     photos = real_people.camera_photos()
-    sys.path.insert(0, str(WORKSPACE / 'tests'))
-    import face_test_media as media
+    from dec_bags import face_media as media
     photos['cameraman'] = real_people.fit_into_camera(media.cameraman())
     reference = {name: detectors['fp32_640'].detect(frame) for name, (frame, _b) in
                  photos.items()}

@@ -13,7 +13,7 @@ import pytest
 
 from bag_factory import image_fields, write_rgbd_bag
 from dec_bags.generate import SCENARIOS, write_bag
-from face_test_media import astronaut
+from dec_bags.face_media import astronaut
 from person_detection.person_detection_parameters import PARAMETERS
 from test_replay import read_bag, replay
 from person_detection import topics as person_topics

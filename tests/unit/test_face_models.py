@@ -2,7 +2,7 @@
 
 CenterFace and the face mesh run on photos from installed packages; GoldYOLO and
 SixDRepNet360 (the robot's models, not obtainable here) run as stand-in graphs with their
-exact signatures (tests/face_test_media.py).
+exact signatures (dec_bags/face_media.py).
 """
 
 import math
@@ -11,7 +11,7 @@ import cv2
 import numpy as np
 import pytest
 
-import face_test_media as media
+from dec_bags import face_media as media
 from dec_common.core.onnx_sessions import ModelLoadError
 from face_detection.core.centerface_detector import CenterFaceDetector
 from face_detection.core.face_boxes import FaceBoxes

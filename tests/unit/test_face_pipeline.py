@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-import face_test_media as media
+from dec_bags import face_media as media
 from dec_common.core.depth_sampling import Intrinsics
 from face_detection.core.face_boxes import FaceBoxes
 from face_detection.core.face_debug_view import annotate

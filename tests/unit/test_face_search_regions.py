@@ -6,7 +6,7 @@ import cv2
 import numpy as np
 import pytest
 
-import face_test_media as media
+from dec_bags import face_media as media
 from dec_bags import real_people
 from face_detection.core.face_association import associate
 from face_detection.core.face_boxes import iou_matrix

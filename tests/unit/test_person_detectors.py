@@ -12,7 +12,7 @@ from onnx import TensorProto, helper
 
 from dec_common.core.depth_sampling import Intrinsics
 from dec_common.core.onnx_sessions import ModelLoadError
-from face_test_media import astronaut, cameraman, grace_hopper
+from dec_bags.face_media import astronaut, cameraman, grace_hopper
 from person_detection.core import tracking
 from person_detection.core.detectors import (COCO_CLASSES, class_ids_for, kept_by,
                                         letterbox, load_detector, nms_per_class)

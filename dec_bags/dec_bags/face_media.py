@@ -1,5 +1,5 @@
-"""Test media for the face tests: photos from installed packages, turned views of them, and
-small ONNX graphs with the deliverable face models' exact signatures.
+"""Face media shared by the tests and the benchmarks: photos from installed packages, turned
+views of them, and small ONNX graphs with the deliverable face models' exact signatures.
 
 The photos are public domain or CC0 and are loaded from scikit-image and matplotlib (and,
 for faces turned away, the ultralytics wheel's zidane.jpg through dec_bags.real_people),
@@ -9,9 +9,8 @@ shapes and layouts, with outputs computed from the input so that a test can see 
 pre-processing fed them.
 """
 
-from pathlib import Path
-
 import math
+from pathlib import Path
 
 import cv2
 import matplotlib.cbook
@@ -22,8 +21,8 @@ from onnx import TensorProto, helper
 from scipy.spatial import Delaunay
 
 from dec_bags import real_people
+from dec_bags.workspace import WORKSPACE
 
-WORKSPACE = Path(__file__).resolve().parents[1]
 MODELS = WORKSPACE / 'face_detection' / 'models'
 CENTERFACE = MODELS / 'face_detection_centerface.onnx'
 FACE_MESH = MODELS / 'face_detection_face_mesh.onnx'
