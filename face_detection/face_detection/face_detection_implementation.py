@@ -78,9 +78,9 @@ class FaceDetectionNode(ManagedNode):
                                         f'{head_pose.model_path.name} on {provider}')
         self._persons = None
         self._camera = camera_topics(self.config.camera, self.config.useCompressed)
-        self.get_logger().info(
-            f'configured: {detector.model_path.name} + {head_pose.model_path.name} on '
-            f'{provider}')
+        self._summary = (f'{detector.model_path.name} + {head_pose.model_path.name} on '
+                         f'{provider}')
+        self.get_logger().info(f'configured: {self._summary}')
 
     def activate(self) -> None:
         self._publisher = self.create_active_publisher(FaceDetection, topics.DATA,
@@ -103,7 +103,8 @@ class FaceDetectionNode(ManagedNode):
                                 WAITING_FRAMES_WITH_PERSONS if self._persons else 1)
         self.release_on_deactivate(self._input.close)
         self.get_logger().info(
-            f'ready: colour {self._camera.color}, depth {self._camera.depth}, persons '
+            f'ready: {self._summary}, colour {self._camera.color}, depth {self._camera.depth}, '
+            'persons '
             f'{person_topics.DATA if self._persons else "not used"}')
 
     def _load_model(self, parameter: str, load):

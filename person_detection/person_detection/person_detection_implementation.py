@@ -74,9 +74,9 @@ class PersonDetectionNode(ManagedNode):
         self._detected = 0                    # frames the detector ran on
         self.diagnostics.hardware_id = f'{model_path.name} on {provider}'
         self._camera = camera_topics(self.config.camera, self.config.useCompressed)
-        self.get_logger().info(
-            f'configured: {model_path.name} on {provider}, classes '
-            f'{self.config.targetClasses}')
+        self._summary = (f'{model_path.name} on {provider}, classes '
+                         f'{self.config.targetClasses}')
+        self.get_logger().info(f'configured: {self._summary}')
 
     def activate(self) -> None:
         self._publisher = self.create_active_publisher(PersonDetection, topics.DATA,
@@ -89,7 +89,7 @@ class PersonDetectionNode(ManagedNode):
         self._input = RgbdInput(self, self._camera, self._process, self.config.imageTimeout)
         self.release_on_deactivate(self._input.close)
         self.get_logger().info(
-            f'ready: colour {self._camera.color}, depth {self._camera.depth}')
+            f'ready: {self._summary}, colour {self._camera.color}, depth {self._camera.depth}')
 
     def _apply_parameters(self, config, changes) -> None:
         if 'targetClasses' in changes:

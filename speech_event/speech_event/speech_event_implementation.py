@@ -144,10 +144,11 @@ class SpeechRecognitionNode(ManagedNode):
         mode = f'action server {topics.RECOGNITION_ACTION}' if config.action_server else \
             f'continuous, publishing {topics.TEXT}'
         notches = ', '.join(f'{f:.0f}' for f in sorted(denoiser.notch_hz)) if denoiser else ''
-        self.get_logger().info(
-            f'configured: {mode}; channel {config.channel} of {config.microphone_topic}; '
-            f'Whisper {config.whisper_model_id} on {config.device}/{config.compute_type}; '
-            'denoiser ' + (f'on, notches at {notches} Hz' if denoiser else 'off'))
+        self._summary = (
+            f'{mode}; channel {config.channel} of {config.microphone_topic}; Whisper '
+            f'{config.whisper_model_id} on {config.device}/{config.compute_type}; denoiser '
+            + (f'on, notches at {notches} Hz' if denoiser else 'off'))
+        self.get_logger().info(f'configured: {self._summary}')
 
     def activate(self) -> None:
         config = self.config
@@ -167,7 +168,7 @@ class SpeechRecognitionNode(ManagedNode):
         self.create_active_subscription(AudioBuffer, config.microphone_topic, self._on_audio,
                                         AUDIO_QOS,
                                         callback_group=MutuallyExclusiveCallbackGroup())
-        self.get_logger().info(f'ready: listening on {config.microphone_topic}')
+        self.get_logger().info(f'ready: {self._summary}')
 
     def _stop_serving(self) -> None:
         """Deactivate: the utterance in progress is dropped, a goal aborted, nothing more
