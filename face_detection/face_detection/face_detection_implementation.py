@@ -76,7 +76,13 @@ class FaceDetectionNode(ManagedNode):
                        'frames_searched_in_regions': 0, 'bad_person_messages': 0}
         self.diagnostics.hardware_id = (f'{detector.model_path.name}, '
                                         f'{head_pose.model_path.name} on {provider}')
-        self._persons = None
+        # kept over deactivations: a reactivated node does not wait out the start-up grace
+        self._persons = PersonTracks(
+            self.config.objectDetectionTimeout,
+            source_present=lambda: self.count_publishers(person_topics.DATA) > 0,
+            startup_grace_s=PERSON_STARTUP_GRACE_S) if self.config.requirePersonDetection \
+            else None
+        self._persons_missing = False
         self._camera = camera_topics(self.config.camera, self.config.useCompressed)
         self._summary = (f'{detector.model_path.name} + {head_pose.model_path.name} on '
                          f'{provider}')
@@ -90,12 +96,7 @@ class FaceDetectionNode(ManagedNode):
         if self.config.verboseMode:
             self._debug = self.create_active_publisher(Image, topics.DEBUG, 1)
         # subscriptions last, the camera's very last: a subscribed node is a ready node
-        if self.config.requirePersonDetection:
-            self._persons = PersonTracks(
-                self.config.objectDetectionTimeout,
-                source_present=lambda: self.count_publishers(person_topics.DATA) > 0,
-                startup_grace_s=PERSON_STARTUP_GRACE_S)
-            self._persons_missing = False
+        if self._persons is not None:
             self.create_active_subscription(PersonDetection, person_topics.DATA,
                                             self._on_persons, DETECTIONS_QOS,
                                             callback_group=MutuallyExclusiveCallbackGroup())

@@ -64,9 +64,6 @@ class PersonDetectionNode(ManagedNode):
         except ValueError as error:
             raise StartupError(f"parameter 'targetClasses': {error}") from None
         self._detector.warm_up()
-        self._tracker = PersonTracker(self.config.trackThreshold, self.config.trackBuffer,
-                                      self.config.matchThreshold, self.config.frameRate,
-                                      self.config.trackConfirmationFrames)
         self._latencies = deque(maxlen=300)   # receipt -> publish, seconds
         self._processing = deque(maxlen=300)  # decoding -> publish, seconds
         self._inference = deque(maxlen=300)   # session.run alone, seconds (detected frames)
@@ -79,6 +76,11 @@ class PersonDetectionNode(ManagedNode):
         self.get_logger().info(f'configured: {self._summary}')
 
     def activate(self) -> None:
+        # tracks start afresh: who was there before a pause is not matched to who is now
+        self._tracker = PersonTracker(self.config.trackThreshold, self.config.trackBuffer,
+                                      self.config.matchThreshold, self.config.frameRate,
+                                      self.config.trackConfirmationFrames)
+        self._frames_since_activation = 0     # the first one is detected
         self._publisher = self.create_active_publisher(PersonDetection, topics.DATA,
                                                        DETECTIONS_QOS)
         self._debug_publishers = None
@@ -108,7 +110,7 @@ class PersonDetectionNode(ManagedNode):
 
     def _process(self, frame: RgbdFrame) -> None:
         height, width = frame.color.shape[:2]
-        if self._published % self.config.detectionInterval == 0:
+        if self._frames_since_activation % self.config.detectionInterval == 0:
             detections = self._detector.detect(frame.color, self.config.confidenceThreshold,
                                                self._class_filter, self.config.nmsThreshold)
             tracked = self._tracker.update(detections)
@@ -126,6 +128,7 @@ class PersonDetectionNode(ManagedNode):
         self._latencies.append(published - frame.received)
         self._processing.append(published - frame.started)
         self._published += 1
+        self._frames_since_activation += 1
         if self.config.verboseMode:
             self._publish_debug(frame, objects)
             self.get_logger().info(

@@ -8,13 +8,15 @@ now), the audio nodes Pepper's four microphones in real time (a sentence from th
 recorded fan noise, looped), speaker_matching and ros4hri_bridge person tracks at `fps`. Each
 node runs as its own process with its packaged configuration (speech_recognition in
 continuous mode), started with autostart false, then configured and activated through its
-lifecycle services. Per node:
+lifecycle services; face_detection without person tracks (requirePersonDetection false,
+as no person_detection runs beside it). Per node:
   - `cpu_active_percent`, `cpu_inactive_percent`: its CPU over `seconds` (100 = one core);
   - `activate_to_first_output_s`: from the activate request to its first output message
     (speech_localization answers only when the looped sentence is heard, so up to its
     length more);
   - `cold_start_to_first_output_s`: the same node started afresh (autostart true) until its
     first output: what a deactivated node saves against a restart.
+audio_recorder has no output topic: its times are null.
 Prints one JSON line.
 """
 
@@ -51,19 +53,17 @@ ANSWER_TIMEOUT_S = 30.0
 
 class Inputs:
     """Every node's input, sent on threads of their own until closed; person tracks and
-    utterances only while `tracks` is set (the vision nodes must not get made-up tracks)."""
+    utterances only when asked (the vision nodes must not get made-up tracks)."""
 
     def __init__(self, node, fps):
         self._stop = threading.Event()
-        self.tracks = threading.Event()
         camera = CameraFeed(node, start=False)
         audio, _truth = audio_scene.synthesize(audio_scene.AudioScenario(
             4.0, [audio_scene.Utterance('please follow me', 0.5, 90.0)]), 0)
         chunks = [array.array('h', chunk.astype(np.int16).tobytes())
                   for chunk in audio_scene.naoqi_chunks(audio)]
         microphones = node.create_publisher(AudioBuffer, speech_topics.MICROPHONE, 50)
-        persons = node.create_publisher(PersonDetection, person_topics.DATA, DETECTIONS_QOS)
-        utterances = node.create_publisher(Utterance, speech_topics.UTTERANCE, 10)
+        self._node, self._track_publishers = node, None
 
         def audio_message(index):
             msg = AudioBuffer(frequency=audio_scene.FS, channel_map=audio_scene.CHANNEL_MAP)
@@ -72,8 +72,10 @@ class Inputs:
             microphones.publish(msg)
 
         def track_message(index):
-            if not self.tracks.is_set():
+            publishers = self._track_publishers
+            if publishers is None:
                 return
+            persons, utterances = publishers
             msg = PersonDetection()
             msg.header.stamp = node.get_clock().now().to_msg()
             msg.person_label_id, msg.class_names, msg.class_ids = ['1'], ['person'], [0]
@@ -93,6 +95,20 @@ class Inputs:
                                    (period, audio_message), (1 / fps, track_message))]
         for thread in self._threads:
             thread.start()
+
+    def send_tracks(self, wanted: bool) -> None:
+        """Person tracks and utterances on or off; off, no publisher of them is left in the
+        graph (face_detection would wait for its frames' person answers)."""
+        if wanted and self._track_publishers is None:
+            self._track_publishers = (
+                self._node.create_publisher(PersonDetection, person_topics.DATA,
+                                            DETECTIONS_QOS),
+                self._node.create_publisher(Utterance, speech_topics.UTTERANCE, 10))
+        elif not wanted and self._track_publishers is not None:
+            publishers, self._track_publishers = self._track_publishers, None
+            time.sleep(0.1)   # a send in progress ends first
+            for publisher in publishers:
+                self._node.destroy_publisher(publisher)
 
     def _every(self, period_s, send):
         started, index = time.monotonic(), 0
@@ -158,6 +174,7 @@ def cpu_over(pid, seconds):
 
 def params_files(name, directory):
     overrides = {'speech_recognition': 'action_server: false',
+                 'face_detection': 'requirePersonDetection: false',
                  'audio_recorder': f'output_prefix: {directory}/recording'}.get(name)
     if overrides is None:
         return [default_params_file(NODES[name])]
@@ -210,10 +227,7 @@ def main(argv=None):
         inputs = Inputs(node, args.fps)
         try:
             for name in args.nodes.split(','):
-                if name in ('speaker_matching', 'ros4hri_bridge'):
-                    inputs.tracks.set()
-                else:
-                    inputs.tracks.clear()
+                inputs.send_tracks(name in ('speaker_matching', 'ros4hri_bridge'))
                 result['nodes'][name] = measure(node, name, args.seconds, directory)
         finally:
             inputs.close()

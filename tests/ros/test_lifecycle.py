@@ -331,3 +331,39 @@ def test_the_stack_launched_unconfigured_comes_up_with_ros2_lifecycle(graph, vid
         if process.running():
             process.kill()
     assert 'person detections on /personDetection/data again' in log, log
+
+
+def test_speech_goals_follow_the_state_and_set_enabled_keeps_its_meaning(graph, tmp_path):
+    """Action mode: a goal sent to an inactive node is rejected; one being served when the
+    node is deactivated is aborted; set_enabled answers in both states."""
+    from rclpy.action import ActionClient
+    from std_srvs.srv import SetBool
+    from action_msgs.msg import GoalStatus
+    from dec_interfaces.action import SpeechRecognition
+    from speech_feed import Goal, wait_future
+
+    process = start_unconfigured(tmp_path, 'speech_event', 'speech_recognition',
+                                 'speech_recognition')
+    client = ActionClient(graph, SpeechRecognition, speech_topics.RECOGNITION_ACTION)
+    enable = graph.create_client(SetBool, speech_topics.SET_ENABLED)
+    try:
+        transition('speech_recognition', 'configure')
+        assert client.wait_for_server(timeout_sec=30)
+        assert not Goal(client, wait=5.0).handle.accepted
+        assert enable.wait_for_service(timeout_sec=30)
+        assert wait_future(enable.call_async(SetBool.Request(data=False))).success
+        assert wait_future(enable.call_async(SetBool.Request(data=True))).success
+        transition('speech_recognition', 'activate')
+        served = Goal(client, wait=60.0)
+        assert served.handle.accepted
+        wait_until(lambda: served.feedback == ['waiting'], 10, 'the goal to be waiting')
+        transition('speech_recognition', 'deactivate')
+        assert served.result(timeout=10).status == GoalStatus.STATUS_ABORTED
+        log = assert_clean_stop(process)
+    finally:
+        client.destroy()
+        graph.destroy_client(enable)
+        if process.running():
+            process.kill()
+    assert 'goal rejected: the node is inactive, not active' in log, log
+    assert 'goal aborted (status was waiting): the node is deactivated' in log, log
