@@ -110,6 +110,8 @@ class SpeechRecognitionNode(ManagedNode):
         self._transcriber = SegmentTranscriber(whisper, prepare=self._prepare_audio,
                                                context_window_s=config.context_window_s)
         self.release_on_cleanup(self._transcriber.shutdown)
+        for model_holder in ('_transcriber', '_front_end', '_denoiser', '_beamformer'):
+            self.release_on_cleanup(delattr, self, model_holder)   # the models freed
         # driver stamps are arrival times: gaps are judged by sample counts (stream_clock)
         self._stream_clock = StreamClock(config.input_sample_rate)
         self._timeline = StreamTimeline(

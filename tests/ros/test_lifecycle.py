@@ -233,25 +233,59 @@ def test_each_node_is_configured_activated_deactivated_and_activated_again(
     assert log.count('ready: ') + log.count('listening on ') + log.count('recording ') >= 2, log
 
 
-@pytest.mark.parametrize('steps, final', [
-    ((), 'unconfigured'),
-    (('configure',), 'inactive'),
-    (('configure', 'activate'), 'active'),
-    (('configure', 'activate', 'deactivate', 'cleanup'), 'unconfigured'),
-    (('shutdown',), 'finalized'),
-], ids=['unconfigured', 'inactive', 'active', 'cleaned-up', 'finalized'])
-def test_ctrl_c_stops_the_node_cleanly_in_every_state(graph, tmp_path, steps, final):
-    process = start_unconfigured(tmp_path, 'person_detection', 'person_detection',
-                                 'person_detection')
+STATES = {'unconfigured': ((), 'unconfigured'),
+          'inactive': (('configure',), 'inactive'),
+          'active': (('configure', 'activate'), 'active'),
+          'cleaned-up': (('configure', 'activate', 'deactivate', 'cleanup'), 'unconfigured'),
+          'finalized': (('shutdown',), 'finalized')}
+
+
+# Ctrl-C while active ends every node's test above; here each node in the other states (and
+# person_detection, which has the most to release, after a cleanup too)
+CTRL_C_CASES = [(case, state) for case in NODE_CASES
+                for state in ('unconfigured', 'inactive', 'finalized')] + \
+    [('person_detection', 'active'), ('person_detection', 'cleaned-up')]
+
+
+@pytest.mark.parametrize('case, state', CTRL_C_CASES,
+                         ids=[f'{case}-{state}' for case, state in CTRL_C_CASES])
+def test_ctrl_c_stops_each_node_cleanly_in_every_state(graph, tmp_path, case, state):
+    package, executable, name, parameters, _answering = NODE_CASES[case]
+    steps, final = STATES[state]
+    process = start_unconfigured(tmp_path, package, executable, name,
+                                 *(p.format(tmp=tmp_path) for p in parameters))
     try:
         for step in steps:
-            transition('person_detection', step)
-        assert state_of('person_detection') == final
+            transition(name, step)
+        assert state_of(name) == final
         log = assert_clean_stop(process)
     finally:
         if process.running():
             process.kill()
     assert log.count('shutting down') == 1, log
+
+
+def test_the_stack_in_one_process_waits_unconfigured_and_comes_up(graph, video_bag, tmp_path):
+    """launch_all --autostart false: its nodes go through the same transitions."""
+    process = Ros2(['run', 'launch_all', 'launch_all', '--nodes',
+                    'person_detection,speech_localization', '--autostart', 'false'],
+                   tmp_path / 'launch_all.log')
+    try:
+        for name in ('person_detection', 'speech_localization'):
+            wait_until(lambda name=name: ros2_output(['lifecycle', 'get', f'/{name}'],
+                                                     60).returncode == 0,
+                       STARTUP_TIMEOUT_S, f'{name} in the stack', while_running=process)
+            assert state_of(name) == 'unconfigured'
+            transition(name, 'configure')
+            transition(name, 'activate')
+        replay_into(graph, video_bag, ['person_detection'], [person_topics.DATA])
+        transition('person_detection', 'deactivate')
+        assert state_of('person_detection') == 'inactive'
+        log = assert_clean_stop(process)
+    finally:
+        if process.running():
+            process.kill()
+    assert log.count('shutting down') == 2, log
 
 
 def test_a_failing_configure_names_the_parameter_and_leaves_the_node_unconfigured(
