@@ -94,11 +94,13 @@ def start_unconfigured(tmp_path, package, executable, name, *parameters) -> Ros2
     process = Ros2(['run', package, executable, '--ros-args', '-p', 'autostart:=false',
                     *[item for parameter in parameters for item in ('-p', parameter)]],
                    tmp_path / f'{name}.log')
-    # a fresh ros2 process may not have discovered the node yet ("Node not found")
+    # a fresh ros2 process (or the daemon it asks) may not have discovered the node yet:
+    # "Node not found", or a listing without it
     wait_until(lambda: ros2_output(['lifecycle', 'get', f'/{name}'], 60).returncode == 0,
                STARTUP_TIMEOUT_S, f'ros2 lifecycle get /{name} to answer',
                while_running=process)
-    assert f'/{name}' in lifecycle('nodes').split()
+    wait_until(lambda: f'/{name}' in lifecycle('nodes').split(), 30,
+               f'/{name} listed by ros2 lifecycle nodes', while_running=process)
     return process
 
 
@@ -136,8 +138,13 @@ def _answers_published(message_type, topic, message, output, graph, name, qos=10
         lambda _msg: counts.update([output]), 10)
     publisher = graph.create_publisher(message_type, topic, qos)
     try:
+        # matched both ways first, so that a miss below is the node's, not discovery's
+        wait_until(lambda: publisher.get_subscription_count() and graph.count_publishers(output),
+                   30, f'{name} to subscribe {topic} and publish {output}')
         wait_until(lambda: (publisher.publish(message), counts[output])[1], 30,
-                   f'{name} to answer on {output}')
+                   f'{name} to answer on {output} (its subscriptions to {topic}: '
+                   f'{publisher.get_subscription_count()}, publishers of {output}: '
+                   f'{graph.count_publishers(output)})')
     finally:
         graph.destroy_publisher(publisher)
         graph.destroy_subscription(subscription)
