@@ -8,8 +8,8 @@ Each node gets `--ros-args -r __node:=<name> --params-file <its file> -p <overri
 own arguments, so its parameters are read exactly as by a separate process (node-name keys,
 `/**`); the arguments after the options are global, as for any node. Each node is configured
 and activated in turn, as `ros2 run` does (`--autostart false` leaves them all unconfigured
-for a lifecycle manager, over the params files). Stops cleanly on Ctrl-C and SIGTERM; a node that fails
-at start-up is named. No camera driver is started.
+for a lifecycle manager, over the params files). Stops cleanly on Ctrl-C and SIGTERM; a node
+that fails at start-up is named. No camera driver is started.
 """
 
 import argparse
