@@ -9,13 +9,21 @@ speech_recognition:
     # front-right, 3 rear-left, 5 rear-right on Pepper. Range 0 to 9.
     channel: 0
     # What Whisper hears: mvdr steers the four microphones at the speaker against the noise
-    # of the utterance's own lead-in (the pre-speech buffer), so the robot's fan is neither
-    # steered at nor passed; delay_and_sum steers at the utterance's loudest direction and
-    # averages; channel: the microphone 'channel' alone. The VAD always listens to
-    # 'channel'; an utterance for which some microphone was missing is heard on that one,
-    # and one with less than 32 ms of lead-in is delay-and-summed. One of mvdr,
-    # delay_and_sum, channel.
+    # learned between utterances (until a second of it is heard, the utterance's own
+    # lead-in), so the robot's fan is neither steered at nor passed; delay_and_sum steers at
+    # the utterance's loudest direction and averages; channel: the microphone 'channel'
+    # alone. The VAD always listens to 'channel'; an utterance for which some microphone was
+    # missing is heard on that one, and one with less than 32 ms of lead-in is
+    # delay-and-summed. One of mvdr, delay_and_sum, channel.
     beamformer: "mvdr"
+    # A WAV of the robot with nobody speaking (30 s of its fans), one channel per microphone
+    # in the geometry file's order, as audio_recorder writes it; relative to the package share
+    # directory, or absolute. Seeds the noise learned between utterances, so that the first
+    # utterance is already heard against it; empty: learned from the audio alone.
+    array_noise_recording: ""
+    # Seconds of non-speech audio over which the learned noise forgets: the robot's fans
+    # change slowly. Range 1.0 to 3600.0.
+    array_noise_time_constant_s: 30.0
     # Sample rate (Hz) of the incoming audio; buffers at another rate are skipped with a
     # warning. Range 8000 to 192000.
     input_sample_rate: 48000
@@ -36,6 +44,11 @@ speech_recognition:
     # 'Pepper, Kigali, follow me': given to Whisper as hotwords, a hint in its prompt (not for
     # an utterance transcribed with context, whose prompt is the previous text); empty: none.
     hotwords: ""
+    # Seconds of audio Whisper's encoder is given: the utterance and silence after it (a
+    # longer utterance, all of it); 30.0 is Whisper's own window, 20.0 costs a third as much
+    # with the same text (tiny.en), below about 10 the decoder repeats itself. Range 10.0 to
+    # 30.0.
+    whisper_window_s: 20.0
     # VAD probability at or above which speech onset is declared. Range 0.0 to 1.0.
     # Can be set at run time.
     speech_threshold: 0.7

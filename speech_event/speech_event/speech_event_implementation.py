@@ -44,6 +44,7 @@ from speech_event.core import speech_recognition_setup as setup
 from speech_event.core.audio_input import AudioFormatError, decode_buffer
 from speech_event.core.beamformer import ArrayRecorder
 from speech_event.core.listen_goal import SPEECH, TRANSCRIBING, WAITING, ListenGoal
+from speech_event.core.noise_covariance import NoiseLearner
 from speech_event.core.segment_transcriber import SegmentTranscriber, ends_sentence
 from speech_event.core.speech_front_end import SpeechFrontEnd
 from speech_event.core.speech_segmenter import (SegmentDiscarded, SegmentEnded, SpeechPaused,
@@ -67,6 +68,10 @@ TIMELINE_MARGIN_S = 30.0
 # transcript decides whether the speech joins the utterance; it began at least
 # min_silence_duration_ms ago): past it, the speech joins, as without end_turn_on_sentence.
 SENTENCE_VERDICT_WAIT_S = 2.0
+# Noise chunks are learned from once this much more noise has followed them (Silero scores
+# a soft onset low for a while), in batches of this much.
+NOISE_SETTLE_S = 0.5
+NOISE_BATCH_S = 0.5
 # Deactivate waits this long for a goal it aborted to end (it polls every GOAL_POLL_S).
 GOAL_END_WAIT_S = 2.0
 
@@ -97,11 +102,17 @@ class SpeechRecognitionNode(ManagedNode):
         self._recorder = ArrayRecorder(len(self._channels), config.input_sample_rate,
                                        config.sample_rate, history_s) \
             if self._beamformer else None
+        # the noise MVDR works against, learned from what the VAD calls non-speech
+        self._noise_learner = NoiseLearner(
+            self._beamformer.noise, self._recorder.span,
+            round(NOISE_SETTLE_S * config.sample_rate), round(NOISE_BATCH_S * config.sample_rate)) \
+            if self._beamformer is not None and self._beamformer.noise is not None else None
         self._front_end = SpeechFrontEnd(
             config.input_sample_rate, vad, setup.segmenter_config(config),
             config.intensity_threshold, config.utterance_pause_ms,
             on_noise=denoiser.observe_noise if denoiser else None,
-            is_complete=self._reads_complete if config.end_turn_on_sentence else None)
+            is_complete=self._reads_complete if config.end_turn_on_sentence else None,
+            on_chunk=self._noise_learner.chunk if self._noise_learner else None)
         # keys of announced utterances whose early transcript ended a sentence, from the
         # transcriber's thread to the audio thread, which alone drives the front end
         self._sentences_ended = deque()
@@ -267,6 +278,8 @@ class SpeechRecognitionNode(ManagedNode):
         self._front_end.reset()
         if self._recorder is not None:
             self._recorder.reset()
+        if self._noise_learner is not None:
+            self._noise_learner.reset()
         self._sentences_ended.clear()
         self._timeline.reset()
         self._transcriber.forget_context()

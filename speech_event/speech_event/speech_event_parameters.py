@@ -13,6 +13,18 @@ _AUDIO_TOPIC = ParameterSpec(
     'microphone_topic', topics.MICROPHONE,
     'Topic of the raw audio stream (naoqi_bridge_msgs/AudioBuffer).')
 
+# The robot's own noise as the array hears it (core/noise_covariance.py), for both nodes.
+_ARRAY_NOISE_RECORDING = ParameterSpec(
+    'array_noise_recording', '',
+    'A WAV of the robot with nobody speaking (30 s of its fans), one channel per microphone '
+    "in the geometry file's order, as audio_recorder writes it; relative to the package share "
+    'directory, or absolute. Seeds the noise learned between utterances, so that the first '
+    'utterance is already heard against it; empty: learned from the audio alone.')
+_ARRAY_NOISE_TIME_CONSTANT = ParameterSpec(
+    'array_noise_time_constant_s', 30.0,
+    "Seconds of non-speech audio over which the learned noise forgets: the robot's fans "
+    'change slowly.', minimum=1.0, maximum=3600.0)
+
 SPEECH_RECOGNITION_PARAMETERS = (
     _AUDIO_TOPIC,
     ParameterSpec('channel', 0,
@@ -22,13 +34,16 @@ SPEECH_RECOGNITION_PARAMETERS = (
                   minimum=0, maximum=9),
     ParameterSpec('beamformer', 'mvdr',
                   'What Whisper hears: mvdr steers the four microphones at the speaker '
-                  "against the noise of the utterance's own lead-in (the pre-speech buffer), "
-                  'so the robot\'s fan is neither steered at nor passed; delay_and_sum '
+                  'against the noise learned between utterances (until a second of it is '
+                  "heard, the utterance's own lead-in), so the robot's fan is neither steered "
+                  'at nor passed; delay_and_sum '
                   "steers at the utterance's loudest direction and averages; channel: the "
                   "microphone 'channel' alone. The VAD always listens to 'channel'; an "
                   'utterance for which some microphone was missing is heard on that one, '
                   'and one with less than 32 ms of lead-in is delay-and-summed.',
                   choices=('mvdr', 'delay_and_sum', 'channel')),
+    _ARRAY_NOISE_RECORDING,
+    _ARRAY_NOISE_TIME_CONSTANT,
     ParameterSpec('input_sample_rate', 48000,
                   'Sample rate (Hz) of the incoming audio; buffers at another rate are '
                   'skipped with a warning.', minimum=8000, maximum=192000),
@@ -51,6 +66,12 @@ SPEECH_RECOGNITION_PARAMETERS = (
                   "commands), e.g. 'Pepper, Kigali, follow me': given to Whisper as hotwords, "
                   'a hint in its prompt (not for an utterance transcribed with context, whose '
                   'prompt is the previous text); empty: none.'),
+    ParameterSpec('whisper_window_s', 20.0,
+                  "Seconds of audio Whisper's encoder is given: the utterance and silence after "
+                  "it (a longer utterance, all of it); 30.0 is Whisper's own window, 20.0 costs "
+                  'a third as much with the same text (tiny.en), below about 10 the decoder '
+                  'repeats itself.',
+                  minimum=10.0, maximum=30.0),
     ParameterSpec('speech_threshold', 0.7,
                   'VAD probability at or above which speech onset is declared.',
                   minimum=0.0, maximum=1.0, live=True),

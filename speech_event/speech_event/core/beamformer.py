@@ -23,6 +23,7 @@ from typing import Optional
 import numpy as np
 from scipy.fft import irfft, rfft, rfftfreq
 
+from speech_event.core.noise_covariance import NoiseCovariance
 from speech_event.core.srp_phat import SrpPhat, SrpPhatSettings
 from speech_event.core.streaming_resampler import StreamingResampler
 
@@ -139,16 +140,20 @@ class Mvdr:
         low, high = DIRECTION_BAND_HZ
         self._band = (frequencies >= low) & (frequencies < high)
 
-    def __call__(self, signals: np.ndarray, noise_samples: int) -> Beamformed:
-        """`signals` [microphones, n]; its first `noise_samples` are noise only."""
-        weights, azimuth_deg, confidence = self.weights(signals, noise_samples)
+    def __call__(self, signals: np.ndarray, noise_samples: int,
+                 noise: Optional[np.ndarray] = None) -> Beamformed:
+        """`signals` [microphones, n]; its first `noise_samples` are noise only. `noise`, the
+        noise's covariance [bins, mics, mics] learned over a longer time, replaces them."""
+        weights, azimuth_deg, confidence = self.weights(signals, noise_samples, noise)
         return Beamformed(self.apply(weights, signals), azimuth_deg, confidence)
 
-    def weights(self, signals: np.ndarray, noise_samples: int):
+    def weights(self, signals: np.ndarray, noise_samples: int,
+                noise: Optional[np.ndarray] = None):
         """The MVDR weights [bins, microphones], the speaker's azimuth and its confidence."""
         spectra = self._stft(signals)                                  # [mics, frames, bins]
-        noise_frames = max(1, (noise_samples - MVDR_NFFT) // (MVDR_NFFT // 2) + 1)
-        noise = _covariance(spectra[:, :noise_frames])
+        if noise is None:
+            noise_frames = max(1, (noise_samples - MVDR_NFFT) // (MVDR_NFFT // 2) + 1)
+            noise = _covariance(spectra[:, :noise_frames])
         n_mics = len(signals)
         loading = MVDR_LOADING * np.real(np.trace(noise, axis1=1, axis2=2)) / n_mics
         inverse = np.linalg.inv(noise + loading[:, None, None] * np.eye(n_mics))
@@ -200,15 +205,27 @@ def _covariance(spectra: np.ndarray) -> np.ndarray:
     return np.einsum('itf,jtf->fij', spectra, spectra.conj()) / spectra.shape[1]
 
 
-class ArrayBeamformer:
-    """The node's choice: MVDR where the utterance brings enough of its noise, else
-    delay-and-sum."""
+# Noise learned between utterances is used once it holds this much (about 60 frames).
+MIN_LEARNED_NOISE_S = 1.0
 
-    def __init__(self, positions: np.ndarray, sample_rate: int, mvdr: bool):
+
+class ArrayBeamformer:
+    """The node's choice: MVDR against the noise learned between utterances, or where not
+    enough has been yet, against the utterance's own lead-in; delay-and-sum where neither
+    is there."""
+
+    def __init__(self, positions: np.ndarray, sample_rate: int, mvdr: bool,
+                 time_constant_s: float = 30.0):
         self._mvdr = Mvdr(positions, sample_rate) if mvdr else None
         self._delay_and_sum = DelayAndSum(positions, sample_rate)
+        self.noise = NoiseCovariance(len(positions), MVDR_NFFT, sample_rate, time_constant_s) \
+            if mvdr else None
 
     def __call__(self, signals: np.ndarray, noise_samples: int) -> Beamformed:
-        if self._mvdr is not None and noise_samples >= MVDR_NFFT:
+        if self._mvdr is None:
+            return self._delay_and_sum(signals)
+        if self.noise.noise_s >= MIN_LEARNED_NOISE_S:
+            return self._mvdr(signals, noise_samples, self.noise.matrix())
+        if noise_samples >= MVDR_NFFT:
             return self._mvdr(signals, noise_samples)
         return self._delay_and_sum(signals)

@@ -58,12 +58,29 @@ class UnsupportedLanguage(ValueError):
     """The `language` asked for is not one the model knows."""
 
 
+# Whisper's encoder takes at most 30 s (3000 feature frames of 10 ms). Given the utterance
+# and silence up to `window_s` instead, it costs a third (tiny.en on 2 cores: 0.12 s for 20 s
+# against 0.38 s for 30 s, attention being quadratic), and the text is as good; below about
+# 10 s the decoder starts repeating itself (the model was trained on 30 s windows).
+FRAMES_PER_S = 100
+MAX_FRAMES = 3000
+# faster-whisper's rule for an empty window: likely no speech and an unlikely text
+NO_SPEECH_PROBABILITY = 0.6
+LOG_PROBABILITY_THRESHOLD = -1.0
+
+
 class WhisperTranscriber:
-    """A faster-whisper model: a local CTranslate2 directory or a Hugging Face model id."""
+    """A faster-whisper model: a local CTranslate2 directory or a Hugging Face model id.
+
+    Decodes as faster-whisper's `transcribe` does with one temperature (0), no timestamps
+    and nothing carried over (the same prompt, beam search, token suppression and
+    no-speech rule), but gives the encoder a window of `window_s` (30: Whisper's own)."""
 
     def __init__(self, model: str, device: str, compute_type: str, language: str,
-                 local_files_only: bool, hotwords: str = ''):
+                 local_files_only: bool, hotwords: str = '', window_s: float = 20.0):
         from faster_whisper import WhisperModel   # heavy import, only where it is used
+        from faster_whisper.tokenizer import Tokenizer
+        from faster_whisper.transcribe import get_suppressed_tokens
         self._model = WhisperModel(model, device=device, compute_type=compute_type,
                                    cpu_threads=os.cpu_count() or 0,
                                    local_files_only=local_files_only)
@@ -76,20 +93,39 @@ class WhisperTranscriber:
         self.language = language
         # faster-whisper puts them in the prompt, except where a prefix is forced
         self.hotwords = hotwords.strip() or None
+        self._window_frames = min(MAX_FRAMES, round(window_s * FRAMES_PER_S))
+        self._tokenizer = Tokenizer(self._model.hf_tokenizer, self._model.model.is_multilingual,
+                                    task='transcribe', language=language)
+        self._suppressed = get_suppressed_tokens(self._tokenizer, [-1])
 
     def __call__(self, audio: np.ndarray, context: Optional[Context] = None) -> str:
         prefix = None
         if context is not None:
             audio, prefix = np.concatenate([context.audio, audio]), context.text
-        segments, _info = self._model.transcribe(
-            np.asarray(audio, np.float32), language=self.language, prefix=prefix,
-            hotwords=self.hotwords,
-            # a segment is one utterance: no timestamps, nothing carried between segments,
-            # and no second VAD (ours has already cut the audio); beam search only, never
-            # the fallback to sampling, so that the same audio always gives the same text
-            without_timestamps=True, condition_on_previous_text=False, vad_filter=False,
-            temperature=0.0)
-        text = ' '.join(segment.text.strip() for segment in segments).strip()
+        import ctranslate2
+        features = self._model.feature_extractor(np.asarray(audio, np.float32))
+        # zero frames after the audio, as faster-whisper pads, to the window (an even
+        # length: the encoder's convolution halves it)
+        frames = min(MAX_FRAMES, max(self._window_frames, features.shape[-1]))
+        frames += frames % 2
+        features = np.pad(features[:, :frames], ((0, 0), (0, frames - features.shape[-1])))
+        encoded = self._model.model.encode(
+            ctranslate2.StorageView.from_array(np.ascontiguousarray(features[None], np.float32)),
+            to_cpu=False)
+        prompt = self._model.get_prompt(self._tokenizer, [], without_timestamps=True,
+                                        prefix=prefix, hotwords=self.hotwords)
+        # beam search only, never the fallback to sampling: the same audio, the same text
+        result = self._model.model.generate(
+            encoded, [prompt], beam_size=5, patience=1, length_penalty=1,
+            max_length=self._model.max_length, return_scores=True,
+            return_no_speech_prob=True, suppress_blank=True,
+            suppress_tokens=self._suppressed)[0]
+        tokens = result.sequences_ids[0]
+        average_log_probability = result.scores[0] * len(tokens) / (len(tokens) + 1)
+        if result.no_speech_prob > NO_SPEECH_PROBABILITY and \
+                average_log_probability < LOG_PROBABILITY_THRESHOLD:
+            return ''
+        text = self._tokenizer.decode(tokens).strip()
         return _after_prefix(text, prefix) if prefix else text
 
     def warm_up(self) -> None:

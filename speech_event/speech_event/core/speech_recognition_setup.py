@@ -12,6 +12,7 @@ from ament_index_python.packages import get_package_share_directory
 from dec_common.core.startup_error import StartupError
 from speech_event.core.beamformer import ArrayBeamformer
 from speech_event.core.microphone_array import GeometryError, load_pepper_microphone_array
+from speech_event.core.noise_covariance import NoiseCovariance, NoiseRecordingError
 from speech_event.core.noise_profile import NoiseProfileError, load_noise_profile
 from speech_event.core.segment_transcriber import UnsupportedLanguage, WhisperTranscriber
 from speech_event.core.silero_vad import SAMPLE_RATE, SileroVad
@@ -64,8 +65,24 @@ def load_beamformer(config):
             f"parameter 'channel' = {config.channel} is not one of the array's microphones "
             f"{list(array.channels)} (data/pepper_microphones.yaml), which beamformer "
             f"'{config.beamformer}' needs as its reference; choose one, or beamformer 'channel'")
-    return array.channels, ArrayBeamformer(array.positions, config.sample_rate,
-                                           mvdr=config.beamformer == 'mvdr')
+    beamformer = ArrayBeamformer(array.positions, config.sample_rate,
+                                 mvdr=config.beamformer == 'mvdr',
+                                 time_constant_s=config.array_noise_time_constant_s)
+    if beamformer.noise is not None and config.array_noise_recording:
+        seed_noise(beamformer.noise, config.array_noise_recording)
+    return array.channels, beamformer
+
+
+def seed_noise(covariance: NoiseCovariance, recording: str) -> None:
+    """The learned noise seeded from `array_noise_recording`."""
+    path = Path(recording)
+    if not path.is_absolute():
+        path = share_directory() / path
+    try:
+        covariance.seed_from_wav(path)
+    except NoiseRecordingError as error:
+        raise StartupError(f"parameter 'array_noise_recording': {error}; record the robot "
+                           'alone with audio_recorder (README: the robot\'s noise)') from None
 
 
 def load_vad() -> SileroVad:
@@ -93,7 +110,7 @@ def load_whisper(config) -> WhisperTranscriber:
         return WhisperTranscriber(name if is_hub_id else str(path), config.device,
                                   config.compute_type, config.language,
                                   local_files_only=offline or not is_hub_id,
-                                  hotwords=config.hotwords)
+                                  hotwords=config.hotwords, window_s=config.whisper_window_s)
     except UnsupportedLanguage as error:
         raise StartupError(f"parameter 'language' = {config.language!r}: {error}") from None
     except Exception as error:  # noqa: BLE001 - CTranslate2 and the hub raise many kinds
