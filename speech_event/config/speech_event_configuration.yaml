@@ -93,10 +93,15 @@ speech_recognition:
     # Weight (0-1) of the rolling noise estimate against the static profile. Range 0.0 to 1.0.
     noise_alpha: 0.5
     # An utterance beginning at most this many seconds after the previous one ended is
-    # transcribed with it as context (its text forced as the prefix): fewer errors on one
-    # voice, but misleading across speakers, and about 0.1 s more per utterance with tiny.en;
-    # 0 (the default) disables. Range 0.0 to 60.0.
-    context_window_s: 0.0
+    # transcribed with it as context (its text forced as the prefix), when it comes from
+    # about the same direction (context_max_turn_deg): fewer errors on one voice, about 0.1 s
+    # more per utterance with tiny.en; 0 disables. Range 0.0 to 60.0.
+    context_window_s: 10.0
+    # The previous utterance is context only if its talker was at most this many degrees
+    # from this one (the beamformer's directions; with beamformer channel, direction is
+    # unknown and not checked): another talker's voice and words mislead Whisper. 180.0: any
+    # direction. Range 0.0 to 180.0.
+    context_max_turn_deg: 60.0
     # Configure and activate the node at start-up, as a plain node starts. false: it waits
     # unconfigured for a lifecycle manager or `ros2 lifecycle set <node> configure`, then
     # `activate`.
@@ -132,6 +137,26 @@ speech_localization:
     enable_smoothing: true
     # Number of estimates in the circular mean. Range 1 to 100.
     smoothing_window: 5
+    # Microphone the speech gate's VAD listens to, as an AudioBuffer channel id of the
+    # array: 0 front-left, 2 front-right, 3 rear-left, 5 rear-right. Range 0 to 9.
+    channel: 0
+    # A window is localised only if Silero VAD scores two 32 ms chunks of it at least this,
+    # so the robot's fan alone gives no estimate; the other windows are the noise learned for
+    # noise_whitening. 0.0: no gate, every window loud enough is localised (the spec's
+    # node). Range 0.0 to 1.0.
+    speech_gate_threshold: 0.5
+    # Locate against the robot's noise learned from the windows without speech
+    # (noise-whitened SRP-PHAT), so the fan inside the head is not steered at; plain SRP-PHAT
+    # until half a second of it is learned. false: plain SRP-PHAT.
+    noise_whitening: true
+    # A WAV of the robot with nobody speaking (30 s of its fans), one channel per microphone
+    # in the geometry file's order, as audio_recorder writes it; relative to the package share
+    # directory, or absolute. Seeds the noise learned between utterances, so that the first
+    # utterance is already heard against it; empty: learned from the audio alone.
+    array_noise_recording: ""
+    # Seconds of non-speech audio over which the learned noise forgets: the robot's fans
+    # change slowly. Range 1.0 to 3600.0.
+    array_noise_time_constant_s: 30.0
     # Configure and activate the node at start-up, as a plain node starts. false: it waits
     # unconfigured for a lifecycle manager or `ros2 lifecycle set <node> configure`, then
     # `activate`.

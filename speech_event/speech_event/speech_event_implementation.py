@@ -119,7 +119,8 @@ class SpeechRecognitionNode(ManagedNode):
         whisper = setup.load_whisper(config)
         whisper.warm_up()
         self._transcriber = SegmentTranscriber(whisper, prepare=self._prepare_audio,
-                                               context_window_s=config.context_window_s)
+                                               context_window_s=config.context_window_s,
+                                               context_max_turn_deg=config.context_max_turn_deg)
         self.release_on_cleanup(self._transcriber.shutdown)
         for model_holder in ('_transcriber', '_front_end', '_denoiser', '_beamformer'):
             self.release_on_cleanup(delattr, self, model_holder)   # the models freed
@@ -321,15 +322,16 @@ class SpeechRecognitionNode(ManagedNode):
             return event
         return replace(event, segment=replace(segment, audio=signals.T))
 
-    def _prepare_audio(self, segment) -> np.ndarray:
-        """On the transcriber's thread: the array's audio beamformed, then denoised."""
-        audio = segment.audio
+    def _prepare_audio(self, segment):
+        """On the transcriber's thread: the array's audio beamformed, then denoised; and the
+        talker's direction (None on one microphone)."""
+        audio, azimuth_deg = segment.audio, None
         if audio.ndim == 2:
             beamformed = self._beamformer(audio.T, segment.noise_samples)
             self._stats.add(beamformed=1)
             self._stats.set(last_azimuth_deg=beamformed.azimuth_deg)
-            audio = beamformed.audio
-        return self._denoiser(audio) if self._denoiser is not None else audio
+            audio, azimuth_deg = beamformed.audio, beamformed.azimuth_deg
+        return (self._denoiser(audio) if self._denoiser is not None else audio), azimuth_deg
 
     def _on_early_transcript(self, future, key) -> None:
         """On the transcriber's thread: a transcript that ends a sentence ends its turn at

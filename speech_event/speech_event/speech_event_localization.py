@@ -1,9 +1,11 @@
 """The speech_localization node: the azimuth of a sound source from Pepper's microphones.
 
 A thin ROS shell around srp_phat.Localizer. Audio is received on the executor thread and
-accumulated; every 1 / update_rate_hz seconds of audio the last num_chunks_for_localization
-messages go to SRP-PHAT on a worker thread (dec_common.core.latest_worker), so a slow estimate
-never holds up the reception of audio. Outputs carry the time of the centre of the analysed
+accumulated, one microphone scored by the speech gate's VAD as it comes (robot_noise_doa);
+every 1 / update_rate_hz seconds of audio the last num_chunks_for_localization messages go
+to the localizer on a worker thread (dec_common.core.latest_worker), so a slow estimate
+never holds up the reception of audio: a window with speech is located (against the robot's
+noise, learned from the windows without), one without is not. Outputs carry the time of the centre of the analysed
 window (when the sound was: stream_clock turns the driver's arrival stamps into sample
 times) and the microphones' frame. Beyond the spec's five outputs, each estimate is also
 published stamped with its confidence (/speech_localization/estimate), which the unstamped
@@ -32,9 +34,12 @@ from dec_common.managed_node import ManagedNode
 from dec_interfaces.msg import SoundDirection
 from speech_event import topics
 from speech_event.audio_qos import audio_subscription_qos
+from speech_event.core import speech_recognition_setup as setup
 from speech_event.core.audio_input import (AudioChunk, AudioFormatError, AudioWindow,
                                       WindowScheduler, decode_buffer)
 from speech_event.core.microphone_array import GeometryError, load_pepper_microphone_array
+from speech_event.core.noise_covariance import NoiseCovariance
+from speech_event.core.robot_noise_doa import MIN_SPEECH_CHUNKS, SpeechGate, WhitenedSrp
 from speech_event.core.srp_phat import (Localizer, LocalizationResult, SettingsError, SrpPhat,
                                    SrpPhatSettings)
 from speech_event.core.stream_clock import StreamClock
@@ -45,7 +50,8 @@ NOMINAL_SOURCE_DISTANCE_M = 1.0
 WARNING_THROTTLE_S = 5.0
 # Estimate windows of audio the subscription queues while the executor is busy.
 AUDIO_QUEUE_WINDOWS = 2
-_COUNTS = ('messages', 'bad_buffers', 'gaps', 'accepted', 'low_confidence', 'quiet', 'failed')
+_COUNTS = ('messages', 'bad_buffers', 'gaps', 'accepted', 'low_confidence', 'quiet',
+           'no_speech', 'failed')
 
 
 class SpeechLocalizationNode(ManagedNode):
@@ -63,9 +69,26 @@ class SpeechLocalizationNode(ManagedNode):
                 config.freq_range_min, config.freq_range_max, config.speed_of_sound))
         except (GeometryError, SettingsError) as error:
             raise StartupError(str(error)) from None
+        if config.channel not in self._array.channels:
+            raise StartupError(
+                f"parameter 'channel' = {config.channel} is not one of the array's microphones "
+                f'{list(self._array.channels)} (data/pepper_microphones.yaml)')
+        self._gate_row = list(self._array.channels).index(config.channel)
+        self._gate = SpeechGate(setup.load_vad(), config.sample_rate,
+                                config.speech_gate_threshold) \
+            if config.speech_gate_threshold > 0 else None
+        whitened = None
+        if config.noise_whitening:
+            noise = NoiseCovariance(len(self._array.channels), config.nfft, config.sample_rate,
+                                    config.array_noise_time_constant_s)
+            if config.array_noise_recording:
+                setup.seed_noise(noise, config.array_noise_recording)
+            whitened = WhitenedSrp(srp, self._array.positions, noise)
+        self._whitened = whitened
         self._localizer = Localizer(srp, config.intensity_threshold,
                                     config.confidence_threshold,
-                                    config.smoothing_window if config.enable_smoothing else None)
+                                    config.smoothing_window if config.enable_smoothing else None,
+                                    whitened)
         self._problems = ProblemLog(self.get_logger(), WARNING_THROTTLE_S)
         self.counts = dict.fromkeys(_COUNTS, 0)
         self._counts_at_last_report = dict(self.counts)
@@ -80,6 +103,10 @@ class SpeechLocalizationNode(ManagedNode):
         self._scheduler = WindowScheduler(config.num_chunks_for_localization,
                                           1.0 / config.update_rate_hz)
         self._stream_clock = StreamClock(config.sample_rate)
+        # how many chunks of each of the last messages the gate heard as speech
+        self._speech_scores = deque(maxlen=config.num_chunks_for_localization)
+        if self._gate is not None:
+            self._gate.reset()
         self._outputs = {
             name: self.create_active_publisher(message_type, topic, 10)
             for name, message_type, topic in (
@@ -103,7 +130,10 @@ class SpeechLocalizationNode(ManagedNode):
             f'{", ".join(self._array.names)} in frame {self._array.frame_id}; SRP-PHAT over '
             f'{config.angular_resolution} azimuths, {config.freq_range_min}-'
             f'{config.freq_range_max} Hz, {config.num_chunks_for_localization} messages per '
-            f'estimate at {config.update_rate_hz:g} Hz')
+            f'estimate at {config.update_rate_hz:g} Hz; speech gate '
+            + (f'on channel {config.channel} at {config.speech_gate_threshold:g}'
+               if self._gate is not None else 'off')
+            + '; noise whitening ' + ('on' if self._whitened is not None else 'off'))
 
     def _apply_parameters(self, config, _changes) -> None:
         self._localizer.intensity_threshold = config.intensity_threshold
@@ -127,13 +157,20 @@ class SpeechLocalizationNode(ManagedNode):
             gap = reading.gap
             self.counts['gaps'] += 1
             self._scheduler.restart_after_gap(gap.retimed_buffers, round(gap.missing_s * 1e9))
+            self._speech_scores.clear()
+            if self._gate is not None:
+                self._gate.reset()
             self._problems.warn(
                 f'audio discontinuity of {gap.missing_s * 1e3:+.0f} ms, '
                 f'{gap.retimed_buffers + 1} buffer(s) ago (messages lost, or a driver stall); '
                 'accumulation restarted after it')
+        if self._gate is not None:
+            self._speech_scores.append(self._gate.push(samples[self._gate_row]))
         window = self._scheduler.add(chunk)
         if window is None:
             return
+        if self._gate is not None:
+            window = replace(window, speech=sum(self._speech_scores) >= MIN_SPEECH_CHUNKS)
         if window.samples.shape[1] < self.config.nfft:
             self._problems.warn(
                 f'{window.samples.shape[1]} samples per estimate is fewer than nfft '
@@ -145,8 +182,9 @@ class SpeechLocalizationNode(ManagedNode):
 
     def _localize(self, window: AudioWindow) -> None:
         started = time.perf_counter()
-        result = self._localizer.process(window.samples, window.continues_previous)
-        if result.verdict != 'quiet':   # only windows that went through SRP-PHAT
+        result = self._localizer.process(window.samples, window.continues_previous,
+                                         window.speech)
+        if result.verdict not in ('quiet', 'no_speech'):   # windows that were located
             with self._compute_lock:
                 self._compute_s.append(time.perf_counter() - started)
         self.counts[result.verdict] += 1
@@ -218,6 +256,9 @@ class SpeechLocalizationNode(ManagedNode):
             'estimates published': counts['accepted'],
             'estimates discarded (low confidence)': counts['low_confidence'],
             'windows below intensity_threshold': counts['quiet'],
+            'windows without speech (speech gate)': counts['no_speech'],
+            'robot noise learned (s)': round(self._whitened.noise.noise_s, 1)
+            if self._whitened is not None else 'noise_whitening off',
             'windows dropped (localizer busy)': counts['dropped'],
             'windows failed': counts['failed'],
             'compute time per estimate mean (ms)':

@@ -124,12 +124,18 @@ SPEECH_RECOGNITION_PARAMETERS = (
     ParameterSpec('noise_alpha', 0.5,
                   'Weight (0-1) of the rolling noise estimate against the static profile.',
                   minimum=0.0, maximum=1.0),
-    ParameterSpec('context_window_s', 0.0,
+    ParameterSpec('context_window_s', 10.0,
                   'An utterance beginning at most this many seconds after the previous one '
-                  'ended is transcribed with it as context (its text forced as the prefix): '
-                  'fewer errors on one voice, but misleading across speakers, and about 0.1 s '
-                  'more per utterance with tiny.en; 0 (the default) disables.',
-                  minimum=0.0, maximum=60.0),
+                  'ended is transcribed with it as context (its text forced as the prefix), '
+                  'when it comes from about the same direction (context_max_turn_deg): fewer '
+                  'errors on one voice, about 0.1 s more per utterance with tiny.en; 0 '
+                  'disables.', minimum=0.0, maximum=60.0),
+    ParameterSpec('context_max_turn_deg', 60.0,
+                  'The previous utterance is context only if its talker was at most this many '
+                  'degrees from this one (the beamformer\'s directions; with beamformer '
+                  'channel, direction is unknown and not checked): another talker\'s voice '
+                  'and words mislead Whisper. 180.0: any direction.',
+                  minimum=0.0, maximum=180.0),
     AUTOSTART_PARAMETER,
 )
 
@@ -162,6 +168,21 @@ SPEECH_LOCALIZATION_PARAMETERS = (
                   'Smooth the azimuth with a circular mean over recent estimates.'),
     ParameterSpec('smoothing_window', 5,
                   'Number of estimates in the circular mean.', minimum=1, maximum=100),
+    ParameterSpec('channel', 0,
+                  "Microphone the speech gate's VAD listens to, as an AudioBuffer channel id "
+                  'of the array: 0 front-left, 2 front-right, 3 rear-left, 5 rear-right.',
+                  minimum=0, maximum=9),
+    ParameterSpec('speech_gate_threshold', 0.5,
+                  'A window is localised only if Silero VAD scores two 32 ms chunks of it at '
+                  "least this, so the robot's fan alone gives no estimate; the other windows "
+                  'are the noise learned for noise_whitening. 0.0: no gate, every window loud '
+                  "enough is localised (the spec's node).", minimum=0.0, maximum=1.0),
+    ParameterSpec('noise_whitening', True,
+                  "Locate against the robot's noise learned from the windows without speech "
+                  '(noise-whitened SRP-PHAT), so the fan inside the head is not steered at; '
+                  'plain SRP-PHAT until half a second of it is learned. false: plain SRP-PHAT.'),
+    _ARRAY_NOISE_RECORDING,
+    _ARRAY_NOISE_TIME_CONSTANT,
     AUTOSTART_PARAMETER,
 )
 

@@ -113,7 +113,8 @@ def test_an_early_transcription_is_dropped_when_speech_resumes():
 
 def test_the_denoiser_runs_before_whisper():
     whisper = _RecordingWhisper()
-    transcriber = SegmentTranscriber(whisper, prepare=lambda segment: segment.audio[:100])
+    transcriber = SegmentTranscriber(whisper,
+                                     prepare=lambda segment: (segment.audio[:100], None))
     transcriber.handle(SegmentEnded(_segment(1, 16000), 'silence')).result(10)
     assert whisper.calls == [100]
     transcriber.shutdown()

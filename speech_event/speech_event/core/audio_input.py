@@ -84,6 +84,7 @@ class AudioWindow:
     start_ns: int             # time of the first sample
     end_ns: int               # time just after the last sample
     continues_previous: bool  # the audio ran on unbroken since the previous window
+    speech: Optional[bool] = None   # whether the VAD heard speech in it (None: not asked)
 
     @property
     def centre_ns(self) -> int:

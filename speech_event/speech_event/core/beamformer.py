@@ -23,7 +23,8 @@ from typing import Optional
 import numpy as np
 from scipy.fft import irfft, rfft, rfftfreq
 
-from speech_event.core.noise_covariance import NoiseCovariance
+from speech_event.core.noise_covariance import (NoiseCovariance, regularised_inverse,
+                                                whitened_response)
 from speech_event.core.srp_phat import SrpPhat, SrpPhatSettings
 from speech_event.core.streaming_resampler import StreamingResampler
 
@@ -154,9 +155,7 @@ class Mvdr:
         if noise is None:
             noise_frames = max(1, (noise_samples - MVDR_NFFT) // (MVDR_NFFT // 2) + 1)
             noise = _covariance(spectra[:, :noise_frames])
-        n_mics = len(signals)
-        loading = MVDR_LOADING * np.real(np.trace(noise, axis1=1, axis2=2)) / n_mics
-        inverse = np.linalg.inv(noise + loading[:, None, None] * np.eye(n_mics))
+        inverse = regularised_inverse(noise, MVDR_LOADING)
         azimuth, confidence = self._direction(inverse, _covariance(spectra))
         steering = self._steering[azimuth]                             # [bins, mics]
         numerator = np.einsum('fij,fj->fi', inverse, steering)
@@ -169,16 +168,10 @@ class Mvdr:
         return self._istft(output, signals.shape[1])
 
     def _direction(self, inverse: np.ndarray, everything: np.ndarray):
-        """The azimuth maximising the whitened response d^H N^-1 X N^-1 d / d^H N^-1 d
-        summed over the band (each frequency normalised by its best), and its
+        """The azimuth where the noise-whitened response is strongest over the band, and its
         (peak - mean) / mean."""
-        steering = self._steering[:, self._band]                       # [az, bins, mics]
-        inverse, everything = inverse[self._band], everything[self._band]
-        whitened = np.einsum('fij,fjk,fkl->fil', inverse, everything, inverse)
-        signal = np.real(np.einsum('afi,fij,afj->af', steering.conj(), whitened, steering))
-        noise = np.real(np.einsum('afi,fij,afj->af', steering.conj(), inverse, steering))
-        response = signal / np.maximum(noise, 1e-30)
-        response = (response / response.max(axis=0, keepdims=True)).sum(axis=1)
+        response = whitened_response(self._steering[:, self._band], inverse[self._band],
+                                     everything[self._band])
         peak = int(np.argmax(response))
         mean = float(response.mean())
         return peak, (float(response[peak]) - mean) / mean

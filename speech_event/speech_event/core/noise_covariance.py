@@ -159,3 +159,26 @@ class NoiseLearner:
             self.covariance.observe(signals)
         # the next batch begins where the next frame would have
         self._settled_start = start + n_frames * hop
+
+
+def regularised_inverse(noise: np.ndarray, loading: float) -> np.ndarray:
+    """N^-1 per frequency, [bins, mics, mics], with `loading` times the mean microphone's
+    noise power added to the diagonal (a matrix from few frames is near singular)."""
+    n_mics = noise.shape[-1]
+    power = np.real(np.trace(noise, axis1=1, axis2=2)) / n_mics
+    return np.linalg.inv(noise + (loading * power)[:, None, None] * np.eye(n_mics))
+
+
+def whitened_response(steering: np.ndarray, inverse: np.ndarray,
+                      covariance: np.ndarray) -> np.ndarray:
+    """How much more than the noise the array hears from each direction: per frequency the
+    output power of an MVDR beam at it over that beam's noise power, d^H N^-1 X N^-1 d /
+    d^H N^-1 d, normalised by its best direction (so every frequency counts alike, as the
+    phase transform makes them), summed over frequencies. `steering` [directions, bins,
+    mics], `inverse` N^-1 and `covariance` X [bins, mics, mics]. The noise alone (X = N)
+    gives the same from every direction; the robot's fan, whitened away, no peak."""
+    whitened = np.einsum('fij,fjk,fkl->fil', inverse, covariance, inverse)
+    signal = np.real(np.einsum('afi,fij,afj->af', steering.conj(), whitened, steering))
+    noise = np.real(np.einsum('afi,fij,afj->af', steering.conj(), inverse, steering))
+    response = signal / np.maximum(noise, 1e-30)
+    return (response / np.maximum(response.max(axis=0, keepdims=True), 1e-30)).sum(axis=1)

@@ -19,7 +19,7 @@ import threading
 import time
 from concurrent.futures import Future, ThreadPoolExecutor, wait
 from dataclasses import dataclass
-from typing import Callable, Optional
+from typing import Callable, Optional, Tuple
 
 import numpy as np
 
@@ -37,6 +37,7 @@ class Context:
     audio: np.ndarray
     text: str
     end_sample: int      # stream position just after it (Segment.end_sample)
+    azimuth_deg: Optional[float] = None   # where its talker was, when known
 
 
 @dataclass(frozen=True)
@@ -144,14 +145,18 @@ def _after_prefix(text: str, prefix: str) -> str:
 class SegmentTranscriber:
 
     def __init__(self, transcribe: Callable[..., str],
-                 prepare: Optional[Callable[[Segment], np.ndarray]] = None,
-                 context_window_s: float = 0.0):
+                 prepare: Optional[Callable[[Segment], Tuple[np.ndarray, Optional[float]]]]
+                 = None, context_window_s: float = 0.0, context_max_turn_deg: float = 180.0):
         """`transcribe(audio[, context])` turns 16 kHz audio into text; `prepare(segment)`
-        first makes the audio Whisper hears (the beamformer, the denoiser). An utterance beginning at most `context_window_s` after the
-        previous transcribed one ended gets that one as context (0: never)."""
+        first makes the audio Whisper hears (the beamformer, the denoiser) and says where
+        its talker is (degrees, None: not known). An utterance beginning at most
+        `context_window_s` after the previous transcribed one ended gets that one as
+        context (0: never), unless both directions are known and differ by more than
+        `context_max_turn_deg`: another talker, whose voice and words would mislead."""
         self._transcribe = transcribe
         self._prepare = prepare
         self._context_window = round(context_window_s * SAMPLE_RATE)
+        self._max_turn_deg = context_max_turn_deg
         self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix='transcriber')
         self._early: Optional[tuple] = None          # (segment key, future)
         self._lock = threading.Lock()
@@ -218,12 +223,16 @@ class SegmentTranscriber:
             if context.text and stream == self._stream:
                 self._context = context
 
-    def _context_for(self, segment: Segment) -> Optional[Context]:
+    def _context_for(self, segment: Segment, azimuth_deg: Optional[float]) -> Optional[Context]:
         with self._lock:
             context = self._context
         # a window of 0 disables the context, also for a segment that follows with no gap
         # (the speech after a max_speech_duration_s cut)
         if context is None or self._context_window <= 0:
+            return None
+        if azimuth_deg is not None and context.azimuth_deg is not None and \
+                abs((azimuth_deg - context.azimuth_deg + 180.0) % 360.0 - 180.0) \
+                > self._max_turn_deg:
             return None
         gap = segment.end_sample - len(segment.audio) - context.end_sample
         fits = len(context.audio) + len(segment.audio) <= MAX_AUDIO_S * SAMPLE_RATE
@@ -235,11 +244,12 @@ class SegmentTranscriber:
         return self._worker.submit(self._run, segment)
 
     def _run(self, segment: Segment) -> Transcription:
-        # chosen here, on the worker: the job before has finished and been remembered
-        context = self._context_for(segment)
         started = time.perf_counter()
-        cleaned = self._prepare(segment) if self._prepare is not None else segment.audio
+        cleaned, azimuth_deg = self._prepare(segment) if self._prepare is not None \
+            else (segment.audio, None)
+        # chosen here, on the worker: the job before has finished and been remembered
+        context = self._context_for(segment, azimuth_deg)
         text = self._transcribe(cleaned) if context is None else \
             self._transcribe(cleaned, context)
         return Transcription(text, len(segment.audio) / SAMPLE_RATE, time.perf_counter() - started,
-                             Context(cleaned, text, segment.end_sample))
+                             Context(cleaned, text, segment.end_sample, azimuth_deg))

@@ -126,11 +126,11 @@ class SrpPhat:
         spectrum = self.steered_response(self.stft(signals))
         peak = int(np.argmax(spectrum))
         mean = float(spectrum.mean())
-        return AzimuthEstimate(_refined_azimuth(self.azimuths_deg, spectrum, peak),
+        return AzimuthEstimate(refined_azimuth(self.azimuths_deg, spectrum, peak),
                                (float(spectrum[peak]) - mean) / mean)
 
 
-def _refined_azimuth(azimuths_deg: np.ndarray, spectrum: np.ndarray, peak: int) -> float:
+def refined_azimuth(azimuths_deg: np.ndarray, spectrum: np.ndarray, peak: int) -> float:
     """The peak of a parabola through the grid maximum and its two neighbours (circular)."""
     left, centre, right = spectrum[[peak - 1, peak, (peak + 1) % len(spectrum)]]
     curvature = left - 2 * centre + right
@@ -157,36 +157,62 @@ class CircularSmoother:
 
 @dataclass(frozen=True)
 class LocalizationResult:
-    verdict: str                    # 'accepted', 'quiet' or 'low_confidence'
+    verdict: str                    # 'accepted', 'quiet', 'no_speech' or 'low_confidence'
     rms: float
-    estimate: Optional[AzimuthEstimate] = None  # None when quiet
+    estimate: Optional[AzimuthEstimate] = None  # None when quiet or not speech
     azimuth_deg: Optional[float] = None         # what to publish: smoothed when enabled
 
 
 class Localizer:
-    """One window of audio in, a verdict out: gate on loudness, locate, gate on confidence,
-    smooth. Smoothing restarts whenever the sound stops (a window is rejected) or the audio
-    was interrupted, so it never blends two separate sound events."""
+    """One window of audio in, a verdict out: gate on loudness, on speech (when told), locate,
+    gate on confidence, smooth. Smoothing restarts whenever the sound stops (a window is
+    rejected) or the audio was interrupted, so it never blends two separate sound events.
+
+    With `whitened` (robot_noise_doa.WhitenedSrp), windows that are not speech are its noise
+    to learn, each once the window after it is not speech either (a soft onset sounds like
+    noise to the VAD for a while), and speech is located against that noise once enough is
+    learned."""
 
     def __init__(self, srp: SrpPhat, intensity_threshold: float,
-                 confidence_threshold: float, smoothing_window: Optional[int]):
+                 confidence_threshold: float, smoothing_window: Optional[int],
+                 whitened=None):
         self._srp = srp
         self.intensity_threshold = intensity_threshold
         self.confidence_threshold = confidence_threshold
         self._smoother = CircularSmoother(smoothing_window) if smoothing_window else None
+        self._whitened = whitened
+        self._unsettled_noise: Optional[np.ndarray] = None
 
-    def process(self, signals: np.ndarray, continues_previous: bool) -> LocalizationResult:
+    def process(self, signals: np.ndarray, continues_previous: bool,
+                speech: Optional[bool] = None) -> LocalizationResult:
+        """`speech`: whether the VAD heard speech in the window (None: no VAD, every window
+        loud enough is located)."""
         if self._smoother and not continues_previous:
             self._smoother.reset()
+        if not continues_previous:
+            self._unsettled_noise = None
         level = rms(signals)
+        if speech is False:
+            self._learn_noise(signals)
+            return self._rejected('no_speech', level)
+        self._unsettled_noise = None
         if level < self.intensity_threshold:
             return self._rejected('quiet', level)
-        estimate = self._srp.locate(signals)
+        estimate = self._whitened.locate(signals) if self._whitened is not None else None
+        if estimate is None:
+            estimate = self._srp.locate(signals)
         if estimate.confidence < self.confidence_threshold:
             return self._rejected('low_confidence', level, estimate)
         azimuth = (self._smoother.add(estimate.azimuth_deg) if self._smoother
                    else estimate.azimuth_deg)
         return LocalizationResult('accepted', level, estimate, azimuth)
+
+    def _learn_noise(self, signals: np.ndarray) -> None:
+        if self._whitened is None:
+            return
+        if self._unsettled_noise is not None:
+            self._whitened.noise.observe(self._unsettled_noise)
+        self._unsettled_noise = signals
 
     def _rejected(self, verdict: str, level: float,
                   estimate: Optional[AzimuthEstimate] = None) -> LocalizationResult:

@@ -1,0 +1,99 @@
+"""Direction of a talker against the robot's own noise, for speech_localization. Pure numpy,
+no ROS.
+
+Plain SRP-PHAT steers at the loudest coherent source, and on Pepper that is the fan inside
+the head: always there, from a fixed place. Two things make the localizer ignore it, as HARK
+does with GEVD-MUSIC against the robot's noise:
+
+- `SpeechGate`: Silero VAD on one microphone. A window in which fewer than two 32 ms chunks
+  sound like speech is not localised (the fan alone gives no estimate) and is the noise to learn.
+- `WhitenedSrp`: the steered response against the learned noise (noise_covariance's
+  whitened response, the one MVDR finds the speaker with): the fan, whitened away, has no
+  peak, a talker has. Until half a second of noise has been learned, plain SRP-PHAT.
+"""
+
+from typing import Optional
+
+import numpy as np
+
+from speech_event.core.noise_covariance import (NoiseCovariance, regularised_inverse,
+                                                whitened_response)
+from speech_event.core.silero_vad import CHUNK_SAMPLES, SAMPLE_RATE, SileroVad
+from speech_event.core.srp_phat import AzimuthEstimate, SrpPhat, refined_azimuth
+from speech_event.core.streaming_resampler import StreamingResampler
+
+# Half a second of noise (about 45 frames of 1024 at 48 kHz, one window) before the whitened
+# response is used: enough for a 4 x 4 matrix with the loading.
+MIN_NOISE_S = 0.5
+# Diagonal loading of the noise matrix, as MVDR's.
+LOADING = 1e-2
+
+
+# Chunks (32 ms) that must reach the gate's threshold for a window to be speech: one alone
+# is often a click, or Silero's first chunk of a stream.
+MIN_SPEECH_CHUNKS = 2
+
+
+class SpeechGate:
+    """Silero VAD over one microphone's stream: how many chunks of each block pushed reach
+    `threshold` (chunks carried over between blocks, as the recognizer's front end cuts
+    them)."""
+
+    def __init__(self, vad: SileroVad, input_rate: int, threshold: float):
+        self._vad = vad
+        self.threshold = threshold
+        self._resampler = StreamingResampler(input_rate, SAMPLE_RATE)
+        self.reset()
+
+    def reset(self) -> None:
+        """A new stream (after a gap)."""
+        self._vad.reset()
+        self._resampler.reset()
+        self._pending = np.zeros(0, np.float32)
+
+    def push(self, samples: np.ndarray) -> int:
+        """The next block of the microphone at the input rate; how many of the chunks it
+        completed sound like speech."""
+        self._pending = np.concatenate([self._pending, self._resampler.process(samples)])
+        n_chunks = len(self._pending) // CHUNK_SAMPLES
+        speech = sum(self._vad.probability(self._pending[k * CHUNK_SAMPLES:
+                                                         (k + 1) * CHUNK_SAMPLES])
+                     >= self.threshold for k in range(n_chunks))
+        self._pending = self._pending[n_chunks * CHUNK_SAMPLES:]
+        return int(speech)
+
+
+class WhitenedSrp:
+    """SRP-PHAT's grid and band, the response whitened by the learned noise."""
+
+    def __init__(self, srp: SrpPhat, positions: np.ndarray, noise: NoiseCovariance):
+        settings = srp.settings
+        if (noise.nfft, noise.sample_rate) != (settings.nfft, settings.sample_rate):
+            raise ValueError('the noise must be learned with the localizer\'s nfft and rate')
+        self._srp = srp
+        self.noise = noise
+        self._bins = settings.frequency_bins()
+        frequencies = self._bins * settings.sample_rate / settings.nfft
+        azimuths = np.radians(srp.azimuths_deg)
+        directions = np.column_stack([np.cos(azimuths), np.sin(azimuths),
+                                      np.zeros_like(azimuths)])
+        lead_s = directions @ np.asarray(positions, float).T / settings.speed_of_sound
+        self._steering = np.exp(2j * np.pi * frequencies[None, :, None] * lead_s[:, None, :])
+
+    @property
+    def ready(self) -> bool:
+        return self.noise.noise_s >= MIN_NOISE_S
+
+    def locate(self, signals: np.ndarray) -> Optional[AzimuthEstimate]:
+        """The talker's azimuth and confidence (peak - mean) / mean; None until enough noise
+        has been learned."""
+        if not self.ready:
+            return None
+        spectra = self._srp.stft(signals)[..., self._bins]          # [mics, frames, bins]
+        covariance = np.einsum('itf,jtf->fij', spectra, spectra.conj()) / spectra.shape[1]
+        inverse = regularised_inverse(self.noise.matrix()[self._bins], LOADING)
+        response = whitened_response(self._steering, inverse, covariance)
+        peak = int(np.argmax(response))
+        mean = float(response.mean())
+        return AzimuthEstimate(refined_azimuth(self._srp.azimuths_deg, response, peak),
+                               (float(response[peak]) - mean) / mean)
