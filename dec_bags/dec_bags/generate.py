@@ -11,7 +11,7 @@ import shutil
 import struct
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Callable, Dict, Iterator, List, Optional, Sequence, Tuple
 
@@ -149,7 +149,16 @@ SCENARIOS: Dict[str, Callable[[], BagScenario]] = {
     'speech_azimuths_reverb_naoqi': lambda: BagScenario(
         'speech_azimuths_reverb_naoqi', audio=audio_scene.speech_azimuths(rt60_s=0.4),
         audio_stamping='naoqi'),
+    # Pepper's fan as it is, inside the head (audio_scene.FAN_MODELS), and half that way
+    'speech_azimuths_reverb_in_head': lambda: BagScenario(
+        'speech_azimuths_reverb_in_head',
+        audio=replace(audio_scene.speech_azimuths(rt60_s=0.4), fan_model='in_head')),
+    'speech_azimuths_reverb_mixed': lambda: BagScenario(
+        'speech_azimuths_reverb_mixed',
+        audio=replace(audio_scene.speech_azimuths(rt60_s=0.4), fan_model='mixed')),
     'noise_only': lambda: BagScenario('noise_only', audio=audio_scene.noise_only()),
+    'noise_only_in_head': lambda: BagScenario(
+        'noise_only_in_head', audio=replace(audio_scene.noise_only(), fan_model='in_head')),
     'asr_utterances': lambda: BagScenario('asr_utterances', audio=audio_scene.asr_utterances()),
     'asr_utterances_naoqi': lambda: BagScenario(
         'asr_utterances_naoqi', audio=audio_scene.asr_utterances(), audio_stamping='naoqi'),

@@ -140,7 +140,7 @@ speech_localization:
     # Microphone the speech gate's VAD listens to, as an AudioBuffer channel id of the
     # array: 0 front-left, 2 front-right, 3 rear-left, 5 rear-right. Range 0 to 9.
     channel: 0
-    # A window is localised only if Silero VAD scores two 32 ms chunks of it at least this,
+    # A window is localised only if Silero VAD scores four 32 ms chunks of it at least this,
     # so the robot's fan alone gives no estimate; the other windows are the noise learned for
     # noise_whitening. 0.0: no gate, every window loud enough is localised (the spec's
     # node). Range 0.0 to 1.0.

@@ -173,7 +173,7 @@ SPEECH_LOCALIZATION_PARAMETERS = (
                   'of the array: 0 front-left, 2 front-right, 3 rear-left, 5 rear-right.',
                   minimum=0, maximum=9),
     ParameterSpec('speech_gate_threshold', 0.5,
-                  'A window is localised only if Silero VAD scores two 32 ms chunks of it at '
+                  'A window is localised only if Silero VAD scores four 32 ms chunks of it at '
                   "least this, so the robot's fan alone gives no estimate; the other windows "
                   'are the noise learned for noise_whitening. 0.0: no gate, every window loud '
                   "enough is localised (the spec's node).", minimum=0.0, maximum=1.0),

@@ -1,6 +1,7 @@
 """The speech_localization node as a process over DDS: replayed bags of speech from all
-around (anechoic and reverberant, with fan noise) and of noise alone, smoothing, and bad
-audio sent straight to it."""
+around (anechoic and reverberant, with each of the fan models: copies per microphone, the
+fan inside the head, half of each) and of noise alone, smoothing, and bad audio sent
+straight to it."""
 
 import json
 import math
@@ -13,6 +14,7 @@ from rosbags.highlevel import AnyReader
 
 from audio_signals import CHANNEL_MAP, CHUNK, FS, PEPPER, interleave, plane_wave, send_until
 from conftest import WORKSPACE, log_text, needs_fan_recording, wait_for
+from dec_bags import audio_scene
 from dec_bags.generate import SCENARIOS, write_bag
 from dec_bags.processes import default_params_file, executable_path
 from dec_bags.typestore import typestore
@@ -31,7 +33,8 @@ def bags(tmp_path_factory):
     out = tmp_path_factory.mktemp('bags')
     return {name: write_bag(SCENARIOS[name](), out)
             for name in ('speech_azimuths', 'speech_azimuths_reverb',
-                         'speech_azimuths_reverb_naoqi', 'noise_only')}
+                         'speech_azimuths_reverb_naoqi', 'speech_azimuths_reverb_in_head',
+                         'speech_azimuths_reverb_mixed', 'noise_only', 'noise_only_in_head')}
 
 
 def replay(bag, out, rate=2.0, **overrides):
@@ -72,6 +75,9 @@ def runs(bags, tmp_path_factory):
         # the same audio stamped as naoqi_driver does, with jitter and late bursts
         'reverberant_naoqi': replay(bags['speech_azimuths_reverb_naoqi'], out / 'naoqi',
                                     rate=1.0, enable_smoothing=False),
+        # the fan inside the head: plain SRP-PHAT steers at it (issue 24)
+        'reverberant_in_head': replay(bags['speech_azimuths_reverb_in_head'], out / 'in_head'),
+        'reverberant_mixed': replay(bags['speech_azimuths_reverb_mixed'], out / 'mixed'),
     }
 
 
@@ -100,13 +106,26 @@ def _diagnostics(messages):
             for array in messages.get('/diagnostics', [])]
 
 
+# The fan inside the head, seen from the array's centre (behind it): a talker on that
+# bearing is whitened away with the fan (speech_event README, Limits).
+FAN_BEARING_DEG = math.degrees(math.atan2(audio_scene.FAN_POSITION_M[1] - PEPPER.centre[1],
+                                          audio_scene.FAN_POSITION_M[0] - PEPPER.centre[0]))
+
+
 @needs_fan_recording
-@pytest.mark.parametrize('room, tolerance_deg', [('anechoic', 8.0), ('reverberant', 15.0)])
+@pytest.mark.parametrize('room, tolerance_deg', [
+    ('anechoic', 8.0), ('reverberant', 15.0), ('reverberant_in_head', 15.0),
+    ('reverberant_mixed', 15.0)])
 def test_speech_from_all_around_is_located(runs, room, tolerance_deg):
     messages, truth = runs[room]
     estimates = _estimates(messages, truth)
     tail_s = truth['audio']['room']['rt60_s'] or 0.0
-    for segment in truth['audio']['segments']:
+    segments = truth['audio']['segments']
+    if room == 'reverberant_in_head':
+        on_fan_bearing = [s for s in segments if _error(s['azimuth_deg'], FAN_BEARING_DEG) < 30]
+        assert len(on_fan_bearing) == 1       # 'what time is it', from 180 degrees
+        segments = [s for s in segments if s not in on_fan_bearing]
+    for segment in segments:
         heard = [(t, azimuth) for t, azimuth, _ in estimates
                  if segment['start_s'] - HALF_WINDOW_S <= t <= segment['end_s'] + tail_s
                  + HALF_WINDOW_S]
@@ -188,12 +207,34 @@ def test_driver_stamps_with_jitter_and_bursts_lose_no_estimate_and_keep_the_soun
 
 
 @needs_fan_recording
-def test_noise_alone_publishes_no_estimate(bags, tmp_path):
-    messages, _ = replay(bags['noise_only'], tmp_path / 'noise')
+@pytest.mark.parametrize('bag', ['noise_only', 'noise_only_in_head'])
+def test_noise_alone_publishes_no_estimate_and_is_learned(bags, tmp_path, bag):
+    """The fan alone (3 s): every window is one without speech, none published, and all
+    but the last learned as the robot's noise."""
+    messages, _ = replay(bags[bag], tmp_path / 'noise')
     assert not any(messages.get(topic) for topic in OUTPUTS)
     diagnostics = _diagnostics(messages)
     assert all(d['estimates published'] == '0' for d in diagnostics)
-    assert max(int(d['estimates discarded (low confidence)']) for d in diagnostics) >= 3
+    assert max(int(d['windows without speech (speech gate)']) for d in diagnostics) >= 5
+    assert max(float(d['robot noise learned (s)']) for d in diagnostics) >= 1.0
+
+
+@needs_fan_recording
+def test_without_the_speech_gate_and_whitening_the_fan_inside_the_head_is_what_is_heard(
+        bags, tmp_path):
+    """The spec's plain SRP-PHAT, ungated: estimates while only the fan is heard, and
+    speech put at the fan's direction (behind the head) most of the time."""
+    messages, truth = replay(bags['speech_azimuths_reverb_in_head'], tmp_path / 'plain',
+                             speech_gate_threshold=0.0, noise_whitening=False)
+    estimates = _estimates(messages, truth)
+    segments = truth['audio']['segments']
+    off = [_error(azimuth, s['azimuth_deg']) > 30.0 for t, azimuth, _ in estimates
+           for s in segments if s['start_s'] <= t <= s['end_s']]
+    assert off and sum(off) > len(off) / 2, off
+    silent = [t for t, _, _ in estimates if not any(
+        s['start_s'] - HALF_WINDOW_S <= t <= s['end_s'] + 0.4 + HALF_WINDOW_S
+        for s in segments)]
+    assert silent
 
 
 # -- bad audio, sent straight to the node ------------------------------------------------
@@ -232,8 +273,10 @@ def test_bad_audio_is_reported_and_survived(ros, process_runner):
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import Vector3Stamped
     from naoqi_bridge_msgs.msg import AudioBuffer
+    # the stimulus is a plane wave of noise, not speech: the speech gate is off
     process = process_runner([executable_path(SPEC), '--ros-args', '--params-file',
-                              default_params_file(SPEC)], name='speech_localization')
+                              default_params_file(SPEC), '-p', 'speech_gate_threshold:=0.0'],
+                             name='speech_localization')
     directions, diagnostics = [], []
     ros.node.create_subscription(Vector3Stamped, speech_topics.DIRECTION,
                                  directions.append, 10)

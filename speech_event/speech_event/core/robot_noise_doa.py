@@ -5,11 +5,14 @@ Plain SRP-PHAT steers at the loudest coherent source, and on Pepper that is the 
 the head: always there, from a fixed place. Two things make the localizer ignore it, as HARK
 does with GEVD-MUSIC against the robot's noise:
 
-- `SpeechGate`: Silero VAD on one microphone. A window in which fewer than two 32 ms chunks
+- `SpeechGate`: Silero VAD on one microphone. A window in which fewer than four 32 ms chunks
   sound like speech is not localised (the fan alone gives no estimate) and is the noise to learn.
 - `WhitenedSrp`: the steered response against the learned noise (noise_covariance's
   whitened response, the one MVDR finds the speaker with): the fan, whitened away, has no
   peak, a talker has. Until half a second of noise has been learned, plain SRP-PHAT.
+
+A talker on the fan's own bearing (behind the head, where it sits) is whitened away with
+it: such a talker is put in front, at the mirror direction.
 """
 
 from typing import Optional
@@ -25,13 +28,16 @@ from speech_event.core.streaming_resampler import StreamingResampler
 # Half a second of noise (about 45 frames of 1024 at 48 kHz, one window) before the whitened
 # response is used: enough for a 4 x 4 matrix with the loading.
 MIN_NOISE_S = 0.5
-# Diagonal loading of the noise matrix, as MVDR's.
-LOADING = 1e-2
+# Diagonal loading of the noise matrix: a tenth of the mean microphone's noise power (on the
+# real-speech scenario, RT60 0.3 s, 15 dB: MAE 2.4 / 4.4 / 3.2 degrees with the in-head,
+# mixed and copied fan, against 2.5 / 4.6 / 3.4 at a hundredth and 5.3 / 3.8 / 2.0 at 1).
+LOADING = 0.1
 
 
-# Chunks (32 ms) that must reach the gate's threshold for a window to be speech: one alone
-# is often a click, or Silero's first chunk of a stream.
-MIN_SPEECH_CHUNKS = 2
+# Chunks (32 ms) that must reach the gate's threshold for a window to be speech, 128 ms: one
+# alone is often a click or Silero's first chunk of a stream, and a window whose speech is
+# only its edge is mostly the fan.
+MIN_SPEECH_CHUNKS = 4
 
 
 class SpeechGate:
