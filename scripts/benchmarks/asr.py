@@ -5,7 +5,7 @@ on generated speech, and against the same model on perfectly cut real speech.
                       [--beamformer channel|delay_and_sum] [--end-turn-on-sentence B]
                       [--context-window-s S] [--utterance-pause-ms MS]
                       [--onset-lookback-ms MS] [--pre-speech-buffer-ms MS] [--noise-s 20]
-                      [--log-dir DIR]
+                      [--fan-model copies|in_head|mixed] [--log-dir DIR]
 
 Two sets, sent as naoqi AudioBuffers in real time, stamped as naoqi_driver does (arrival
 time with jitter and late bursts, dec_bags.audio_stamps), to the speech_recognition node,
@@ -35,8 +35,8 @@ Baselines, in the same run, on the same recordings (resampled whole):
     recogniser would do it: its latency is the time from each sentence's end to the end of
     the recording plus the processing;
   - real set: the node's Whisper model on each clip cut at its true start and end (oracle
-    cuts, no context), on the `channel` microphone and on the array steered at the clip's
-    true direction by the node's delay-and-sum: what the node's segmentation can at best
+    cuts, no context), on the `channel` microphone and on the array through the node's MVDR
+    against the 0.8 s of noise before the clip: what the node's segmentation can at best
     give that model on what it hears.
 
 Prints one JSON line. Timings come from this 2-core machine, shared with other work.
@@ -47,6 +47,7 @@ import json
 import os
 import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -67,7 +68,7 @@ from dec_bags.word_error_rate import word_error_rate
 from dec_common.core.percentile import percentile
 from launch_all.core.nodes import NODES
 from speech_event import topics as speech_topics
-from speech_event.core.beamformer import DelayAndSum
+from speech_event.core.beamformer import Mvdr
 from speech_event.core.segment_transcriber import WhisperTranscriber
 from speech_event.core.silero_vad import SAMPLE_RATE
 
@@ -204,15 +205,21 @@ def percentiles(values):
 
 def oracle_cuts(transcribe, recordings, row: int, beamformed: bool = False):
     """The node's Whisper call on each sentence cut at its true start and end, heard on
-    microphone `row` or (beamformed) on the array steered at its true direction."""
-    steer = DelayAndSum(audio_scene.microphone_positions(), SAMPLE_RATE).steer
+    microphone `row` or (beamformed) through the node's MVDR against the 0.8 s of noise
+    before the sentence (its pre-speech buffer)."""
+    mvdr = Mvdr(audio_scene.microphone_positions(), SAMPLE_RATE)
+    lead_in = round(0.8 * SAMPLE_RATE)
     hypotheses = []
     for audio, truth in recordings:
         heard = np.stack([as_heard(audio, k) for k in range(len(audio))])
         for s in truth['segments']:
-            cut = heard[:, round(s['start_s'] * SAMPLE_RATE):round(s['end_s'] * SAMPLE_RATE)]
-            hypotheses.append(transcribe(steer(cut, s['azimuth_deg']) if beamformed
-                                         else cut[row]))
+            start, end = round(s['start_s'] * SAMPLE_RATE), round(s['end_s'] * SAMPLE_RATE)
+            if beamformed:
+                noise = min(lead_in, start)
+                hypotheses.append(transcribe(mvdr(heard[:, start - noise:end],
+                                                  noise).audio[noise:]))
+            else:
+                hypotheses.append(transcribe(heard[row, start:end]))
     return hypotheses
 
 
@@ -267,13 +274,16 @@ def main() -> None:
                         help='a model in speech_event/models/ (default: the configuration\'s); '
                              'the baselines use the same one')
     parser.add_argument('--noise-s', type=float, default=20.0, help='seconds of noise alone')
+    parser.add_argument('--fan-model', choices=audio_scene.FAN_MODELS, default='copies',
+                        help="how Pepper's fan reaches the microphones in both sets")
     parser.add_argument('--log-dir', type=Path, help='keep the node log here')
     args = parser.parse_args()
     isolate_dds()
-    recordings = [audio_scene.synthesize(audio_scene.asr_utterances(), seed)
-                  for seed in range(args.seeds)]
+    generated = replace(audio_scene.asr_utterances(), fan_model=args.fan_model)
+    recordings = [audio_scene.synthesize(generated, seed) for seed in range(args.seeds)]
     real_available = (audio_scene.SPEECH_DEV / 'transcripts.tsv').is_file()
-    real = [audio_scene.synthesize(audio_scene.real_speech(), seed)
+    real_scene = replace(audio_scene.real_speech(), fan_model=args.fan_model)
+    real = [audio_scene.synthesize(real_scene, seed)
             for seed in range(args.real_seeds)] if real_available else []
     references = [s['text'] for _, truth in recordings for s in truth['segments']]
     real_references = [s['text'] for _, truth in real for s in truth['segments']]
@@ -295,7 +305,8 @@ def main() -> None:
         try:
             hypotheses, latencies = run_set(node, recordings)
             real_hypotheses, real_latencies = run_set(node, real)
-            noise, _ = audio_scene.synthesize(audio_scene.noise_only(args.noise_s), seed=99)
+            noise, _ = audio_scene.synthesize(
+            replace(audio_scene.noise_only(args.noise_s), fan_model=args.fan_model), seed=99)
             node.play(noise, speed=4.0)
             node.wait_quiet(3.0)
             noise_transcripts = [text for _, text in node.texts]
@@ -317,7 +328,8 @@ def main() -> None:
     report = {
         'benchmark': 'asr',
         'set': f'{len(references)} sentences (asr_utterances x {args.seeds} seeds), fan noise '
-               f'10 dB SNR, {microphone} microphone (channel {channel}), naoqi-like stamps',
+               f'10 dB SNR ({args.fan_model}), {microphone} microphone (channel {channel}), '
+               'naoqi-like stamps',
         'node': {
             'model': f'{model_name} cpu int8',
             'beamformer': configured('beamformer', args.beamformer),
@@ -349,10 +361,10 @@ def main() -> None:
         },
         'real_speech': {
             'set': f'{len(real_references)} real clips (real_speech x {args.real_seeds} seeds), '
-                   'RT60 0.3 s, fan noise 15 dB SNR, naoqi-like stamps',
+                   f'RT60 0.3 s, fan noise 15 dB SNR ({args.fan_model}), naoqi-like stamps',
             'node_wer': wer(real_references, real_hypotheses),
             'oracle_cut_wer': wer(real_references, oracle),
-            'oracle_cut_wer_beamformed': wer(real_references, oracle_beamformed),
+            'oracle_cut_wer_mvdr': wer(real_references, oracle_beamformed),
             'node_latency_s': percentiles(real_latencies),
             'transcripts': [h for h in real_hypotheses if h],
         } if real else ('skipped: --real-seeds 0' if real_available else

@@ -1,6 +1,7 @@
 """Speech localization accuracy and cost: the node's SRP-PHAT against pyroomacoustics' own.
 
     scripts/bench localization [--directions 12] [--seed 0] [--freq-range MIN MAX]
+                               [--real-seeds 2] [--no-replay]
 
 Sentences from `--directions` azimuths evenly around Pepper's array (15, 45, ... degrees:
 between the points of the default 10-degree grid), in an anechoic and in a reverberant room
@@ -19,6 +20,13 @@ stamps them (arrival with jitter and late bursts, dec_bags.audio_stamps): the es
 publishes in each, how far the naoqi run's stamps are from the baseline's (the sound's
 time), and the discontinuities it reported (`--no-replay` skips this).
 
+Against Pepper's own fan (`robot_noise_real_speech`): the real-speech scenario (the 7 clips
+of ../shared/data/speech_dev all around, RT60 0.3 s, fan at 15 dB) with each fan model
+(copies per microphone, a point inside the head, half of each), streamed through the node's
+pipeline (speech gate, windows every 0.5 s, whitened SRP-PHAT, smoothing) and through the
+spec's plain SRP-PHAT: MAE, share of speech windows published, share of fan-only windows
+given an estimate, ms per estimate and per message in the gate.
+
 Prints one JSON line: per room the azimuth mean absolute error (degrees) over all windows,
 the front-back confusion rate (estimate nearer the truth mirrored through the left-right
 axis; sources within 10 degrees of that axis left out), and for the node also the share of
@@ -32,6 +40,7 @@ import os
 import subprocess
 import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -45,7 +54,10 @@ from dec_bags.typestore import typestore
 from dec_common.core.stamps import stamp_ns
 from speech_event import topics as speech_topics
 from speech_event.core.microphone_array import load_microphone_array
-from speech_event.core.srp_phat import SrpPhat, SrpPhatSettings, wrap_degrees
+from speech_event.core.noise_covariance import NoiseCovariance
+from speech_event.core.robot_noise_doa import MIN_SPEECH_CHUNKS, SpeechGate, WhitenedSrp
+from speech_event.core.speech_recognition_setup import load_vad
+from speech_event.core.srp_phat import Localizer, SrpPhat, SrpPhatSettings, wrap_degrees
 
 CONFIG = audio_scene.WORKSPACE / 'speech_event' / 'config' / 'speech_event_configuration.yaml'
 
@@ -131,6 +143,89 @@ def evaluate(estimator, windows, threshold=None) -> dict:
     return result, seconds
 
 
+def stream_localize(audio: np.ndarray, truth: dict, config: dict, positions: np.ndarray,
+                    rows, robot_noise: bool) -> dict:
+    """The node's pipeline over a stream, as it runs it: every message through the speech
+    gate, a window every 1 / update_rate_hz s, the localizer with smoothing; `robot_noise`
+    False: the spec's plain SRP-PHAT, ungated. Scored as the node's output: MAE over the
+    windows at least half inside a sentence, their share published, and the windows of fan
+    alone (not touching a sentence or its 0.3 s tail) that got an estimate."""
+    settings = SrpPhatSettings(config['sample_rate'], config['nfft'],
+                               config['angular_resolution'], config['freq_range_min'],
+                               config['freq_range_max'], config['speed_of_sound'])
+    srp = SrpPhat(positions, settings)
+    whitened = WhitenedSrp(srp, positions, NoiseCovariance(
+        len(positions), config['nfft'], config['sample_rate'],
+        config['array_noise_time_constant_s'])) if robot_noise else None
+    localizer = Localizer(srp, config['intensity_threshold'], config['confidence_threshold'],
+                          config['smoothing_window'] if config['enable_smoothing'] else None,
+                          whitened)
+    gate = SpeechGate(load_vad(), config['sample_rate'], config['speech_gate_threshold']) \
+        if robot_noise else None
+    gate_row = rows.index(list(audio_scene.MICROPHONES).index('FRONT_LEFT'))
+    pcm = (np.clip(np.rint(audio * 32767.0), -32768, 32767) / 32768.0).astype(np.float32)
+    message = audio_scene.CHUNK_SAMPLES
+    n_chunks = config['num_chunks_for_localization']
+    step = round(config['sample_rate'] / config['update_rate_hz'] / message)
+    speech_chunks, results, seconds, gate_seconds = [], [], [], []
+    for m in range(pcm.shape[1] // message):
+        if gate is not None:
+            started = time.perf_counter()
+            speech_chunks.append(gate.push(pcm[gate_row, m * message:(m + 1) * message]))
+            gate_seconds.append(time.perf_counter() - started)
+        first = m + 1 - n_chunks
+        if first < 0 or first % step:
+            continue
+        speech = sum(speech_chunks[-n_chunks:]) >= MIN_SPEECH_CHUNKS if gate else None
+        started = time.perf_counter()
+        result = localizer.process(pcm[:, first * message:(m + 1) * message], True, speech)
+        if result.verdict not in ('quiet', 'no_speech'):
+            seconds.append(time.perf_counter() - started)
+        results.append((first * message / audio_scene.FS, (m + 1) * message / audio_scene.FS,
+                        result))
+    errors, speech_windows, fan_windows, fan_estimates = [], 0, 0, 0
+    for begin_s, end_s, result in results:
+        inside = [s for s in truth['segments']
+                  if min(end_s, s['end_s']) - max(begin_s, s['start_s']) >= (end_s - begin_s) / 2]
+        if inside:
+            speech_windows += 1
+            if result.verdict == 'accepted':
+                errors.append(abs(float(wrap_degrees(result.azimuth_deg
+                                                     - inside[0]['azimuth_deg']))))
+        elif not any(min(end_s, s['end_s'] + 0.3) > max(begin_s, s['start_s'])
+                     for s in truth['segments']):
+            fan_windows += 1
+            fan_estimates += result.verdict == 'accepted'
+    return {'mae_deg': round(float(np.mean(errors)), 2) if errors else None,
+            'speech_windows_published': round(len(errors) / max(speech_windows, 1), 3),
+            'fan_only_windows_with_estimate': round(fan_estimates / max(fan_windows, 1), 3),
+            'fan_only_windows': fan_windows,
+            'ms_per_estimate': round(1e3 * float(np.median(seconds)), 2) if seconds else None,
+            'speech_gate_ms_per_message': round(1e3 * float(np.median(gate_seconds)), 3)
+            if gate_seconds else None}
+
+
+def robot_noise(config: dict, positions: np.ndarray, rows, seeds: int) -> dict:
+    """The real-speech scenario (RT60 0.3 s, 15 dB) with each fan model, `seeds` draws: the
+    node against the spec's plain SRP-PHAT (mean over the draws)."""
+    report = {}
+    for fan_model in audio_scene.FAN_MODELS:
+        runs = {'node': [], 'plain_srp_phat': []}
+        for seed in range(seeds):
+            audio, truth = audio_scene.synthesize(
+                replace(audio_scene.real_speech(), fan_model=fan_model), seed=seed)
+            for name, robot in (('node', True), ('plain_srp_phat', False)):
+                runs[name].append(stream_localize(audio[rows], truth, config, positions, rows,
+                                                  robot))
+        report[fan_model] = {name: {key: round(float(np.mean([r[key] for r in results])), 3)
+                                    if all(r[key] is not None for r in results) else None
+                                    for key in results[0] if key != 'fan_only_windows'}
+                             | {'fan_only_windows': sum(r['fan_only_windows']
+                                                        for r in results)}
+                             for name, results in runs.items()}
+    return report
+
+
 def replayed_estimates(bag: Path, out: Path):
     """The node's (stamp ns, azimuth) estimates and its last diagnostics for `bag`."""
     from rosbags.highlevel import AnyReader
@@ -183,6 +278,8 @@ def main() -> None:
                         help="the node's band to try instead of the configured one (Hz)")
     parser.add_argument('--no-replay', action='store_true',
                         help='skip the node runs with exact and naoqi-like stamps')
+    parser.add_argument('--real-seeds', type=int, default=2,
+                        help='draws of the real-speech scenario per fan model')
     args = parser.parse_args()
     config = node_config()
     if args.freq_range:
@@ -220,6 +317,11 @@ def main() -> None:
     confidences = [node(window)[1] for window in all_windows(noise[rows], n_chunks)]
     report['node']['noise_only_published_share'] = round(
         float(np.mean(np.array(confidences) >= config['confidence_threshold'])), 4)
+    if (audio_scene.SPEECH_DEV / 'transcripts.tsv').is_file():
+        report['robot_noise_real_speech'] = robot_noise(config, array.positions, rows,
+                                                        args.real_seeds)
+    else:
+        report['robot_noise_real_speech'] = f'skipped: no clips at {audio_scene.SPEECH_DEV}'
     if not args.no_replay:
         report['driver_stamps'] = driver_stamps(args.directions, args.seed)
     print(json.dumps(report))

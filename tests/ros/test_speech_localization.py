@@ -237,6 +237,47 @@ def test_without_the_speech_gate_and_whitening_the_fan_inside_the_head_is_what_i
     assert silent
 
 
+@needs_fan_recording
+def test_a_recording_of_the_robot_seeds_the_noise_and_a_wrong_one_stops_start_up(
+        ros, process_runner, tmp_path):
+    """The README's how-to: a 4-channel WAV of the robot alone, as audio_recorder writes it
+    (3 s of the fan inside the head), seeds the noise at configure, before any audio; a
+    stereo one stops start-up naming the parameter and what it needs."""
+    from dataclasses import replace
+    from diagnostic_msgs.msg import DiagnosticArray
+    from speech_event.core.wav_recording import WavRecording
+    fan, _ = audio_scene.synthesize(replace(audio_scene.noise_only(3.0), fan_model='in_head'))
+    rows = [list(audio_scene.MICROPHONES).index(name) for name in PEPPER.names]
+    pcm = np.clip(np.rint(fan[rows] * 32767.0), -32768, 32767).astype(np.int16)
+    for name, channels in (('robot.wav', pcm), ('stereo.wav', pcm[:2])):
+        recording = WavRecording([tmp_path / name], len(channels), max_duration_s=10)
+        recording.write(channels, FS)
+        recording.close()
+    learned = []
+    ros.node.create_subscription(
+        DiagnosticArray, '/diagnostics',
+        lambda array: learned.extend(float(kv.value) for status in array.status
+                                     if status.name.startswith('speech_localization')
+                                     for kv in status.values
+                                     if kv.key == 'robot noise learned (s)'), 10)
+
+    def start(recording):
+        return process_runner([executable_path(SPEC), '--ros-args', '--params-file',
+                               default_params_file(SPEC), '-p',
+                               f'array_noise_recording:={tmp_path / recording}'],
+                              name=f'speech_localization_{recording}')
+    process = start('robot.wav')
+    wait_for(lambda: process.poll() is not None or learned, 30, what='diagnostics')
+    assert process.poll() is None, log_text(process)
+    assert learned[0] == pytest.approx(3.0, abs=0.1)
+    process.send_signal(signal.SIGINT)
+    assert process.wait(timeout=15) == 0, log_text(process)
+    refused = start('stereo.wav')
+    assert refused.wait(timeout=30) == 1, log_text(refused)
+    assert "parameter 'array_noise_recording'" in log_text(refused)
+    assert '2 channel(s) of 16-bit samples; it needs 4 channels' in log_text(refused)
+
+
 # -- bad audio, sent straight to the node ------------------------------------------------
 
 START_NS = 1_700_000_000 * 10**9

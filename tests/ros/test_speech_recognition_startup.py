@@ -38,8 +38,10 @@ def _failure(process_runner, *parameters, env=None):
     (['channel:=12'], "'channel'"),
     (['channel:=7'], "not one of the array's microphones"),     # delay_and_sum's reference
     (['beamformer:=gsc'], "'beamformer'"),                      # not one of the choices
+    (['array_noise_recording:=/nonexistent/robot.wav'], "'array_noise_recording'"),
+    (['whisper_window_s:=5.0'], "'whisper_window_s'"),         # the decoder would repeat
 ], ids=['thresholds', 'durations', 'language', 'english_only', 'compute_type', 'channel',
-        'channel_outside_the_array', 'beamformer'])
+        'channel_outside_the_array', 'beamformer', 'noise_recording', 'whisper_window'])
 def test_bad_configuration_is_refused_by_name(process_runner, parameters, named):
     assert named in _failure(process_runner, *parameters)
 
