@@ -68,9 +68,10 @@ from dec_bags.word_error_rate import word_error_rate
 from dec_common.core.percentile import percentile
 from launch_all.core.nodes import NODES
 from speech_event import topics as speech_topics
-from speech_event.core.beamformer import Mvdr
+from speech_event.core.beamformer import ArrayBeamformer, ArrayRecorder, Mvdr
+from speech_event.core.noise_covariance import NoiseLearner
 from speech_event.core.segment_transcriber import WhisperTranscriber
-from speech_event.core.silero_vad import SAMPLE_RATE
+from speech_event.core.silero_vad import CHUNK_SAMPLES, SAMPLE_RATE
 
 SPEC = NODES['speech_recognition']
 MESSAGE_S = audio_scene.CHUNK_SAMPLES / audio_scene.FS
@@ -223,6 +224,37 @@ def oracle_cuts(transcribe, recordings, row: int, beamformed: bool = False):
     return hypotheses
 
 
+def front_end_cost(recordings) -> float:
+    """The array front end's share of one core, as the node runs it beside the VAD: every
+    buffer's four microphones resampled and kept, the noise learned from the chunks the VAD
+    calls noise (here: those outside the true sentences), MVDR on each sentence with its
+    0.8 s lead-in."""
+    beamformer = ArrayBeamformer(audio_scene.microphone_positions(), SAMPLE_RATE, mvdr=True)
+    seconds, audio_s = 0.0, 0.0
+    for audio, truth in recordings:
+        recorder = ArrayRecorder(4, audio_scene.FS, SAMPLE_RATE, truth['duration_s'] + 1)
+        learner = NoiseLearner(beamformer.noise, recorder.span, SAMPLE_RATE // 2,
+                               SAMPLE_RATE // 2)
+        speech = [(round(s['start_s'] * SAMPLE_RATE), round(s['end_s'] * SAMPLE_RATE))
+                  for s in truth['segments']]
+        position = 0
+        started = time.perf_counter()
+        pcm = np.clip(np.rint(audio * 32767.0), -32768, 32767) / 32768.0
+        for first in range(0, pcm.shape[1], audio_scene.CHUNK_SAMPLES):
+            recorder.push(pcm[:, first:first + audio_scene.CHUNK_SAMPLES])
+            while position + CHUNK_SAMPLES <= recorder.end:
+                end = position + CHUNK_SAMPLES
+                learner.chunk(position, end, not any(a < end and position < b
+                                                     for a, b in speech))
+                position = end
+        for a, b in speech:
+            lead_in = min(a, round(0.8 * SAMPLE_RATE))
+            beamformer(recorder.span(a - lead_in, b), lead_in)
+        seconds += time.perf_counter() - started
+        audio_s += truth['duration_s']
+    return round(seconds / audio_s, 4)
+
+
 def run_set(node: NodeUnderTest, recordings):
     """Play each recording to the node: its transcripts per sentence and their latencies."""
     hypotheses, latencies = [], []
@@ -352,6 +384,7 @@ def main() -> None:
             'gaps': int(diagnostics.get('gaps', -1)),
             'noise_only_s': args.noise_s,
             'noise_only_transcripts': len(noise_transcripts),
+            'array_front_end_core_share': front_end_cost(recordings),
             'exit_code': exit_code,
         },
         'baseline_faster_whisper_vad_filter': {

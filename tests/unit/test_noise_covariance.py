@@ -22,7 +22,7 @@ def heard_at_16k(audio):
     recorder = ArrayRecorder(4, audio_scene.FS, RATE, audio.shape[1] / audio_scene.FS + 1)
     for start in range(0, audio.shape[1], 4096):
         recorder.push(audio[:, start:start + 4096])
-    return recorder.span(0, recorder._end)
+    return recorder.span(0, recorder.end)
 
 
 def fan(model, seconds, seed):

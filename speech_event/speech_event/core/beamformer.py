@@ -53,6 +53,11 @@ class ArrayRecorder:
         self._blocks = deque()          # (stream position, [microphones, n], complete)
         self._end = 0                   # stream position after the last block
 
+    @property
+    def end(self) -> int:
+        """The stream position after the last sample pushed."""
+        return self._end
+
     def push(self, block: np.ndarray, complete: bool = True) -> None:
         """The next block at the input rate, [microphones, n]; `complete` False marks a
         block in which some microphones were missing (their rows zeros)."""
