@@ -147,7 +147,8 @@ speech_localization:
     speech_gate_threshold: 0.5
     # Locate against the robot's noise learned from the windows without speech
     # (noise-whitened SRP-PHAT), so the fan inside the head is not steered at; plain SRP-PHAT
-    # until half a second of it is learned. false: plain SRP-PHAT.
+    # until half a second of it is learned (it is learned through the speech gate: with
+    # speech_gate_threshold 0.0 only array_noise_recording gives it). false: plain SRP-PHAT.
     noise_whitening: true
     # A WAV of the robot with nobody speaking (30 s of its fans), one channel per microphone
     # in the geometry file's order, as audio_recorder writes it; relative to the package share

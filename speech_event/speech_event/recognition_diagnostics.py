@@ -31,6 +31,7 @@ class RecognitionCounts:
     beamformed: int = 0              # transcriptions of the array steered at the speaker
     one_microphone: int = 0          # utterances heard on one microphone: the array incomplete
     last_azimuth_deg: float = float('nan')   # where the last beamformed utterance came from
+    noise_learned_s: float = 0.0     # the robot's noise learned for MVDR (seeded included)
 
 
 class RecognitionStats:
@@ -83,6 +84,7 @@ def recognition_report(counts: RecognitionCounts, previous: Optional[Recognition
         ('beamformed', str(counts.beamformed)),
         ('one microphone', str(counts.one_microphone)),
         ('last azimuth deg', f'{counts.last_azimuth_deg:.1f}'),
+        ('robot noise learned (s)', f'{counts.noise_learned_s:.1f}'),
     ])
     return level, message, values
 

@@ -508,7 +508,9 @@ class SpeechRecognitionNode(ManagedNode):
     def health(self):
         cost = self._front_end.cost
         self._stats.set(vad_chunks=cost.chunks, vad_gated=cost.gated, vad_s=cost.seconds,
-                        early_results_used=self._transcriber.early_results_used)
+                        early_results_used=self._transcriber.early_results_used,
+                        noise_learned_s=self._noise_learner.covariance.noise_s
+                        if self._noise_learner is not None else 0.0)
         counts = self._stats.snapshot()
         mode = 'action' if self.config.action_server else 'continuous'
         report = recognition_report(counts, self._previous_counts, self.DIAGNOSTICS_PERIOD_S,

@@ -5,11 +5,11 @@ accumulated, one microphone scored by the speech gate's VAD as it comes (robot_n
 every 1 / update_rate_hz seconds of audio the last num_chunks_for_localization messages go
 to the localizer on a worker thread (dec_common.core.latest_worker), so a slow estimate
 never holds up the reception of audio: a window with speech is located (against the robot's
-noise, learned from the windows without), one without is not. Outputs carry the time of the centre of the analysed
-window (when the sound was: stream_clock turns the driver's arrival stamps into sample
-times) and the microphones' frame. Beyond the spec's five outputs, each estimate is also
-published stamped with its confidence (/speech_localization/estimate), which the unstamped
-azimuth and confidence topics cannot pair reliably.
+noise, learned from the windows without), one without is not. Outputs carry the time of the
+centre of the analysed window (when the sound was: stream_clock turns the driver's arrival
+stamps into sample times) and the microphones' frame. Beyond the spec's five outputs, each
+estimate is also published stamped with its confidence (/speech_localization/estimate),
+which the unstamped azimuth and confidence topics cannot pair reliably.
 """
 
 import math

@@ -180,7 +180,9 @@ SPEECH_LOCALIZATION_PARAMETERS = (
     ParameterSpec('noise_whitening', True,
                   "Locate against the robot's noise learned from the windows without speech "
                   '(noise-whitened SRP-PHAT), so the fan inside the head is not steered at; '
-                  'plain SRP-PHAT until half a second of it is learned. false: plain SRP-PHAT.'),
+                  'plain SRP-PHAT until half a second of it is learned (it is learned through '
+                  'the speech gate: with speech_gate_threshold 0.0 only array_noise_recording '
+                  'gives it). false: plain SRP-PHAT.'),
     _ARRAY_NOISE_RECORDING,
     _ARRAY_NOISE_TIME_CONSTANT,
     AUTOSTART_PARAMETER,
