@@ -155,6 +155,25 @@ def test_an_utterance_soon_after_another_is_transcribed_with_it_as_context():
     assert whisper.contexts == [None, ('utterance 1', 16000), None]
 
 
+def test_context_only_from_a_talker_where_this_one_stands():
+    """The beamformer's directions: the previous utterance from 50 degrees away is context,
+    from 90 degrees away (another talker) it is not; from one microphone (no direction) it
+    is. Angles wrap: 170 and -170 are 20 apart."""
+    whisper = _ContextWhisper()
+    directions = iter([0.0, 50.0, 140.0, None, 170.0, -170.0])
+    transcriber = SegmentTranscriber(
+        whisper, prepare=lambda segment: (segment.audio, next(directions)),
+        context_window_s=5.0, context_max_turn_deg=60.0)
+    segment = _segment(1, 16000)
+    transcriber.handle(SegmentEnded(segment, 'silence')).result(10)
+    for _ in range(5):
+        segment = _after(segment, gap_s=1.0)
+        transcriber.handle(SegmentEnded(segment, 'silence')).result(10)
+    transcriber.shutdown()
+    assert [c and c[0] for c in whisper.contexts] == [
+        None, 'utterance 1', None, 'utterance 3', 'utterance 4', 'utterance 5']
+
+
 def test_no_context_after_a_stream_restart_or_when_disabled():
     whisper = _ContextWhisper()
     transcriber = SegmentTranscriber(whisper, context_window_s=5.0)
