@@ -105,7 +105,7 @@ def read_noise_recording(path: Path, n_microphones: int, sample_rate: int) -> np
 class NoiseLearner:
     """Feeds a NoiseCovariance with the chunks that are noise, from the array's audio.
 
-    `chunk(position, is_noise)` is told of every VAD chunk in stream order; `span(start,
+    `chunk(start, end, is_noise)` is told of every VAD chunk in stream order; `span(start,
     end)` gives the array's audio [microphones, n] at those stream positions (None when not
     held). A run of noise chunks is committed in pieces of `batch_samples` once
     `settle_samples` of noise have followed them; a chunk that is not noise drops the
