@@ -145,3 +145,25 @@ def test_mvdr_against_the_learned_fan_beats_the_short_lead_in_and_the_node_uses_
     assert choice.noise.noise_s >= MIN_LEARNED_NOISE_S
     np.testing.assert_allclose(choice(heard[:, span], lead_in).audio,
                                mvdr.apply(with_learned, heard[:, span]), atol=1e-6)
+
+
+def test_digital_silence_as_the_noise_gives_delay_and_sum_not_a_singular_matrix():
+    """A muted stretch (zeros) learned or in the lead-in: no inverse exists without the
+    floor on the loading; with it the beam is delay-and-sum's (the direction still found)."""
+    from speech_event.core.beamformer import DelayAndSum
+    rng = np.random.default_rng(9)
+    speech = np.zeros((4, RATE * 2))
+    frequencies = np.fft.rfftfreq(RATE, 1 / RATE)
+    source = np.fft.rfft(rng.standard_normal(RATE))
+    source[(frequencies < 300) | (frequencies > 4000)] = 0
+    lead = POSITIONS @ np.array([np.cos(np.radians(40.0)), np.sin(np.radians(40.0)), 0]) / 343.0
+    speech[:, RATE:] = np.fft.irfft(source[None] * np.exp(2j * np.pi * frequencies * lead[:, None]),
+                                    RATE)
+    beamformer = ArrayBeamformer(POSITIONS, RATE, mvdr=True)
+    heard = beamformer(speech, noise_samples=RATE)            # the lead-in all zeros
+    assert np.all(np.isfinite(heard.audio))
+    assert abs(wrap_degrees(heard.azimuth_deg - 40.0)) <= 5.0
+    beamformer.noise.observe(np.zeros((4, 2 * RATE)))        # learned: silence
+    learned = beamformer(speech, noise_samples=RATE)
+    steered = DelayAndSum(POSITIONS, RATE).steer(speech, learned.azimuth_deg)
+    assert np.corrcoef(learned.audio[RATE:], steered[RATE:])[0, 1] > 0.99

@@ -161,12 +161,19 @@ class NoiseLearner:
         self._settled_start = start + n_frames * hop
 
 
+# The least diagonal loading, full scale 1.0: digital silence (a muted microphone, zeros
+# before the driver starts) has no noise at all, and its matrix no inverse.
+MIN_LOADING = 1e-12
+
+
 def regularised_inverse(noise: np.ndarray, loading: float) -> np.ndarray:
     """N^-1 per frequency, [bins, mics, mics], with `loading` times the mean microphone's
-    noise power added to the diagonal (a matrix from few frames is near singular)."""
+    noise power added to the diagonal (a matrix from few frames is near singular), at least
+    MIN_LOADING (where there was no noise the beam becomes delay-and-sum)."""
     n_mics = noise.shape[-1]
     power = np.real(np.trace(noise, axis1=1, axis2=2)) / n_mics
-    return np.linalg.inv(noise + (loading * power)[:, None, None] * np.eye(n_mics))
+    diagonal = np.maximum(loading * power, MIN_LOADING)
+    return np.linalg.inv(noise + diagonal[:, None, None] * np.eye(n_mics))
 
 
 def whitened_response(steering: np.ndarray, inverse: np.ndarray,
