@@ -13,8 +13,8 @@ speech_recognition:
     # lead-in), so the robot's fan is neither steered at nor passed; delay_and_sum steers at
     # the utterance's loudest direction and averages; channel: the microphone 'channel'
     # alone. The VAD always listens to 'channel'; an utterance for which some microphone was
-    # missing is heard on that one, and one with less than 32 ms of lead-in is
-    # delay-and-summed. One of mvdr, delay_and_sum, channel.
+    # missing, or (mvdr) with neither learned noise nor 32 ms of lead-in, is heard on that
+    # one, with a warning. One of mvdr, delay_and_sum, channel.
     beamformer: "mvdr"
     # A WAV of the robot with nobody speaking (30 s of its fans), one channel per microphone
     # in the geometry file's order, as audio_recorder writes it; relative to the package share

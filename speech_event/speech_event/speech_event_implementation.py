@@ -328,9 +328,17 @@ class SpeechRecognitionNode(ManagedNode):
         audio, azimuth_deg = segment.audio, None
         if audio.ndim == 2:
             beamformed = self._beamformer(audio.T, segment.noise_samples)
-            self._stats.add(beamformed=1)
-            self._stats.set(last_azimuth_deg=beamformed.azimuth_deg)
-            audio, azimuth_deg = beamformed.audio, beamformed.azimuth_deg
+            if beamformed is None:
+                self._stats.add(one_microphone=1)
+                self._problems.warn(
+                    f'no noise learned yet and no lead-in before the utterance (the stream '
+                    f'began with it): heard on channel {self.config.channel} alone, not '
+                    'beamformed')
+                audio = audio[:, self._channels.index(self.config.channel)]
+            else:
+                self._stats.add(beamformed=1)
+                self._stats.set(last_azimuth_deg=beamformed.azimuth_deg)
+                audio, azimuth_deg = beamformed.audio, beamformed.azimuth_deg
         return (self._denoiser(audio) if self._denoiser is not None else audio), azimuth_deg
 
     def _on_early_transcript(self, future, key) -> None:

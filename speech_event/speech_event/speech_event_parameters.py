@@ -39,8 +39,8 @@ SPEECH_RECOGNITION_PARAMETERS = (
                   'at nor passed; delay_and_sum '
                   "steers at the utterance's loudest direction and averages; channel: the "
                   "microphone 'channel' alone. The VAD always listens to 'channel'; an "
-                  'utterance for which some microphone was missing is heard on that one, '
-                  'and one with less than 32 ms of lead-in is delay-and-summed.',
+                  'utterance for which some microphone was missing, or (mvdr) with neither '
+                  'learned noise nor 32 ms of lead-in, is heard on that one, with a warning.',
                   choices=('mvdr', 'delay_and_sum', 'channel')),
     _ARRAY_NOISE_RECORDING,
     _ARRAY_NOISE_TIME_CONSTANT,

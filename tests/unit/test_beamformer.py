@@ -164,8 +164,10 @@ def test_mvdr_finds_the_speaker_past_the_fan_inside_the_head_and_nulls_the_fan()
     mvdr_snr = snr_db(mvdr.apply(weights, speech), mvdr.apply(weights, fan))
     delay_and_sum_snr = snr_db(steer(speech, 60.0), steer(fan, 60.0))
     assert mvdr_snr > delay_and_sum_snr + 10.0, (mvdr_snr, delay_and_sum_snr)
-    # the node's choice: MVDR with a lead-in, delay-and-sum without one
+    # the node's choice: MVDR with a lead-in, none (one microphone) without one
     choice = ArrayBeamformer(POSITIONS, RATE, mvdr=True)
     np.testing.assert_allclose(choice(heard, lead_in).audio, mvdr.apply(weights, heard),
                                atol=1e-6)
-    assert choice(heard, 100).azimuth_deg == DelayAndSum(POSITIONS, RATE)(heard).azimuth_deg
+    assert choice(heard, 100) is None
+    assert ArrayBeamformer(POSITIONS, RATE, mvdr=False)(heard, 100).azimuth_deg == \
+        DelayAndSum(POSITIONS, RATE)(heard).azimuth_deg

@@ -209,8 +209,8 @@ MIN_LEARNED_NOISE_S = 1.0
 
 class ArrayBeamformer:
     """The node's choice: MVDR against the noise learned between utterances, or where not
-    enough has been yet, against the utterance's own lead-in; delay-and-sum where neither
-    is there."""
+    enough has been yet, against the utterance's own lead-in; where neither is there, none
+    (None: the caller hears one microphone; averaging would keep a fan inside the head)."""
 
     def __init__(self, positions: np.ndarray, sample_rate: int, mvdr: bool,
                  time_constant_s: float = 30.0):
@@ -219,11 +219,11 @@ class ArrayBeamformer:
         self.noise = NoiseCovariance(len(positions), MVDR_NFFT, sample_rate, time_constant_s) \
             if mvdr else None
 
-    def __call__(self, signals: np.ndarray, noise_samples: int) -> Beamformed:
+    def __call__(self, signals: np.ndarray, noise_samples: int) -> Optional[Beamformed]:
         if self._mvdr is None:
             return self._delay_and_sum(signals)
         if self.noise.noise_s >= MIN_LEARNED_NOISE_S:
             return self._mvdr(signals, noise_samples, self.noise.matrix())
         if noise_samples >= MVDR_NFFT:
             return self._mvdr(signals, noise_samples)
-        return self._delay_and_sum(signals)
+        return None
