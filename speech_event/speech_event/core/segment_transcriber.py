@@ -25,6 +25,7 @@ import numpy as np
 
 from speech_event.core.silero_vad import SAMPLE_RATE
 from speech_event.core.speech_segmenter import Segment, SegmentEnded, SpeechPaused, SpeechResumed
+from speech_event.core.srp_phat import wrap_degrees
 
 
 # Whisper hears at most 30 s at once; the context is left out where both would not fit.
@@ -231,8 +232,7 @@ class SegmentTranscriber:
         if context is None or self._context_window <= 0:
             return None
         if azimuth_deg is not None and context.azimuth_deg is not None and \
-                abs((azimuth_deg - context.azimuth_deg + 180.0) % 360.0 - 180.0) \
-                > self._max_turn_deg:
+                abs(wrap_degrees(azimuth_deg - context.azimuth_deg)) > self._max_turn_deg:
             return None
         gap = segment.end_sample - len(segment.audio) - context.end_sample
         fits = len(context.audio) + len(segment.audio) <= MAX_AUDIO_S * SAMPLE_RATE
