@@ -29,10 +29,21 @@ export FASTDDS_DEFAULT_PROFILES_FILE="${FASTDDS_DEFAULT_PROFILES_FILE:-$_dec_roo
 export PYTHONPATH="$_dec_root/scripts${PYTHONPATH:+:$PYTHONPATH}"
 export DEC_WORKSPACE="$_dec_root"
 # a private, localhost-only DDS domain for what this shell starts next: no other ROS graph on
-# the machine or network reaches it, and it disturbs none (dec_bags.dds_isolation in Python)
+# the machine or network reaches it, and it disturbs none. Claimed with a lock held by this
+# shell (and what it execs) on the files dec_bags.dds_isolation uses, so two runs never share.
 dec_private_domain() {
-  export ROS_DOMAIN_ID=$((150 + $$ % 80)) ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_LOCALHOST_ONLY=1
+  local dir="${TMPDIR:-/tmp}/dec_ros_domains" id fd
+  mkdir -p "$dir"
+  for id in $(seq 100 232); do
+    exec {fd}>>"$dir/$id.lock"
+    if flock -n "$fd"; then
+      export ROS_DOMAIN_ID=$id ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_LOCALHOST_ONLY=1
+      return 0
+    fi
+    exec {fd}>&-
+  done
+  echo "dec_private_domain: every DDS domain 100-232 is claimed (locks in $dir)" >&2
+  return 1
 }
-
 [ "$_dec_nounset" = 1 ] && set -u
 unset _dec_root _dec_ros _dec_nounset

@@ -1,10 +1,12 @@
 """Shared fixtures: DDS isolation, in-process nodes, node processes under timeouts.
 
-Every test session gets a private ROS_DOMAIN_ID and localhost-only discovery, so tests never
-see (or disturb) another ROS graph on the machine or the network.
+Every pytest process (each xdist worker) claims a private ROS_DOMAIN_ID that no other live
+process holds (dec_bags.dds_isolation) and localhost-only discovery, so tests never see (or
+disturb) another test run, worker or ROS graph on the machine or the network.
 """
 
 import os
+import shutil
 import signal
 import subprocess
 import threading
@@ -22,7 +24,7 @@ if os.environ.get('DEC_TESTS_WITHOUT_ROS') == '1':
 
 from dec_bags.dds_isolation import isolate_dds  # noqa: E402 (after the blocker)
 
-isolate_dds()   # a domain per test session, localhost only
+isolate_dds()   # a domain per pytest process, localhost only
 os.environ['ROS_PYTHON_CHECK_FIELDS'] = '1'                 # Humble always checks
 os.environ['PYTHONUNBUFFERED'] = '1'
 
@@ -53,6 +55,21 @@ def pytest_collection_modifyitems(items):
     for item in items:
         if Path(str(item.fspath)).parent.name == 'ros':
             item.add_marker(pytest.mark.ros)
+
+
+def _stop_ros2_daemon():
+    if os.environ.get('DEC_TESTS_WITHOUT_ROS') != '1' and shutil.which('ros2'):
+        subprocess.run(['ros2', 'daemon', 'stop'], capture_output=True, timeout=60)
+
+
+@pytest.fixture(scope='session', autouse=True)
+def no_daemon_from_another_run():
+    """The ros2 CLI's daemon outlives the process that started it; this run's domain may have
+    been an earlier run's, whose daemon (seen once broken, answering every `ros2 lifecycle`
+    with an error) must not answer for this run's nodes. Stopped before and after."""
+    _stop_ros2_daemon()
+    yield
+    _stop_ros2_daemon()
 
 
 def wait_for(predicate, timeout: float, interval: float = 0.02, what: str = 'condition'):

@@ -1,16 +1,52 @@
 """A private DDS domain, localhost only, for tests, benchmarks and tools: no other ROS graph
 on the machine or the network reaches what runs there, and it disturbs none.
-(The shell scripts do the same with env.sh's `dec_private_domain`.)"""
 
+A domain is claimed with an exclusive lock on `<tmp>/dec_ros_domains/<id>.lock`, held for
+the life of the claiming process (the kernel drops it at exit, SIGKILL included), so two
+test runs on one machine, or two pytest-xdist workers, never share a domain. env.sh's
+`dec_private_domain` claims from the same files for the shell scripts."""
+
+import fcntl
 import os
-from typing import Dict, MutableMapping, Optional
+import tempfile
+from pathlib import Path
+from typing import Dict, MutableMapping, Optional, TextIO
+
+# every RMW accepts ids below 233 (Fast DDS: 7400 + 250 * id + offsets < 65536); 0-99 are
+# left to the users' own graphs
+DOMAINS = range(100, 233)
+_claimed: Optional[int] = None
+_held_lock: Optional[TextIO] = None
 
 
-def private_domain(seed: Optional[int] = None) -> Dict[str, str]:
-    """The environment variables of a domain of its own (from `seed`, else the pid), in the
-    range below 233 that every RMW accepts; for Kilted and for Humble."""
-    seed = os.getpid() if seed is None else seed
-    return {'ROS_DOMAIN_ID': str(100 + seed % 100),
+def lock_dir() -> Path:
+    return Path(tempfile.gettempdir()) / 'dec_ros_domains'
+
+
+def claim_domain(directory: Optional[Path] = None) -> int:
+    """This process's domain: the first of DOMAINS whose lock no live process holds, the
+    same one on every later call."""
+    global _claimed, _held_lock
+    if _claimed is not None:
+        return _claimed
+    directory = directory or lock_dir()
+    directory.mkdir(parents=True, exist_ok=True)
+    for domain in DOMAINS:
+        handle = open(directory / f'{domain}.lock', 'a')
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            handle.close()
+            continue
+        _claimed, _held_lock = domain, handle
+        return domain
+    raise RuntimeError(f'every DDS domain {DOMAINS.start}-{DOMAINS.stop - 1} is claimed by a '
+                       f'live process (locks in {directory})')
+
+
+def private_domain() -> Dict[str, str]:
+    """The environment variables of this process's domain, for Kilted and for Humble."""
+    return {'ROS_DOMAIN_ID': str(claim_domain()),
             'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST',   # Kilted
             'ROS_LOCALHOST_ONLY': '1'}                      # Humble
 
