@@ -47,6 +47,7 @@ class Ros2:
     def __init__(self, args: Sequence[str], log_path: Path, env: Optional[Dict] = None):
         self.args = [str(arg) for arg in args]
         self.log_path = Path(log_path)
+        self.interrupted = False
         with open(self.log_path, 'wb') as log:
             self.popen = subprocess.Popen(['ros2', *self.args], stdout=log,
                                           stderr=subprocess.STDOUT, env=env or os.environ,
@@ -59,10 +60,11 @@ class Ros2:
         return self.popen.poll() is None
 
     def interrupt(self, timeout: float = 30.0) -> int:
-        """Ctrl-C in its terminal (SIGINT to the whole group); its exit code. Fails the test
-        when it is still running after `timeout` (and kills it)."""
-        if self.running():
+        """Ctrl-C in its terminal (SIGINT to the whole group), once; its exit code. Fails the
+        test when it is still running after `timeout` (and kills it)."""
+        if self.running() and not self.interrupted:
             os.killpg(self.popen.pid, signal.SIGINT)
+            self.interrupted = True
         try:
             return self.popen.wait(timeout)
         except subprocess.TimeoutExpired:
@@ -166,6 +168,9 @@ def replay_into(node, bag: Path, nodes: Sequence[str], outputs: Sequence[str],
         for topic in outputs]
     vision = [topic for topic in outputs if topic in (person_topics.DATA,
                                                       face_topics.DATA)]
+    # another participant may have seen the nodes first: this one must, to read their inputs
+    wait_until(lambda: set(nodes) <= set(node.get_node_names()), 30,
+               f'{", ".join(nodes)} discovered by {node.get_name()}')
     with AnyReader([Path(bag)], default_typestore=typestore()) as reader:
         inputs = subscribed_inputs(node, [NODES[name] for name in nodes],
                                    [connection.topic for connection in reader.connections])
@@ -191,6 +196,17 @@ def replay_into(node, bag: Path, nodes: Sequence[str], outputs: Sequence[str],
     missing = [topic for topic in outputs if not counts[topic]]
     assert not missing, f'no message on {", ".join(missing)} within {timeout} s of replay'
     return counts
+
+
+def assert_clean_stops(processes: Dict[str, Ros2], timeout: float = 60.0) -> Dict[str, str]:
+    """Ctrl-C in every terminal at once, then each as `assert_clean_stop`; the logs by key."""
+    for process in processes.values():
+        if process.running() and not process.interrupted:
+            os.killpg(process.popen.pid, signal.SIGINT)
+            process.interrupted = True
+    deadline = time.monotonic() + timeout
+    return {key: assert_clean_stop(process, max(1.0, deadline - time.monotonic()))
+            for key, process in processes.items()}
 
 
 def assert_clean_stop(process: Ros2, timeout: float = 30.0) -> str:

@@ -13,6 +13,7 @@ import pytest
 
 from conftest import RosHarness
 from face_test_bags import rewrite
+from lifecycle_api import LifecycleApi
 from dec_bags import audio_scene, rgbd_scene
 from dec_bags.generate import BagScenario, write_bag
 from dec_bags.player import BagPlayer
@@ -25,8 +26,8 @@ from geometry_msgs.msg import Point
 from hri_bridge import topics as hri_topics
 from launch_all.core.nodes import DEFAULT_NODES, NODES
 from person_detection import topics as person_topics
-from ros2_cli import (Ros2, assert_clean_stop, needs_ros2_tools, replay_into, ros2_output,
-                      wait_until)
+from ros2_cli import (Ros2, assert_clean_stop, assert_clean_stops, needs_ros2_tools,
+                      replay_into, ros2_output, wait_until)
 from speech_event import topics as speech_topics
 
 pytestmark = needs_ros2_tools
@@ -41,6 +42,13 @@ def graph():
     harness = RosHarness('lifecycle_test')
     yield harness.node
     harness.close()
+
+
+@pytest.fixture(scope='module')
+def api(graph):
+    client = LifecycleApi()
+    yield client
+    client.close()
 
 
 @pytest.fixture(scope='module')
@@ -90,17 +98,21 @@ def work_topics(graph, name: str, publishers: bool):
         f'/{name}/transition_event'}
 
 
-def start_unconfigured(tmp_path, package, executable, name, *parameters) -> Ros2:
-    process = Ros2(['run', package, executable, '--ros-args', '-p', 'autostart:=false',
-                    *[item for parameter in parameters for item in ('-p', parameter)]],
-                   tmp_path / f'{name}.log')
-    # a fresh ros2 process (or the daemon it asks) may not have discovered the node yet:
-    # "Node not found", or a listing without it
-    wait_until(lambda: ros2_output(['lifecycle', 'get', f'/{name}'], 60).returncode == 0,
-               STARTUP_TIMEOUT_S, f'ros2 lifecycle get /{name} to answer',
-               while_running=process)
-    wait_until(lambda: f'/{name}' in lifecycle('nodes').split(), 30,
-               f'/{name} listed by ros2 lifecycle nodes', while_running=process)
+def run_unconfigured(tmp_path, case, parameters=None) -> Ros2:
+    """`ros2 run` of a node case with autostart:=false (and the case's parameters, or
+    `parameters`); not waited for."""
+    package, executable, name, case_parameters, _answering = NODE_CASES[case]
+    parameters = case_parameters if parameters is None else parameters
+    return Ros2(['run', package, executable, '--ros-args', '-p', 'autostart:=false',
+                 *[item for parameter in parameters
+                   for item in ('-p', parameter.format(tmp=tmp_path))]],
+                tmp_path / f'{name}.log')
+
+
+def start_unconfigured(tmp_path, api, case, parameters=None) -> Ros2:
+    """`run_unconfigured`, waited for until it is listed."""
+    process = run_unconfigured(tmp_path, case, parameters)
+    api.wait_listed([NODE_CASES[case][2]], STARTUP_TIMEOUT_S, running=[process])
     return process
 
 
@@ -210,29 +222,35 @@ NODE_CASES = {
 
 @pytest.mark.parametrize('case', NODE_CASES, ids=list(NODE_CASES))
 def test_each_node_is_configured_activated_deactivated_and_activated_again(
-        graph, video_bag, speech_bag, tmp_path, case):
-    package, executable, name, parameters, answering = NODE_CASES[case]
+        graph, api, video_bag, speech_bag, tmp_path, case):
+    name, answering = NODE_CASES[case][2], NODE_CASES[case][4]
     answer = answering({'video': video_bag, 'speech': speech_bag})
-    process = start_unconfigured(tmp_path, package, executable, name,
-                                 *(p.format(tmp=tmp_path) for p in parameters))
+    process = start_unconfigured(tmp_path, api, case)
     try:
+        # as a user's fresh `ros2 lifecycle` sees the graph: it (or the daemon it asks) may
+        # not have discovered the node yet ("Node not found", or a listing without it)
+        wait_until(lambda: f'/{name}' in lifecycle('nodes').split(), 30,
+                   f'/{name} listed by ros2 lifecycle nodes', while_running=process)
+        wait_until(lambda: ros2_output(['lifecycle', 'get', f'/{name}'], 60).returncode == 0,
+                   30, f'ros2 lifecycle get /{name} to answer', while_running=process)
         assert state_of(name) == 'unconfigured'
         transition(name, 'configure')
         assert state_of(name) == 'inactive'
         # configured, not active: nothing of its work in the graph
         assert work_topics(graph, name, publishers=True) == set()
         assert work_topics(graph, name, publishers=False) == set()
-        transition(name, 'activate')
+        # the same services from this process: the rest of the way without a CLI process
+        api.transition([name], 'activate')
         wait_until(lambda: work_topics(graph, name, publishers=False), 10,
                    f'{name} subscribing its inputs')
         answer(graph, name)
-        transition(name, 'deactivate')
+        api.transition([name], 'deactivate')
         wait_until(lambda: not work_topics(graph, name, publishers=True) and
                    not work_topics(graph, name, publishers=False), 10,
                    f'{name} without its topics once inactive')
-        transition(name, 'activate')
+        api.transition([name], 'activate')
         answer(graph, name)
-        assert state_of(name) == 'active'
+        assert api.states([name]) == {name: 'active'}
         log = assert_clean_stop(process)
     finally:
         if process.running():
@@ -249,44 +267,45 @@ STATES = {'unconfigured': ((), 'unconfigured'),
 
 # Ctrl-C while active ends every node's test above; here each node in the other states (and
 # person_detection, which has the most to release, after a cleanup too)
-CTRL_C_CASES = [(case, state) for case in NODE_CASES
-                for state in ('unconfigured', 'inactive', 'finalized')] + \
-    [('person_detection', 'active'), ('person_detection', 'cleaned-up')]
+CTRL_C_CASES = {'unconfigured': list(NODE_CASES), 'inactive': list(NODE_CASES),
+                'finalized': list(NODE_CASES), 'active': ['person_detection'],
+                'cleaned-up': ['person_detection']}
 
 
-@pytest.mark.parametrize('case, state', CTRL_C_CASES,
-                         ids=[f'{case}-{state}' for case, state in CTRL_C_CASES])
-def test_ctrl_c_stops_each_node_cleanly_in_every_state(graph, tmp_path, case, state):
-    package, executable, name, parameters, _answering = NODE_CASES[case]
+@pytest.mark.parametrize('state', CTRL_C_CASES)
+def test_ctrl_c_stops_each_node_cleanly_in_every_state(graph, api, tmp_path, state):
+    """Each node in its own `ros2 run`, all started at once, brought to `state` and stopped
+    with Ctrl-C in its terminal."""
     steps, final = STATES[state]
-    process = start_unconfigured(tmp_path, package, executable, name,
-                                 *(p.format(tmp=tmp_path) for p in parameters))
+    processes = {NODE_CASES[case][2]: run_unconfigured(tmp_path, case)
+                 for case in CTRL_C_CASES[state]}
     try:
+        api.wait_listed(processes, STARTUP_TIMEOUT_S, running=processes.values())
         for step in steps:
-            transition(name, step)
-        assert state_of(name) == final
-        log = assert_clean_stop(process)
+            api.transition(processes, step)
+        assert api.states(processes) == dict.fromkeys(processes, final)
+        logs = assert_clean_stops(processes)
     finally:
-        if process.running():
-            process.kill()
-    assert log.count('shutting down') == 1, log
+        for process in processes.values():
+            if process.running():
+                process.kill()
+    for name, log in logs.items():
+        assert log.count('shutting down') == 1, f'{name}:\n{log}'
 
 
-def test_the_stack_in_one_process_waits_unconfigured_and_comes_up(graph, video_bag, tmp_path):
+def test_the_stack_in_one_process_waits_unconfigured_and_comes_up(graph, api, video_bag,
+                                                                  tmp_path):
     """launch_all --autostart false: its nodes go through the same transitions."""
-    process = Ros2(['run', 'launch_all', 'launch_all', '--nodes',
-                    'person_detection,speech_localization', '--autostart', 'false'],
-                   tmp_path / 'launch_all.log')
+    names = ['person_detection', 'speech_localization']
+    process = Ros2(['run', 'launch_all', 'launch_all', '--nodes', ','.join(names),
+                    '--autostart', 'false'], tmp_path / 'launch_all.log')
     try:
-        for name in ('person_detection', 'speech_localization'):
-            wait_until(lambda name=name: ros2_output(['lifecycle', 'get', f'/{name}'],
-                                                     60).returncode == 0,
-                       STARTUP_TIMEOUT_S, f'{name} in the stack', while_running=process)
-            assert state_of(name) == 'unconfigured'
-            transition(name, 'configure')
-            transition(name, 'activate')
+        api.wait_listed(names, STARTUP_TIMEOUT_S, running=[process])
+        assert api.states(names) == dict.fromkeys(names, 'unconfigured')
+        api.transition(names, 'configure')
+        api.transition(names, 'activate')
         replay_into(graph, video_bag, ['person_detection'], [person_topics.DATA])
-        transition('person_detection', 'deactivate')
+        api.transition(['person_detection'], 'deactivate')
         assert state_of('person_detection') == 'inactive'
         log = assert_clean_stop(process)
     finally:
@@ -296,15 +315,15 @@ def test_the_stack_in_one_process_waits_unconfigured_and_comes_up(graph, video_b
 
 
 def test_a_failing_configure_names_the_parameter_and_leaves_the_node_unconfigured(
-        graph, tmp_path):
+        graph, api, tmp_path):
     watch = DiagnosticsWatch(graph)
-    process = start_unconfigured(tmp_path, 'person_detection', 'person_detection',
-                                 'person_detection', 'modelFile:=no_such_model.onnx')
+    process = start_unconfigured(tmp_path, api, 'person_detection',
+                                 ['modelFile:=no_such_model.onnx'])
     try:
         # as Humble's ros2lifecycle says it: on stderr
         failed = ros2_output(['lifecycle', 'set', '/person_detection', 'configure'], 60)
         assert 'Transitioning failed' in failed.stderr, failed.stdout + failed.stderr
-        assert state_of('person_detection') == 'unconfigured'
+        assert api.states(['person_detection']) == {'person_detection': 'unconfigured'}
         wait_until(lambda: 'configure failed' in watch.of('person_detection').get('message', ''),
                    10, "/diagnostics to report the failed configure")
         report = watch.of('person_detection')
@@ -319,15 +338,14 @@ def test_a_failing_configure_names_the_parameter_and_leaves_the_node_unconfigure
         in log, log
 
 
-def test_diagnostics_report_each_state(graph, tmp_path):
+def test_diagnostics_report_each_state(graph, api, tmp_path):
     watch = DiagnosticsWatch(graph)
-    process = start_unconfigured(tmp_path, 'speech_event', 'speech_localization',
-                                 'speech_localization')
+    process = start_unconfigured(tmp_path, api, 'speech_localization')
     try:
         for step, state in ((None, 'unconfigured'), ('configure', 'inactive'),
                             ('activate', 'active'), ('deactivate', 'inactive')):
             if step:
-                transition('speech_localization', step)
+                api.transition(['speech_localization'], step)
             wait_until(lambda state=state: watch.of('speech_localization').get(
                 'lifecycle state') == state, 10, f'/diagnostics to say {state}')
         assert_clean_stop(process)
@@ -336,7 +354,7 @@ def test_diagnostics_report_each_state(graph, tmp_path):
             process.kill()
 
 
-def test_the_stack_launched_unconfigured_comes_up_with_ros2_lifecycle(graph, video_bag,
+def test_the_stack_launched_unconfigured_comes_up_with_ros2_lifecycle(graph, api, video_bag,
                                                                       tmp_path):
     """autostart:=false: every node of the launch waits unconfigured; configured and
     activated with `ros2 lifecycle set`, the stack answers; face_detection beside an
@@ -344,17 +362,15 @@ def test_the_stack_launched_unconfigured_comes_up_with_ros2_lifecycle(graph, vid
     process = Ros2(['launch', 'launch_all', 'launch_all.launch.py', 'launch_camera:=false',
                     'camera:=realsense', 'autostart:=false'], tmp_path / 'launch.log')
     try:
+        api.wait_listed(DEFAULT_NODES, STARTUP_TIMEOUT_S, running=[process])
         wait_until(lambda: {f'/{n}' for n in DEFAULT_NODES} <= set(lifecycle('nodes').split()),
-                   STARTUP_TIMEOUT_S, 'the stack listed by ros2 lifecycle nodes',
-                   while_running=process)
-        assert {name: state_of(name) for name in DEFAULT_NODES} == \
-            dict.fromkeys(DEFAULT_NODES, 'unconfigured')
-        for name in DEFAULT_NODES:
-            transition(name, 'configure')
-            transition(name, 'activate')
+                   30, 'the stack listed by ros2 lifecycle nodes', while_running=process)
+        assert api.states(DEFAULT_NODES) == dict.fromkeys(DEFAULT_NODES, 'unconfigured')
+        api.transition(DEFAULT_NODES, 'configure')
+        api.transition(DEFAULT_NODES, 'activate')
         replay_into(graph, video_bag, ['person_detection', 'face_detection'],
                     [person_topics.DATA, face_topics.DATA])
-        transition('person_detection', 'deactivate')
+        api.transition(['person_detection'], 'deactivate')
         wait_until(lambda: not graph.count_publishers(person_topics.DATA), 10,
                    'person_detection to stop publishing')
         said_before = len(process.log())
@@ -364,7 +380,7 @@ def test_the_stack_launched_unconfigured_comes_up_with_ros2_lifecycle(graph, vid
             'no person detections on /personDetection/data'), 10,
             'face_detection to say that person detections stopped')
         assert said == 1, process.log()[said_before:]
-        transition('person_detection', 'activate')
+        api.transition(['person_detection'], 'activate')
         replay_into(graph, later(video_bag, tmp_path / 'latest', 20),
                     ['person_detection', 'face_detection'], [person_topics.DATA, face_topics.DATA])
         log = assert_clean_stop(process)
@@ -374,7 +390,7 @@ def test_the_stack_launched_unconfigured_comes_up_with_ros2_lifecycle(graph, vid
     assert 'person detections on /personDetection/data again' in log, log
 
 
-def test_speech_goals_follow_the_state_and_set_enabled_keeps_its_meaning(graph, tmp_path):
+def test_speech_goals_follow_the_state_and_set_enabled_keeps_its_meaning(graph, api, tmp_path):
     """Action mode: a goal sent to an inactive node is rejected; one being served when the
     node is deactivated is aborted; set_enabled answers in both states."""
     from rclpy.action import ActionClient
@@ -383,22 +399,21 @@ def test_speech_goals_follow_the_state_and_set_enabled_keeps_its_meaning(graph, 
     from dec_interfaces.action import SpeechRecognition
     from speech_feed import Goal, wait_future
 
-    process = start_unconfigured(tmp_path, 'speech_event', 'speech_recognition',
-                                 'speech_recognition')
+    process = start_unconfigured(tmp_path, api, 'speech_recognition', parameters=[])  # action
     client = ActionClient(graph, SpeechRecognition, speech_topics.RECOGNITION_ACTION)
     enable = graph.create_client(SetBool, speech_topics.SET_ENABLED)
     try:
-        transition('speech_recognition', 'configure')
+        api.transition(['speech_recognition'], 'configure')
         assert client.wait_for_server(timeout_sec=30)
         assert not Goal(client, wait=5.0).handle.accepted
         assert enable.wait_for_service(timeout_sec=30)
         assert wait_future(enable.call_async(SetBool.Request(data=False))).success
         assert wait_future(enable.call_async(SetBool.Request(data=True))).success
-        transition('speech_recognition', 'activate')
+        api.transition(['speech_recognition'], 'activate')
         served = Goal(client, wait=60.0)
         assert served.handle.accepted
         wait_until(lambda: served.feedback == ['waiting'], 10, 'the goal to be waiting')
-        transition('speech_recognition', 'deactivate')
+        api.transition(['speech_recognition'], 'deactivate')
         assert served.result(timeout=10).status == GoalStatus.STATUS_ABORTED
         log = assert_clean_stop(process)
     finally:
