@@ -49,12 +49,22 @@ needs_ros2_cli = pytest.mark.skipif(
     reason=f'{ROS2_HUMBLE_TOOLS} (Humble\'s ros2 CLI and launch) is absent beside the checkout')
 
 
+# The longest modules (`scripts/test --durations=0`, summed per module), started first: the
+# two xdist workers take whole files in collection order, so a long file left to the end
+# would run alone on one worker while the other sits idle.
+LONGEST_FIRST = ('test_lifecycle.py', 'test_speech_localization.py',
+                 'test_speech_real_replay.py', 'test_speech_recognition_node.py',
+                 'test_live_parameters.py', 'test_ros2_launch.py', 'test_node_startup.py')
+
+
 def pytest_collection_modifyitems(items):
     # the tiers: tests/unit is ROS-free (scripts/test --unit), tests/ros starts ROS processes
     # and DDS participants; `-m ros` / `-m "not ros"` select by the same line
     for item in items:
         if Path(str(item.fspath)).parent.name == 'ros':
             item.add_marker(pytest.mark.ros)
+    rank = {name: position for position, name in enumerate(LONGEST_FIRST)}
+    items.sort(key=lambda item: rank.get(Path(str(item.fspath)).name, len(rank)))
 
 
 def _stop_ros2_daemon():

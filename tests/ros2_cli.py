@@ -98,6 +98,17 @@ def ros2_output(args: Sequence[str], timeout: float = 30.0,
                           timeout=timeout, env=env or os.environ)
 
 
+def ros2_on_node(args: Sequence[str], timeout: float = 60.0) -> subprocess.CompletedProcess:
+    """A `ros2` command on one node (param, lifecycle), run again while it answers "Node not
+    found": without the daemon each call is a new participant, whose discovery of the node
+    takes 0.1 to 3 s here; the command did nothing then, so running it again is safe."""
+    deadline = time.monotonic() + timeout
+    while True:
+        result = ros2_output(args, timeout)
+        if 'Node not found' not in result.stdout + result.stderr or time.monotonic() > deadline:
+            return result
+
+
 def wait_until(predicate, timeout: float, what: str, interval: float = 0.1,
                while_running: Optional[Ros2] = None):
     """Poll `predicate` until truthy; fail after `timeout`, or at once when `while_running`

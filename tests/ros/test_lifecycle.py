@@ -27,7 +27,7 @@ from hri_bridge import topics as hri_topics
 from launch_all.core.nodes import DEFAULT_NODES, NODES
 from person_detection import topics as person_topics
 from ros2_cli import (Ros2, assert_clean_stop, assert_clean_stops, needs_ros2_tools,
-                      replay_into, ros2_output, wait_until)
+                      replay_into, ros2_on_node, ros2_output, wait_until)
 from speech_event import topics as speech_topics
 
 pytestmark = needs_ros2_tools
@@ -321,7 +321,7 @@ def test_a_failing_configure_names_the_parameter_and_leaves_the_node_unconfigure
                                  ['modelFile:=no_such_model.onnx'])
     try:
         # as Humble's ros2lifecycle says it: on stderr
-        failed = ros2_output(['lifecycle', 'set', '/person_detection', 'configure'], 60)
+        failed = ros2_on_node(['lifecycle', 'set', '/person_detection', 'configure'])
         assert 'Transitioning failed' in failed.stderr, failed.stdout + failed.stderr
         assert api.states(['person_detection']) == {'person_detection': 'unconfigured'}
         wait_until(lambda: 'configure failed' in watch.of('person_detection').get('message', ''),

@@ -6,7 +6,6 @@ as a process driven by Humble's own `ros2 param` (../shared/tools/ros2-humble).
 
 import os
 import signal
-import subprocess
 import time
 
 import pytest
@@ -16,6 +15,7 @@ from sensor_msgs.msg import Image
 from std_msgs.msg import Float32
 
 from conftest import log_text, needs_ros2_cli, wait_for
+from ros2_cli import ros2_on_node
 from dec_bags.camera_feed import CameraFeed
 from dec_common.core.parameter_spec import ParameterSpec
 from dec_common.parameters import declare_parameters, watch_live_parameters
@@ -76,16 +76,9 @@ def test_a_read_only_parameter_is_refused(watched):
     assert not node.describe_parameter('threshold').read_only
 
 
-def _ros2_param(*args, timeout=60.0):
-    """`ros2 param ...` without the daemon, again while discovery has not yet found the node
-    (each call is a new DDS participant: discovery takes 0.1 to 3 s here)."""
-    deadline = time.monotonic() + timeout
-    while True:
-        result = subprocess.run(['ros2', 'param', *args, '--no-daemon', '--spin-time', '1'],
-                                capture_output=True, text=True, timeout=timeout)
-        output = result.stdout + result.stderr
-        if 'Node not found' not in output or time.monotonic() > deadline:
-            return output
+def _ros2_param(*args):
+    result = ros2_on_node(['param', *args, '--no-daemon', '--spin-time', '1'])
+    return result.stdout + result.stderr
 
 
 @needs_ros2_cli
