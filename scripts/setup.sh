@@ -32,7 +32,7 @@ done
 exec 9>"$ROOT/.setup.lock"
 flock 9
 
-log() { printf '[setup] %s\n' "$*"; }
+log() { printf '[setup %3d s] %s\n' $(( ($(date +%s%N) - started_ns) / 1000000000 )) "$*"; }
 die() { printf '[setup] ERROR: %s\n' "$*" >&2; exit 1; }
 started_ns=$(date +%s%N)
 

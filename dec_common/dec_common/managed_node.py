@@ -39,6 +39,9 @@ class ManagedNode(LifecycleNode):
 
     # how often /diagnostics reports the node (its state, and its health while active)
     DIAGNOSTICS_PERIOD_S = 1.0
+    # None until __init__ has set it: a Ctrl-C inside rclpy's constructor leaves the node half
+    # built, and rclpy's shutdown still destroys it
+    lifecycle_state: Optional[str] = None
 
     def __init__(self, node_name: str, **kwargs):
         super().__init__(node_name, **kwargs)
@@ -104,7 +107,7 @@ class ManagedNode(LifecycleNode):
 
     def shut_down(self) -> None:
         """To finalized from wherever it is, releasing everything (a clean exit)."""
-        if self.lifecycle_state == FINALIZED:
+        if self.lifecycle_state in (None, FINALIZED):
             return
         try:
             self.trigger_shutdown()
