@@ -9,8 +9,9 @@ test runs on one machine, or two pytest-xdist workers, never share a domain. env
 import fcntl
 import os
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Dict, MutableMapping, Optional, TextIO
+from typing import Dict, Iterator, MutableMapping, Optional, TextIO, Tuple
 
 # every RMW accepts ids below 233 (Fast DDS: 7400 + 250 * id + offsets < 65536); 0-99 are
 # left to the users' own graphs
@@ -27,8 +28,23 @@ def claim_domain(directory: Optional[Path] = None) -> int:
     """This process's domain: the first of DOMAINS whose lock no live process holds, the
     same one on every later call."""
     global _claimed, _held_lock
-    if _claimed is not None:
-        return _claimed
+    if _claimed is None:
+        _claimed, _held_lock = _lock_free_domain(directory)
+    return _claimed
+
+
+@contextmanager
+def spare_domain(directory: Optional[Path] = None) -> Iterator[Dict[str, str]]:
+    """Another free domain, held until the block ends: the environment for processes that a
+    test runs side by side, each graph apart from the others and from the test's own."""
+    domain, lock = _lock_free_domain(directory)
+    try:
+        yield _environment(domain)
+    finally:
+        lock.close()
+
+
+def _lock_free_domain(directory: Optional[Path]) -> Tuple[int, TextIO]:
     directory = directory or lock_dir()
     directory.mkdir(parents=True, exist_ok=True)
     for domain in DOMAINS:
@@ -38,17 +54,20 @@ def claim_domain(directory: Optional[Path] = None) -> int:
         except BlockingIOError:
             handle.close()
             continue
-        _claimed, _held_lock = domain, handle
-        return domain
+        return domain, handle
     raise RuntimeError(f'every DDS domain {DOMAINS.start}-{DOMAINS.stop - 1} is claimed by a '
                        f'live process (locks in {directory})')
 
 
-def private_domain() -> Dict[str, str]:
-    """The environment variables of this process's domain, for Kilted and for Humble."""
-    return {'ROS_DOMAIN_ID': str(claim_domain()),
+def _environment(domain: int) -> Dict[str, str]:
+    return {'ROS_DOMAIN_ID': str(domain),
             'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST',   # Kilted
             'ROS_LOCALHOST_ONLY': '1'}                      # Humble
+
+
+def private_domain() -> Dict[str, str]:
+    """The environment variables of this process's domain, for Kilted and for Humble."""
+    return _environment(claim_domain())
 
 
 def isolate_dds(environ: MutableMapping[str, str] = os.environ) -> None:

@@ -5,8 +5,11 @@ straight to it."""
 
 import json
 import math
+import os
 import signal
 import subprocess
+from concurrent.futures import ThreadPoolExecutor
+from contextlib import ExitStack
 
 import numpy as np
 import pytest
@@ -15,6 +18,7 @@ from rosbags.highlevel import AnyReader
 from audio_signals import CHANNEL_MAP, CHUNK, FS, PEPPER, interleave, plane_wave, send_until
 from conftest import WORKSPACE, log_text, needs_fan_recording, wait_for
 from dec_bags import audio_scene
+from dec_bags.dds_isolation import spare_domain
 from dec_bags.generate import SCENARIOS, write_bag
 from dec_bags.processes import default_params_file, executable_path
 from dec_bags.typestore import typestore
@@ -37,9 +41,10 @@ def bags(tmp_path_factory):
                          'speech_azimuths_reverb_mixed', 'noise_only', 'noise_only_in_head')}
 
 
-def replay(bag, out, rate=2.0, **overrides):
-    """Replay `bag` through the node (packaged configuration plus `overrides`) at `rate`;
-    return the recorded messages by topic and the ground truth."""
+def replay(bag, out, rate=2.0, env=None, **overrides):
+    """Replay `bag` through the node (packaged configuration plus `overrides`) at `rate`, in
+    `env` (default: this process's); return the recorded messages by topic and the ground
+    truth."""
     params = [default_params_file(SPEC)]
     if overrides:
         params.append(out.parent / f'{out.name}.yaml')
@@ -50,7 +55,7 @@ def replay(bag, out, rate=2.0, **overrides):
     for path in params:
         command += ['--params-file', path]
     result = subprocess.run(list(map(str, command)), capture_output=True, text=True,
-                            timeout=120)
+                            timeout=120, env=env)
     assert result.returncode == 0, result.stdout + result.stderr
     messages = {}
     with AnyReader([out], default_typestore=typestore()) as reader:
@@ -64,21 +69,26 @@ def replay(bag, out, rate=2.0, **overrides):
 @pytest.fixture(scope='module')
 def runs(bags, tmp_path_factory):
     out = tmp_path_factory.mktemp('runs')
-    return {
-        'anechoic': replay(bags['speech_azimuths'], out / 'anechoic'),
+    cases = {
+        'anechoic': (bags['speech_azimuths'], {}),
         # the smoothing test compares these two window by window: at recorded speed, so
         # that no audio message is lost to a busy machine in either run
-        'reverberant': replay(bags['speech_azimuths_reverb'], out / 'reverberant', rate=1.0,
-                              enable_smoothing=False),
-        'reverberant_smoothed': replay(bags['speech_azimuths_reverb'], out / 'smoothed',
-                                       rate=1.0),
+        'reverberant': (bags['speech_azimuths_reverb'],
+                        {'rate': 1.0, 'enable_smoothing': False}),
+        'reverberant_smoothed': (bags['speech_azimuths_reverb'], {'rate': 1.0}),
         # the same audio stamped as naoqi_driver does, with jitter and late bursts
-        'reverberant_naoqi': replay(bags['speech_azimuths_reverb_naoqi'], out / 'naoqi',
-                                    rate=1.0, enable_smoothing=False),
+        'reverberant_naoqi': (bags['speech_azimuths_reverb_naoqi'],
+                              {'rate': 1.0, 'enable_smoothing': False}),
         # the fan inside the head: plain SRP-PHAT steers at it (issue 24)
-        'reverberant_in_head': replay(bags['speech_azimuths_reverb_in_head'], out / 'in_head'),
-        'reverberant_mixed': replay(bags['speech_azimuths_reverb_mixed'], out / 'mixed'),
+        'reverberant_in_head': (bags['speech_azimuths_reverb_in_head'], {}),
+        'reverberant_mixed': (bags['speech_azimuths_reverb_mixed'], {}),
     }
+    # side by side (the node needs a tenth of a core), each replay in a domain of its own
+    with ExitStack() as domains, ThreadPoolExecutor(len(cases)) as pool:
+        replays = {name: pool.submit(replay, bag, out / name, env=dict(
+                       os.environ, **domains.enter_context(spare_domain())), **options)
+                   for name, (bag, options) in cases.items()}
+        return {name: future.result() for name, future in replays.items()}
 
 
 def _ns(stamp):

@@ -6,6 +6,7 @@ import subprocess
 import sys
 
 from conftest import WORKSPACE
+from dec_bags import dds_isolation
 
 CLAIM = ('import sys; from pathlib import Path; from dec_bags import dds_isolation; '
          'print(dds_isolation.claim_domain(Path(sys.argv[1])), flush=True); sys.stdin.read()')
@@ -44,5 +45,20 @@ def test_the_shell_claims_from_the_same_locks(tmp_path):
         assert shell.returncode == 0, shell.stderr
         domain, localhost_only = shell.stdout.split()
         assert int(domain) != held_domain and localhost_only == '1'
+    finally:
+        held.communicate('', timeout=10)
+
+
+def test_spare_domains_are_apart_from_the_claimed_one_and_freed_after_the_block(tmp_path):
+    directory = tmp_path / 'dec_ros_domains'
+    held, held_domain = _claimant(tmp_path)
+    try:
+        with dds_isolation.spare_domain(directory) as first, \
+                dds_isolation.spare_domain(directory) as second:
+            spares = {int(first['ROS_DOMAIN_ID']), int(second['ROS_DOMAIN_ID'])}
+            assert len(spares) == 2 and held_domain not in spares
+            assert first['ROS_LOCALHOST_ONLY'] == '1'
+        with dds_isolation.spare_domain(directory) as again:
+            assert int(again['ROS_DOMAIN_ID']) == min(spares)
     finally:
         held.communicate('', timeout=10)
