@@ -83,7 +83,8 @@ def runs(bags, tmp_path_factory):
         'reverberant_in_head': (bags['speech_azimuths_reverb_in_head'], {}),
         'reverberant_mixed': (bags['speech_azimuths_reverb_mixed'], {}),
     }
-    # side by side (the node needs a tenth of a core), each replay in a domain of its own
+    # side by side, each in a DDS domain of its own: the replays wait on recorded time more
+    # than on the CPU (this module alone: 42 s of CPU in 69 s)
     with ExitStack() as domains, ThreadPoolExecutor(len(cases)) as pool:
         replays = {name: pool.submit(replay, bag, out / name, env=dict(
                        os.environ, **domains.enter_context(spare_domain())), **options)
