@@ -50,11 +50,11 @@ needs_ros2_cli = pytest.mark.skipif(
 
 
 # The longest modules (`scripts/test --durations=0`, summed per module), started first: the
-# two xdist workers take whole files in collection order, so a long file left to the end
-# would run alone on one worker while the other sits idle.
-LONGEST_FIRST = ('test_lifecycle.py', 'test_speech_localization.py',
-                 'test_speech_real_replay.py', 'test_speech_recognition_node.py',
-                 'test_live_parameters.py', 'test_ros2_launch.py', 'test_node_startup.py')
+# xdist workers take whole files in collection order, so a long file left to the end
+# would run alone on one worker while the others sit idle.
+LONGEST_FIRST = ('test_lifecycle.py', 'test_speech_real_replay.py',
+                 'test_speech_recognition_node.py', 'test_live_parameters.py',
+                 'test_ros2_launch.py', 'test_node_startup.py', 'test_speech_localization.py')
 
 
 def pytest_collection_modifyitems(items):
