@@ -26,7 +26,9 @@ from dec_common.core.depth_sampling import Intrinsics
 from dec_common.core.latest_worker import LatestWorker
 from dec_common.core.problem_log import ProblemLog
 from dec_common.core.rgbd_pairing import DepthWatch, RgbdPairer
+from dec_common.core.silent_inputs import WatchedInput
 from dec_common.core.stamps import stamp_ns
+from dec_common.input_watch import InputWatch, type_name
 
 # The synchroniser slop of spec D4.2.1: Pepper's two cameras are not synchronised.
 SLOP_S = {'realsense': 0.1, 'pepper': 5.0}
@@ -119,11 +121,9 @@ class RgbdInput:
         self._node = node
         self._topics = topics
         self._on_frame = on_frame
-        self._image_timeout_s = image_timeout_s
         self._problems = ProblemLog(node.get_logger(), WARNING_PERIOD_S)
         self._pairer = RgbdPairer(topics.slop_s)
         self._intrinsics: Optional[Intrinsics] = None
-        self._last_image = time.monotonic()
         self._depth_watch = DepthWatch(time.monotonic())
         self._last_stamps = {'color': None, 'depth': None}
         self.counts = {'color': 0, 'depth': 0, 'pairs': 0, 'color_only': 0, 'repeated': 0,
@@ -132,13 +132,25 @@ class RgbdInput:
         self._worker = LatestWorker(self._process, self._report_failure,
                                     name=f'{node.get_name()}-frames', capacity=waiting_frames)
         group = MutuallyExclusiveCallbackGroup()   # the pairer is used from one thread
-        self._timer = node.create_timer(1.0, self._check_timeout, callback_group=group)
+        self._timer = node.create_timer(1.0, self._check_pairing, callback_group=group)
+        inputs = ((CameraInfo, topics.color_info, self._on_info, 'camera info'),
+                  (topics.depth_type, topics.depth, self._on_depth, 'depth image'),
+                  (topics.color_type, topics.color, self._on_color, 'colour image'))
+        # silent inputs named on the console with what the graph carries instead
+        self._silence = InputWatch(node, [
+            WatchedInput(what, node.resolve_topic_name(topic), type_name(message_type))
+            for message_type, topic, _, what in inputs], image_timeout_s, group)
         self._subscriptions = [node.create_subscription(
-            message_type, topic, callback, qos_profile_sensor_data, callback_group=group)
-            for message_type, topic, callback in (
-                (CameraInfo, topics.color_info, self._on_info),
-                (topics.depth_type, topics.depth, self._on_depth),
-                (topics.color_type, topics.color, self._on_color))]
+            message_type, topic, self._heard(topic, callback), qos_profile_sensor_data,
+            callback_group=group) for message_type, topic, callback, _ in inputs]
+
+    def _heard(self, topic: str, callback):
+        resolved = self._node.resolve_topic_name(topic)
+
+        def heard(message):
+            self._silence.arrived(resolved)
+            callback(message)
+        return heard
 
     @property
     def dropped(self) -> int:
@@ -149,7 +161,7 @@ class RgbdInput:
         self._intrinsics = Intrinsics.from_k(msg.k)
 
     def _on_color(self, msg) -> None:
-        now = self._last_image = time.monotonic()
+        now = time.monotonic()
         self.counts['color'] += 1
         stamp = stamp_ns(msg.header.stamp)
         if stamp == self._last_stamps['color']:
@@ -202,15 +214,6 @@ class RgbdInput:
         self.counts['failed'] += 1
         self._problems.failure(error, 'processing a frame')
 
-    def _check_timeout(self) -> None:
-        silent_s = time.monotonic() - self._last_image
-        if silent_s > self._image_timeout_s:
-            self._node.get_logger().warning(
-                f'no colour image on {self._topics.color} for {silent_s:.0f} s '
-                f'(imageTimeout {self._image_timeout_s:g} s); still waiting',
-                throttle_duration_sec=max(self._image_timeout_s, WARNING_PERIOD_S))
-        self._check_pairing()
-
     def _check_pairing(self) -> None:
         """Both streams arrived since the last check but nothing paired: their stamps are
         further apart than the slop (another clock, or a driver that stamps late)."""
@@ -229,4 +232,5 @@ class RgbdInput:
         for subscription in self._subscriptions:
             self._node.destroy_subscription(subscription)
         self._node.destroy_timer(self._timer)
+        self._silence.close()
         self._worker.stop()

@@ -28,7 +28,9 @@ from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackRet
 from dec_common.core.lifecycle_parameters import AUTOSTART_PARAMETER
 from dec_common.core.parameter_spec import ParameterSpec
 from dec_common.core.startup_error import StartupError
+from dec_common.core.silent_inputs import WatchedInput
 from dec_common.diagnostics import ERROR, OK, DiagnosticsPublisher, Report
+from dec_common.input_watch import InputWatch, type_name
 from dec_common.parameters import LiveApply, declare_parameters, watch_live_parameters
 
 UNCONFIGURED, INACTIVE, ACTIVE, FINALIZED = 'unconfigured', 'inactive', 'active', 'finalized'
@@ -39,6 +41,8 @@ class ManagedNode(LifecycleNode):
 
     # how often /diagnostics reports the node (its state, and its health while active)
     DIAGNOSTICS_PERIOD_S = 1.0
+    # how long a watched input may stay silent before the console says so
+    SILENT_INPUT_S = 5.0
     # None until __init__ has set it: a Ctrl-C inside rclpy's constructor leaves the node half
     # built, and rclpy's shutdown still destroys it
     lifecycle_state: Optional[str] = None
@@ -91,6 +95,21 @@ class ManagedNode(LifecycleNode):
         subscription = self.create_subscription(*args, **kwargs)
         self.release_on_deactivate(self.destroy_subscription, subscription)
         return subscription
+
+    def create_watched_subscription(self, message_type, topic: str, callback, qos, what: str,
+                                    parameter: str = '', **kwargs):
+        """An active subscription whose silence is named on the console after
+        SILENT_INPUT_S, with what the graph carries instead (core/silent_inputs); `what`
+        ('audio') and the `parameter` that sets the topic make the message."""
+        resolved = self.resolve_topic_name(topic)       # remapped, as the subscription's
+        watch = InputWatch(self, [WatchedInput(what, resolved, type_name(message_type),
+                                               parameter)], self.SILENT_INPUT_S)
+        self.release_on_deactivate(watch.close)
+
+        def heard(message):
+            watch.arrived(resolved)
+            callback(message)
+        return self.create_active_subscription(message_type, topic, heard, qos, **kwargs)
 
     def create_active_timer(self, *args, **kwargs):
         timer = self.create_timer(*args, **kwargs)

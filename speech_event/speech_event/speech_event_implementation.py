@@ -41,7 +41,7 @@ from naoqi_bridge_msgs.msg import AudioBuffer
 from speech_event import topics
 from speech_event.audio_qos import audio_subscription_qos
 from speech_event.core import speech_recognition_setup as setup
-from speech_event.core.audio_input import AudioFormatError, decode_buffer
+from speech_event.core.audio_input import AudioFormatError, decode_buffer, microphone_ids
 from speech_event.core.beamformer import ArrayRecorder
 from speech_event.core.listen_goal import SPEECH, TRANSCRIBING, WAITING, ListenGoal
 from speech_event.core.noise_covariance import NoiseLearner
@@ -179,9 +179,9 @@ class SpeechRecognitionNode(ManagedNode):
             self._publishing = True
         self.release_on_deactivate(self._stop_serving)
         # Last: the node counts as ready once it subscribes, models loaded and warmed up.
-        self.create_active_subscription(AudioBuffer, config.microphone_topic, self._on_audio,
-                                        AUDIO_QOS,
-                                        callback_group=MutuallyExclusiveCallbackGroup())
+        self.create_watched_subscription(AudioBuffer, config.microphone_topic, self._on_audio,
+                                         AUDIO_QOS, 'audio', 'microphone_topic',
+                                         callback_group=MutuallyExclusiveCallbackGroup())
         self.get_logger().info(f'ready: {self._summary}')
 
     def _stop_serving(self) -> None:
@@ -223,7 +223,8 @@ class SpeechRecognitionNode(ManagedNode):
     def _on_audio(self, msg: AudioBuffer) -> None:
         arrival_stamp_ns = stamp_ns(msg.header.stamp)
         channels = self._channels
-        if self._recorder is not None and not set(channels) <= set(msg.channel_map):
+        if self._recorder is not None and \
+                not set(channels) <= set(microphone_ids(msg.channel_map)):
             channels = [self.config.channel]
             self._problems.warn(
                 f'audio buffer lacks some of the array\'s channels {self._channels} '

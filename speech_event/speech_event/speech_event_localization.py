@@ -122,9 +122,10 @@ class SpeechLocalizationNode(ManagedNode):
                                     name='speech-localization', combine=_keep_break)
         self.release_on_deactivate(self._worker.stop)
         # Last, so that the node is ready once it subscribes (replay waits for this).
-        self.create_active_subscription(
+        self.create_watched_subscription(
             AudioBuffer, config.microphone_topic, self._on_audio,
-            audio_subscription_qos(AUDIO_QUEUE_WINDOWS * config.num_chunks_for_localization))
+            audio_subscription_qos(AUDIO_QUEUE_WINDOWS * config.num_chunks_for_localization),
+            'audio', 'microphone_topic')
         self.get_logger().info(
             f'speech_localization listening on {config.microphone_topic}: microphones '
             f'{", ".join(self._array.names)} in frame {self._array.frame_id}; SRP-PHAT over '

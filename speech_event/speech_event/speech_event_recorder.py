@@ -52,9 +52,9 @@ class AudioRecorderNode(ManagedNode):
         # at the recording's rate, once known; a pause is joined without a warning
         self._stream_clock: Optional[StreamClock] = None
         # Last, so that the node is ready once it subscribes (replay waits for this).
-        self.create_active_subscription(AudioBuffer, self.config.microphone_topic,
-                                        self._on_audio,
-                                        audio_subscription_qos(AUDIO_QUEUE_DEPTH))
+        self.create_watched_subscription(AudioBuffer, self.config.microphone_topic,
+                                         self._on_audio, audio_subscription_qos(AUDIO_QUEUE_DEPTH),
+                                         'audio', 'microphone_topic')
         self.release_on_deactivate(self.get_logger().info, 'recording paused (inactive)')
         self.get_logger().info(
             f'audio_recorder recording {self.config.microphone_topic} to '

@@ -311,6 +311,7 @@ class _Stream:
     def __init__(self):
         self.signals = plane_wave(60.0, self.LOOP_CHUNKS * CHUNK)
         self.index = 0
+        self.labels = CHANNEL_MAP
 
     def next(self, skip=0):
         self.index += skip
@@ -318,7 +319,9 @@ class _Stream:
         self.index += 1
         stamp = START_NS + round((k + 1) * CHUNK * 1e9 / FS)
         start = k % self.LOOP_CHUNKS * CHUNK
-        return stamp, _buffer(stamp, interleave(self.signals[:, start:start + CHUNK]))
+        # interleaved as ALAudioDevice delivers it, labelled as naoqi_driver2 labels it
+        return stamp, _buffer(stamp, interleave(self.signals[:, start:start + CHUNK]),
+                              channel_map=self.labels)
 
 
 def test_bad_audio_is_reported_and_survived(ros, process_runner):
@@ -353,6 +356,12 @@ def test_bad_audio_is_reported_and_survived(ros, process_runner):
     assert answered, f'no estimate from good audio:\n{log_text(process)}'
     first = directions[0].vector
     assert _error(math.degrees(math.atan2(first.y, first.x)), 60.0) < 3.0
+    # the driver's other labelling of the same buffer (micro version 0): the same direction
+    stream.labels, heard = [0, 2, 1, 4], len(directions)
+    assert send_until(send_window, lambda: len(directions) > heard), log_text(process)
+    relabelled = directions[-1].vector
+    assert _error(math.degrees(math.atan2(relabelled.y, relabelled.x)), 60.0) < 3.0
+    stream.labels = CHANNEL_MAP
     good = stream.signals[:, :CHUNK]
     bad = [_buffer(START_NS, interleave(good), frequency=16000),                 # wrong rate
            _buffer(START_NS, interleave(good)[:3 * CHUNK], channel_map=[3, 5, 0]),  # 3 mics

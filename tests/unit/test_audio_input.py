@@ -6,7 +6,7 @@ import pytest
 
 from audio_signals import CHANNEL_MAP, CHUNK, FS, PEPPER, interleave, plane_wave
 from speech_event.core.audio_input import (AudioChunk, AudioFormatError, WindowScheduler,
-                                      decode_buffer, deinterleave, rms)
+                                      decode_buffer, deinterleave, microphone_ids, rms)
 
 START_NS = 1_700_000_000 * 10**9
 CHUNK_NS = CHUNK * 10**9 // FS
@@ -25,6 +25,23 @@ def test_channels_come_out_in_the_order_asked_for_whatever_the_interleaving():
     chunk = AudioChunk(samples, FS, START_NS)
     assert chunk.duration_s == pytest.approx(CHUNK / FS)
     assert chunk.end_ns == START_NS + round(CHUNK / FS * 1e9)
+
+
+def test_naoqi_drivers_second_labelling_names_the_same_microphones():
+    """naoqi_driver2 labels the same ALAudioDevice buffer [0, 2, 1, 4] on a robot whose
+    micro version is 0 (src/event/audio.cpp): read as [3, 5, 0, 2], not as other ids."""
+    signals = plane_wave(40.0, CHUNK)
+    payload = interleave(signals, CHANNEL_MAP)
+    assert microphone_ids([0, 2, 1, 4]) == [3, 5, 0, 2] == microphone_ids(CHANNEL_MAP)
+    assert np.array_equal(_decode(payload, [0, 2, 1, 4]), _decode(payload, CHANNEL_MAP))
+
+
+def test_a_labelling_of_neither_kind_is_refused_naming_it_and_both_of_the_drivers():
+    with pytest.raises(AudioFormatError) as error:
+        _decode(np.zeros(4 * CHUNK, np.int16), [0, 1, 2, 4])
+    assert str(error.value) == (
+        'audio buffer lacks channel(s) [3, 5] (channel_map [0, 1, 2, 4]; naoqi_driver sends '
+        '[3, 5, 0, 2] or [0, 2, 1, 4]); skipped')
 
 
 def test_deinterleave_keeps_the_int16_samples_exactly():

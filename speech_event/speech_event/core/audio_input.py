@@ -4,16 +4,28 @@ stream_clock).
 
 Pure numpy: the nodes pass the message fields in and get arrays or an AudioFormatError
 whose message says what was wrong, for a throttled warning. Nothing here assumes an order
-of the channels: they are looked up by id in the message's channel_map.
+of the channels: they are looked up by id in the message's channel_map (microphone_ids).
 """
 
 from collections import deque
 from dataclasses import dataclass, replace
-from typing import Optional, Sequence
+from typing import List, Optional, Sequence
 
 import numpy as np
 
 INT16_FULL_SCALE = 32768.0
+
+# naoqi_driver2 labels ALAudioDevice's four channels [3, 5, 0, 2] when the robot's
+# RobotConfig/Head/Device/Micro/Version is non-zero and [0, 2, 1, 4] when it is 0
+# (src/event/audio.cpp:46-71; the ids are AudioBuffer.msg's: 0 front left, 2 front right,
+# 3 rear left, 5 rear right). The buffer is ALAudioDevice's either way, and Pepper's
+# array is the same square with either value (Aldebaran's module-robot-detect reads 0 and 1
+# as the same tangential square), its channels rear-left, rear-right, front-left,
+# front-right (ODAS's pepper.cfg, CSSR4Africa's AudioCustomMsg): the second labelling names
+# the same microphones as the first. Read from the drivers' sources, not on a robot
+# (../shared/research/drivers.md).
+NAOQI_CHANNEL_MAP = (3, 5, 0, 2)
+NAOQI_MICRO_VERSION_0_CHANNEL_MAP = (0, 2, 1, 4)
 
 
 class AudioFormatError(ValueError):
@@ -50,9 +62,18 @@ def decode_buffer(data, channel_map: Sequence[int], sample_rate: int,
         INT16_FULL_SCALE
 
 
+def microphone_ids(channel_map: Sequence[int]) -> List[int]:
+    """The microphone (AudioBuffer id) at each position of a buffer labelled `channel_map`:
+    the labels themselves, but for naoqi_driver2's second labelling (see above)."""
+    channel_map = list(channel_map)
+    if tuple(channel_map) == NAOQI_MICRO_VERSION_0_CHANNEL_MAP:
+        return list(NAOQI_CHANNEL_MAP)
+    return channel_map
+
+
 def deinterleave(data, channel_map: Sequence[int], wanted_channels: Sequence[int]) -> np.ndarray:
     """The int16 samples of `wanted_channels` (channel ids), [channels, n] in that order."""
-    channel_map = list(channel_map)
+    channel_map = microphone_ids(channel_map)
     if not channel_map:
         raise AudioFormatError('audio buffer with an empty channel_map; skipped')
     samples = np.asarray(data, dtype=np.int16)
@@ -65,7 +86,9 @@ def deinterleave(data, channel_map: Sequence[int], wanted_channels: Sequence[int
     missing = [c for c in wanted_channels if c not in channel_map]
     if missing:
         raise AudioFormatError(
-            f'audio buffer lacks channel(s) {missing} (channel_map {channel_map}); skipped')
+            f'audio buffer lacks channel(s) {missing} (channel_map {channel_map}; '
+            f'naoqi_driver sends {list(NAOQI_CHANNEL_MAP)} or '
+            f'{list(NAOQI_MICRO_VERSION_0_CHANNEL_MAP)}); skipped')
     frames = samples.reshape(-1, len(channel_map))
     rows = [channel_map.index(c) for c in wanted_channels]
     return frames[:, rows].T
