@@ -58,25 +58,35 @@ LONGEST_FIRST = ('test_lifecycle.py', 'test_speech_real_replay.py',
 
 
 # The files whose tests judge Whisper's transcripts of live or replayed audio, one after
-# another on one worker: two of them side by side on 2 cores made a transcript miss its bound
-# (the live stream's timing, and so the noise the beamformer learns, follows the load).
+# another on one worker, never two of them side by side: a live transcript missed its bound
+# once in a three-worker run (the live stream's timing, and so the noise the beamformer
+# learns, follows the load), and Whisper is the heaviest load there is.
 TRANSCRIPT_FILES = ('test_speech_real_replay.py', 'test_speech_recognition_node.py',
                     'test_speech_recognition_action.py', 'test_speech_recognition_cancel.py',
                     'test_speech_turn_end.py', 'test_speaker_matching.py')
 
 
-@pytest.hookimpl(tryfirst=True)      # before xdist's, which reads the groups
+@pytest.hookimpl(tryfirst=True)
+def pytest_xdist_make_scheduler(config, log):
+    """scripts/test's --dist loadfile: a file per worker, but the transcript files all on
+    one. (xdist's own loadgroup renames node ids, which pytest 9 no longer reads.)"""
+    if config.getvalue('dist') != 'loadfile':
+        return None
+    from xdist.scheduler import LoadFileScheduling
+
+    class TranscriptFilesTogether(LoadFileScheduling):
+        def _split_scope(self, nodeid):
+            scope = super()._split_scope(nodeid)
+            return 'transcripts' if Path(scope).name in TRANSCRIPT_FILES else scope
+    return TranscriptFilesTogether(config, log)
+
+
 def pytest_collection_modifyitems(items):
     # the tiers: tests/unit is ROS-free (scripts/test --unit), tests/ros starts ROS processes
     # and DDS participants; `-m ros` / `-m "not ros"` select by the same line
     for item in items:
-        path = Path(str(item.fspath))
-        if path.parent.name == 'ros':
+        if Path(str(item.fspath)).parent.name == 'ros':
             item.add_marker(pytest.mark.ros)
-        # scripts/test's --dist loadgroup: a file per worker, as loadfile, but the
-        # transcript files all on one
-        group = 'transcripts' if path.name in TRANSCRIPT_FILES else path.name
-        item.add_marker(pytest.mark.xdist_group(group))
     rank = {name: position for position, name in enumerate(LONGEST_FIRST)}
     items.sort(key=lambda item: rank.get(Path(str(item.fspath)).name, len(rank)))
 
