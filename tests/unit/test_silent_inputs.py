@@ -44,9 +44,21 @@ def test_aligned_depth_elsewhere_is_named_rather_than_alignment():
                                                                                graph)
 
 
+def test_the_nodes_other_inputs_are_never_offered():
+    """A lock-step replay pausing the colour (its depth just sent) must not suggest the
+    depth topic for colour."""
+    graph = [(ALIGNED.topic, [IMAGE_TYPE]), (COLOUR.topic, [IMAGE_TYPE])]
+    watch = SilenceWatch([COLOUR, ALIGNED], now=0.0, timeout_s=5.0)
+    watch.arrived(ALIGNED.topic, 5.5)
+    assert watch.due(6.0, lambda: graph) == [
+        'no colour image on /camera/color/image_raw for 6 s; no other topic of type '
+        'sensor_msgs/msg/Image is published: is the driver running?']
+
+
 def test_nothing_of_the_type_asks_whether_the_driver_runs():
     assert silence_warning(AUDIO, 5.0, REALSENSE_BY_ITS_README).endswith(
-        'no topic of type naoqi_bridge_msgs/msg/AudioBuffer in the graph: is the driver running?')
+        'no other topic of type naoqi_bridge_msgs/msg/AudioBuffer is published: '
+        'is the driver running?')
 
 
 def test_a_silence_is_warned_after_the_timeout_repeated_and_its_end_said_once():

@@ -28,19 +28,22 @@ class WatchedInput:
     parameter: str = ''       # the parameter that sets the topic, where one does
 
 
-def silence_warning(watched: WatchedInput, silent_s: float, graph: Graph) -> str:
+def silence_warning(watched: WatchedInput, silent_s: float, graph: Graph,
+                    other_inputs: Sequence[str] = ()) -> str:
     """'no audio on /naoqi_driver/audio for 5 s; /audio carries
-    naoqi_bridge_msgs/msg/AudioBuffer: set microphone_topic or remap'."""
+    naoqi_bridge_msgs/msg/AudioBuffer: set microphone_topic or remap'. The node's
+    `other_inputs` (colour beside depth, both images) are no candidates."""
     message = f'no {watched.what} on {watched.topic} for {silent_s:.0f} s'
-    candidates = sorted(topic for topic, types in graph
-                        if watched.type_name in types and topic != watched.topic)
+    candidates = sorted(topic for topic, types in graph if watched.type_name in types
+                        and topic != watched.topic and topic not in other_inputs)
     if ALIGNED_DEPTH_MARK in watched.topic and ALIGNED_DEPTH_MARK not in ' '.join(candidates):
         unaligned = [topic for topic, _ in graph if topic.endswith(REALSENSE_DEPTH_SUFFIX)]
         if unaligned:
             return (f'{message}; aligned depth is off ({unaligned[0]} is published): start '
                     f'the RealSense with align_depth.enable:=true')
     if not candidates:
-        return f'{message}; no topic of type {watched.type_name} in the graph: is the driver running?'
+        return (f'{message}; no other topic of type {watched.type_name} is published: is the '
+                f'driver running?')
     how = (f'set {watched.parameter} or remap' if watched.parameter
            else f'remap (--ros-args -r {watched.topic}:={candidates[0]})')
     carried = ', '.join(candidates)
@@ -80,5 +83,5 @@ class SilenceWatch:
                                               and now - warned < self._repeat_s):
                 continue
             self._warned_at[topic] = now
-            warnings.append(silence_warning(watched, silent_s, graph()))
+            warnings.append(silence_warning(watched, silent_s, graph(), tuple(self._inputs)))
         return warnings
