@@ -390,6 +390,21 @@ def test_the_stack_launched_unconfigured_comes_up_with_ros2_lifecycle(graph, api
     assert 'person detections on /personDetection/data again' in log, log
 
 
+def _goal_answer(client, tries: int = 3, seconds: float = 10.0):
+    """The answer to a goal, sent again while none comes: the server may answer a new
+    client's first request before it has matched the client's response reader, and the
+    answer then reaches no one (seen once: the node logged its rejection, the test waited
+    30 s). Only for a goal the node must reject: resending changes nothing then."""
+    from dec_interfaces.action import SpeechRecognition
+    for _ in range(tries):
+        answered = threading.Event()
+        future = client.send_goal_async(SpeechRecognition.Goal(wait=5.0))
+        future.add_done_callback(lambda _future: answered.set())
+        if answered.wait(seconds):
+            return future.result()
+    raise AssertionError(f'no answer to {tries} goals in {seconds:g} s each')
+
+
 def test_speech_goals_follow_the_state_and_set_enabled_keeps_its_meaning(graph, api, tmp_path):
     """Action mode: a goal sent to an inactive node is rejected; one being served when the
     node is deactivated is aborted; set_enabled answers in both states."""
@@ -405,7 +420,7 @@ def test_speech_goals_follow_the_state_and_set_enabled_keeps_its_meaning(graph, 
     try:
         api.transition(['speech_recognition'], 'configure')
         assert client.wait_for_server(timeout_sec=30)
-        assert not Goal(client, wait=5.0).handle.accepted
+        assert not _goal_answer(client).accepted
         assert enable.wait_for_service(timeout_sec=30)
         assert wait_future(enable.call_async(SetBool.Request(data=False))).success
         assert wait_future(enable.call_async(SetBool.Request(data=True))).success
