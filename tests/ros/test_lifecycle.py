@@ -75,7 +75,7 @@ def later(bag, out, seconds: int):
 
 
 def lifecycle(*arguments) -> str:
-    result = ros2_output(['lifecycle', *arguments], timeout=60)
+    result = ros2_on_node(['lifecycle', *arguments])
     assert result.returncode == 0, result.stdout + result.stderr
     return result.stdout
 
