@@ -22,11 +22,11 @@ TRANSITION_TIMEOUT_S = 120  # a configure loads models, on a loaded machine
 class LifecycleApi:
     def __init__(self):
         import rclpy
-        from rclpy.executors import SingleThreadedExecutor
+        from dec_common.executors import SingleThreadedSpinner
         self.context = rclpy.Context()
         rclpy.init(context=self.context)
         self.node = rclpy.create_node('lifecycle_api_test', context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor = SingleThreadedSpinner(context=self.context)
         self.executor.add_node(self.node)
         self._clients: Dict[tuple, object] = {}
 

@@ -7,9 +7,10 @@ from contextlib import contextmanager
 from typing import Iterator, Optional, Tuple
 
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from dec_common.executors import SingleThreadedSpinner
 
 # Destroying a node under a spin that is still running crashes in rcl: the spin thread is
 # always joined first, for as long as a loaded machine may need.
@@ -22,7 +23,7 @@ def spun_node(name: str) -> Iterator[Node]:
     benchmarks; on exit the spin stops, then the node is destroyed and rclpy shut down."""
     rclpy.init()
     node = rclpy.create_node(name)
-    executor = SingleThreadedExecutor()
+    executor = SingleThreadedSpinner()
     executor.add_node(node)
     spinner = threading.Thread(target=executor.spin, name=f'{name}-spin', daemon=True)
     spinner.start()

@@ -16,13 +16,13 @@ import traceback
 from typing import Callable, Dict, List, Optional
 
 import rclpy
-from rclpy.executors import (Executor, ExternalShutdownException, MultiThreadedExecutor,
-                              SingleThreadedExecutor)
+from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from dec_common.core import exit_codes
 from dec_common.core.startup_error import StartupError
+from dec_common.executors import MultiThreadedSpinner, SingleThreadedSpinner
 from dec_common.managed_node import ManagedNode
 
 
@@ -134,9 +134,9 @@ def run_nodes(node_factories: Dict[str, Callable[[], Node]],
 
 def _executor_for(node: Node) -> Executor:
     if getattr(node, 'CONCURRENT_CALLBACKS', False):
-        executor: Executor = MultiThreadedExecutor()
+        executor: Executor = MultiThreadedSpinner()
     else:
-        executor = SingleThreadedExecutor()
+        executor = SingleThreadedSpinner()
     executor.add_node(node)
     return executor
 
