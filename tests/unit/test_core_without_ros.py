@@ -22,7 +22,7 @@ PACKAGES = ('dec_common', 'person_detection', 'face_detection', 'speech_event', 
 
 # the top level of each package: the ROS shell, and the ROS API tables (also ROS-free)
 SHELL_MODULES = {
-    'dec_common': {'camera_input', 'detections_qos', 'diagnostics', 'input_watch',
+    'dec_common': {'camera_input', 'detections_qos', 'diagnostics', 'executors', 'input_watch',
                    'launch_actions', 'managed_node', 'node_runner', 'parameters'},
     'person_detection': {'person_detection_application', 'person_detection_implementation'},
     'face_detection': {'face_detection_application', 'face_detection_implementation'},
