@@ -123,7 +123,8 @@ speech_localization:
     freq_range_min: 500
     # Upper band limit (Hz) of SRP-PHAT. Range 0 to 24000.
     freq_range_max: 2500
-    # Audio messages accumulated per estimate. Range 1 to 100.
+    # Audio per estimate, in the spec's 4096-sample chunks (6: 0.51 s at 48 kHz), whatever the
+    # size of the driver's buffers. Range 1 to 100.
     num_chunks_for_localization: 6
     # Target rate (Hz) of published estimates. Range 0.1 to 50.0.
     update_rate_hz: 2.0

@@ -155,7 +155,8 @@ SPEECH_LOCALIZATION_PARAMETERS = (
     ParameterSpec('freq_range_max', 2500, 'Upper band limit (Hz) of SRP-PHAT.',
                   minimum=0, maximum=24000),
     ParameterSpec('num_chunks_for_localization', 6,
-                  'Audio messages accumulated per estimate.', minimum=1, maximum=100),
+                  "Audio per estimate, in the spec's 4096-sample chunks (6: 0.51 s at 48 kHz), "
+                  "whatever the size of the driver's buffers.", minimum=1, maximum=100),
     ParameterSpec('update_rate_hz', 2.0, 'Target rate (Hz) of published estimates.',
                   minimum=0.1, maximum=50.0),
     ParameterSpec('confidence_threshold', 0.15,

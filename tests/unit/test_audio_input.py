@@ -76,7 +76,7 @@ def test_rms_is_full_scale_relative():
 
 
 def test_windows_come_at_the_update_rate_in_audio_time():
-    scheduler = WindowScheduler(n_chunks=6, period_s=0.5)
+    scheduler = WindowScheduler(window_samples=6 * CHUNK, period_s=0.5)
     windows = [(k, w) for k in range(60) if (w := scheduler.add(_chunk(k, value=k))) is not None]
     first_index, first = windows[0]
     assert first_index == 5                                     # once 6 messages are in
@@ -92,8 +92,36 @@ def test_windows_come_at_the_update_rate_in_audio_time():
     assert set(np.round(np.diff(ends_s) / (CHUNK / FS)).astype(int)) <= {5, 6}
 
 
+def test_buffers_of_85_and_170_ms_give_the_same_windows():
+    """naoqi_driver forwards ALAudioDevice's buffers whole: 4096 samples per channel by the
+    spec, 8192 (170 ms) by NAOqi's documentation; the windows are counted in samples."""
+    audio = np.arange(60 * CHUNK, dtype=np.float32)[None].repeat(4, axis=0)
+
+    def windows(buffer_samples):
+        scheduler = WindowScheduler(window_samples=6 * CHUNK, period_s=0.5)
+        out = []
+        for start in range(0, audio.shape[1], buffer_samples):
+            chunk = AudioChunk(audio[:, start:start + buffer_samples], FS,
+                               START_NS + round(start * 1e9 / FS))
+            out += [w for w in [scheduler.add(chunk)] if w is not None]
+        return out
+
+    short, long = windows(CHUNK), windows(2 * CHUNK)
+    assert all(w.samples.shape == (4, 6 * CHUNK) for w in short + long)
+    # the 170 ms buffers end on every other 85 ms boundary: the windows are the same audio,
+    # each ending at most one short buffer later
+    assert len(long) == len(short) == 10
+    for a, b in zip(short, long):
+        assert 0 <= b.end_ns - a.end_ns <= CHUNK_NS + 1
+        assert b.samples[0, -1] - a.samples[0, -1] in (0, CHUNK)
+        assert abs((b.end_ns - b.start_ns) - 6 * CHUNK * 10**9 / FS) <= 2   # its samples' span
+    # an odd size too: the window is trimmed to its length
+    odd = windows(5000)
+    assert odd and all(w.samples.shape == (4, 6 * CHUNK) for w in odd)
+
+
 def test_a_reset_starts_the_accumulation_over():
-    scheduler = WindowScheduler(n_chunks=3, period_s=0.2)
+    scheduler = WindowScheduler(window_samples=3 * CHUNK, period_s=0.2)
     assert [scheduler.add(_chunk(k)) is not None for k in range(3)] == [False, False, True]
     scheduler.reset()
     produced = [scheduler.add(_chunk(k)) for k in range(10, 13)]
@@ -103,12 +131,12 @@ def test_a_reset_starts_the_accumulation_over():
 
 
 def test_an_update_period_shorter_than_a_message_gives_a_window_per_message():
-    scheduler = WindowScheduler(n_chunks=2, period_s=0.01)
+    scheduler = WindowScheduler(window_samples=2 * CHUNK, period_s=0.01)
     assert [scheduler.add(_chunk(k)) is not None for k in range(6)] == [False] + [True] * 5
 
 
 def test_after_a_gap_only_the_chunks_after_it_are_kept_retimed():
-    scheduler = WindowScheduler(n_chunks=4, period_s=0.2)
+    scheduler = WindowScheduler(window_samples=4 * CHUNK, period_s=0.2)
     for k in range(6):
         scheduler.add(_chunk(k, value=k))
     # chunks 4 and 5 came after 3 lost messages but were timed as if none were

@@ -9,7 +9,7 @@ of the channels: they are looked up by id in the message's channel_map (micropho
 
 from collections import deque
 from dataclasses import dataclass, replace
-from typing import List, Optional, Sequence
+from typing import Deque, List, Optional, Sequence
 
 import numpy as np
 
@@ -26,6 +26,10 @@ INT16_FULL_SCALE = 32768.0
 # (../shared/research/drivers.md).
 NAOQI_CHANNEL_MAP = (3, 5, 0, 2)
 NAOQI_MICRO_VERSION_0_CHANNEL_MAP = (0, 2, 1, 4)
+# The spec's AudioBuffer: 4096 samples per channel (85 ms at 48 kHz; spec D4.3.2), the unit of
+# num_chunks_for_localization. NAOqi's documentation gives 170 ms buffers by default:
+# durations are counted in samples, so either gives the same windows.
+SPEC_CHUNK_SAMPLES = 4096
 
 
 class AudioFormatError(ValueError):
@@ -115,18 +119,22 @@ class AudioWindow:
 
 
 class WindowScheduler:
-    """Keeps the last `n_chunks` chunks and hands out a window of them every `period_s` of
-    audio time, so the rate of estimates follows the audio, not the wall clock (a replay at
-    any speed gives the same windows). `reset()` after a gap starts the accumulation over."""
+    """Keeps the last `window_samples` samples and hands out a window of them every
+    `period_s` of audio time, so the estimates follow the audio, not the wall clock or the
+    driver's buffer size (a replay at any speed, or buffers of 85 or 170 ms, give the same
+    windows). `reset()` after a gap starts the accumulation over."""
 
-    def __init__(self, n_chunks: int, period_s: float):
-        self._chunks = deque(maxlen=n_chunks)
+    def __init__(self, window_samples: int, period_s: float):
+        self._window_samples = int(window_samples)
+        self._chunks: Deque[AudioChunk] = deque()
+        self._held = 0                     # samples in self._chunks
         self._period_ns = int(round(period_s * 1e9))
         self._next_due_ns: Optional[int] = None
         self._continuous = False
 
     def reset(self) -> None:
         self._chunks.clear()
+        self._held = 0
         self._next_due_ns = None
         self._continuous = False
 
@@ -135,13 +143,21 @@ class WindowScheduler:
         were none: keep only them, `shift_ns` later, and accumulate from there."""
         kept = list(self._chunks)[-retimed_chunks:] if retimed_chunks else []
         self.reset()
-        self._chunks.extend(replace(c, stamp_ns=c.stamp_ns + shift_ns) for c in kept)
+        for chunk in kept:
+            self._keep(replace(chunk, stamp_ns=chunk.stamp_ns + shift_ns))
+
+    def _keep(self, chunk: AudioChunk) -> None:
+        self._chunks.append(chunk)
+        self._held += chunk.samples.shape[1]
+        # the oldest chunk goes once the others hold a whole window without it
+        while self._held - self._chunks[0].samples.shape[1] >= self._window_samples:
+            self._held -= self._chunks.popleft().samples.shape[1]
 
     def add(self, chunk: AudioChunk) -> Optional[AudioWindow]:
         """Take `chunk`; return a window when one is due, else None."""
-        self._chunks.append(chunk)
+        self._keep(chunk)
         end_ns = chunk.end_ns
-        if len(self._chunks) < self._chunks.maxlen:
+        if self._held < self._window_samples:
             return None
         if self._next_due_ns is None:
             self._next_due_ns = end_ns
@@ -152,7 +168,10 @@ class WindowScheduler:
         self._next_due_ns += self._period_ns
         if self._next_due_ns <= end_ns:
             self._next_due_ns = end_ns + self._period_ns
-        window = AudioWindow(np.concatenate([c.samples for c in self._chunks], axis=1),
-                             self._chunks[0].stamp_ns, end_ns, self._continuous)
+        samples = np.concatenate([c.samples for c in self._chunks], axis=1)
+        excess = samples.shape[1] - self._window_samples
+        window = AudioWindow(samples[:, excess:],
+                             self._chunks[0].stamp_ns + round(excess * 1e9 / chunk.sample_rate),
+                             end_ns, self._continuous)
         self._continuous = True
         return window
