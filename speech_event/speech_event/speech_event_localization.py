@@ -2,8 +2,8 @@
 
 A thin ROS shell around srp_phat.Localizer. Audio is received on the executor thread and
 accumulated, one microphone scored by the speech gate's VAD as it comes (robot_noise_doa);
-every 1 / update_rate_hz seconds of audio the last num_chunks_for_localization messages go
-to the localizer on a worker thread (dec_common.core.latest_worker), so a slow estimate
+every 1 / update_rate_hz seconds of audio the last num_chunks_for_localization x 4096 samples
+(counted in samples, whatever the driver's buffer size) go to the localizer on a worker thread (dec_common.core.latest_worker), so a slow estimate
 never holds up the reception of audio: a window with speech is located (against the robot's
 noise, learned from the windows without), one without is not. Outputs carry the time of the
 centre of the analysed window (when the sound was: stream_clock turns the driver's arrival
@@ -35,8 +35,8 @@ from dec_interfaces.msg import SoundDirection
 from speech_event import topics
 from speech_event.audio_qos import audio_subscription_qos
 from speech_event.core import speech_recognition_setup as setup
-from speech_event.core.audio_input import (AudioChunk, AudioFormatError, AudioWindow,
-                                      WindowScheduler, decode_buffer)
+from speech_event.core.audio_input import (SPEC_CHUNK_SAMPLES, AudioChunk, AudioFormatError,
+                                           AudioWindow, WindowScheduler, decode_buffer)
 from speech_event.core.microphone_array import GeometryError, load_pepper_microphone_array
 from speech_event.core.noise_covariance import NoiseCovariance
 from speech_event.core.robot_noise_doa import MIN_SPEECH_CHUNKS, SpeechGate, WhitenedSrp
@@ -100,11 +100,10 @@ class SpeechLocalizationNode(ManagedNode):
     def activate(self) -> None:
         config = self.config
         # a new stream: what came before the deactivation is not continued
-        self._scheduler = WindowScheduler(config.num_chunks_for_localization,
-                                          1.0 / config.update_rate_hz)
+        self._scheduler = WindowScheduler(self._window_samples(), 1.0 / config.update_rate_hz)
         self._stream_clock = StreamClock(config.sample_rate)
-        # how many chunks of each of the last messages the gate heard as speech
-        self._speech_scores = deque(maxlen=config.num_chunks_for_localization)
+        # (end of the buffer, how many VAD chunks of it the gate heard as speech)
+        self._speech_scores = deque()
         if self._gate is not None:
             self._gate.reset()
         self._outputs = {
@@ -127,14 +126,19 @@ class SpeechLocalizationNode(ManagedNode):
             audio_subscription_qos(AUDIO_QUEUE_WINDOWS * config.num_chunks_for_localization),
             'audio', 'microphone_topic')
         self.get_logger().info(
-            f'speech_localization listening on {config.microphone_topic}: microphones '
+            f'speech_localization listening on '
+            f'{self.resolve_topic_name(config.microphone_topic)}: microphones '
             f'{", ".join(self._array.names)} in frame {self._array.frame_id}; SRP-PHAT over '
             f'{config.angular_resolution} azimuths, {config.freq_range_min}-'
-            f'{config.freq_range_max} Hz, {config.num_chunks_for_localization} messages per '
-            f'estimate at {config.update_rate_hz:g} Hz; speech gate '
+            f'{config.freq_range_max} Hz, {self._window_samples()} samples '
+            f'({self._window_samples() / config.sample_rate:.2f} s) per estimate at '
+            f'{config.update_rate_hz:g} Hz; speech gate '
             + (f'on channel {config.channel} at {config.speech_gate_threshold:g}'
                if self._gate is not None else 'off')
             + '; noise whitening ' + ('on' if self._whitened is not None else 'off'))
+
+    def _window_samples(self) -> int:
+        return self.config.num_chunks_for_localization * SPEC_CHUNK_SAMPLES
 
     def _apply_parameters(self, config, _changes) -> None:
         self._localizer.intensity_threshold = config.intensity_threshold
@@ -166,12 +170,15 @@ class SpeechLocalizationNode(ManagedNode):
                 f'{gap.retimed_buffers + 1} buffer(s) ago (messages lost, or a driver stall); '
                 'accumulation restarted after it')
         if self._gate is not None:
-            self._speech_scores.append(self._gate.push(samples[self._gate_row]))
+            self._speech_scores.append((chunk.end_ns, self._gate.push(samples[self._gate_row])))
         window = self._scheduler.add(chunk)
         if window is None:
             return
         if self._gate is not None:
-            window = replace(window, speech=sum(self._speech_scores) >= MIN_SPEECH_CHUNKS)
+            while self._speech_scores[0][0] <= window.start_ns:    # buffers before the window
+                self._speech_scores.popleft()
+            heard = sum(score for _end, score in self._speech_scores)
+            window = replace(window, speech=heard >= MIN_SPEECH_CHUNKS)
         if window.samples.shape[1] < self.config.nfft:
             self._problems.warn(
                 f'{window.samples.shape[1]} samples per estimate is fewer than nfft '
@@ -239,7 +246,7 @@ class SpeechLocalizationNode(ManagedNode):
             self._compute_s.clear()
         problems = []
         if not period['messages']:
-            problems.append(f'no audio on {self.config.microphone_topic}')
+            problems.append(f'no audio on {self.resolve_topic_name(self.config.microphone_topic)}')
         if period['bad_buffers']:
             problems.append(f'bad audio buffers: {self._last_bad_buffer}')
         if period['gaps']:
