@@ -23,15 +23,45 @@ from launch.event_handlers import OnProcessExit
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from dec_common.core.launch_support import NodeLaunch, respawn_decision
+from dec_common.core import drivers
+from dec_common.core.drivers import DRIVER_LAYOUTS, NO_PASSWORD, RobotConnection
+from dec_common.core.launch_support import NAOQI_PORT, NodeLaunch, respawn_decision
 
 RESPAWN_DELAY_S = 2.0
+
+
+# The launch arguments of the drivers, in every launch file that can start one
+DRIVER_ARGUMENTS = (
+    ('robot_ip', '', "Pepper's address: naoqi_driver starts for its cameras (camera: pepper) "
+                     'and its microphones'),
+    ('robot_port', str(NAOQI_PORT), "Pepper's NAOqi port"),
+    ('network_interface', 'eth0', 'the network interface that reaches Pepper'),
+    ('password', NO_PASSWORD, "Pepper's password: NAOqi 2.9 and later (naoqi_driver's own "
+                              'argument)'),
+    ('driver_layout', 'stack', f'{" or ".join(DRIVER_LAYOUTS)}: readme when you started a '
+                               "driver as its own README says (the stack's nodes are remapped "
+                               'to its topics)'),
+)
+
+
+def driver_arguments() -> List[DeclareLaunchArgument]:
+    return [DeclareLaunchArgument(name, default_value=default, description=description)
+            for name, default, description in DRIVER_ARGUMENTS]
+
+
+def robot_connection(context) -> RobotConnection:
+    return drivers.robot_connection({name: LaunchConfiguration(name).perform(context)
+                                     for name, _, _ in DRIVER_ARGUMENTS})
+
+
+def driver_layout(context) -> str:
+    return LaunchConfiguration('driver_layout').perform(context)
 
 
 def node_action(launch: NodeLaunch, *overrides: dict) -> Node:
     return Node(package=launch.package, executable=launch.executable, name=launch.name,
                 namespace=launch.namespace, parameters=[*launch.parameters, *overrides],
-                output='screen')
+                remappings=list(launch.remappings), output='screen')
 
 
 def autostart_argument() -> DeclareLaunchArgument:

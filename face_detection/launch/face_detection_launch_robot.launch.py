@@ -1,7 +1,8 @@
 """Start the camera driver, person_detection and face_detection (ROS 2 installs only).
 
     ros2 launch face_detection face_detection_launch_robot.launch.py [launch_camera:=false]
-        [robot_ip:=<Pepper's address>] [launch_person_detection:=false] [autostart:=false]
+        [robot_ip:=<Pepper's address>] [password:=<NAOqi 2.9+>] [driver_layout:=stack|readme]
+        [launch_person_detection:=false] [autostart:=false]
 
 What starts is decided by face_detection.core.launch_plan (tested where launch cannot run); this
 file only turns its plan into launch actions. face_detection starts once person_detection's
@@ -18,8 +19,9 @@ from launch.actions import (DeclareLaunchArgument, OpaqueFunction, RegisterEvent
 from launch.event_handlers import OnProcessStart
 from launch.substitutions import LaunchConfiguration
 
-from dec_common.core.launch_support import NAOQI_PORT, fastdds_profile
-from dec_common.launch_actions import (autostart_argument, node_action, respawning_node,
+from dec_common.core.launch_support import fastdds_profile
+from dec_common.launch_actions import (autostart_argument, driver_arguments, driver_layout,
+                                       node_action, respawning_node, robot_connection,
                                        ros2_daemon_start)
 from face_detection.core.launch_plan import launch_plan
 
@@ -34,9 +36,6 @@ ARGUMENTS = (
     ('person_params_file', os.path.join(get_package_share_directory('person_detection'),
                                         'config', 'person_detection_configuration.yaml'),
      'person_detection parameters (YAML)'),
-    ('robot_ip', '', "Pepper's address, for camera: pepper"),
-    ('robot_port', str(NAOQI_PORT), "Pepper's NAOqi port"),
-    ('network_interface', 'eth0', 'the network interface that reaches Pepper'),
 )
 
 
@@ -44,8 +43,7 @@ def _nodes(context):
     argument = {name: LaunchConfiguration(name).perform(context) for name, _, _ in ARGUMENTS}
     plan = launch_plan(argument['face_params_file'], argument['person_params_file'],
                        argument['launch_camera'], argument['launch_person_detection'],
-                       argument['robot_ip'], int(argument['robot_port']),
-                       argument['network_interface'])
+                       robot_connection(context), driver_layout(context))
     *first, face = [respawning_node(n) if n.name in RESPAWNED else [node_action(n)]
                     for n in plan]
     person = next((actions for actions, n in zip(first, plan) if n.name == 'person_detection'),
@@ -61,6 +59,7 @@ def generate_launch_description():
     return LaunchDescription(
         [DeclareLaunchArgument(name, default_value=default, description=description)
          for name, default, description in ARGUMENTS]
+        + driver_arguments()
         + [SetEnvironmentVariable('FASTDDS_DEFAULT_PROFILES_FILE', fastdds_profile(
             get_package_share_directory('dec_common'))),
            autostart_argument(), OpaqueFunction(function=_nodes)]

@@ -1,13 +1,15 @@
 """Start the whole perception stack (ROS 2 installs only).
 
     ros2 launch launch_all launch_all.launch.py [camera:=realsense|pepper|<bag>]
-        [launch_camera:=false] [robot_ip:=<Pepper's address>] [nodes:=all|a,b,...]
+        [launch_camera:=false] [robot_ip:=<Pepper's address>] [password:=<NAOqi 2.9+>]
+        [driver_layout:=stack|readme] [nodes:=all|a,b,...] [audio_topic:=<topic>]
         [person_params:=<yaml>] [face_params:=<yaml>] [speech_params:=<yaml>]
         [autostart:=false]
 
 What starts, in which order and with which parameters is decided by launch_all.core.stack
-(tested where launch cannot run): the camera driver, person_detection, then face_detection
-once person_detection's process has started, then both speech nodes on one audio stream.
+(tested where launch cannot run): the drivers (the camera's; naoqi_driver for Pepper's
+microphones when robot_ip is given), person_detection, then face_detection once
+person_detection's process has started, then both speech nodes on one audio stream.
 Every node but the driver is restarted after a crash at run time, at most
 launch_support.MAX_RESPAWNS times; a node that fails start-up (exit code 1, bad configuration
 or a missing model) is not, and the others keep running.
@@ -22,9 +24,9 @@ from launch.actions import (DeclareLaunchArgument, OpaqueFunction, RegisterEvent
 from launch.event_handlers import OnProcessStart
 from launch.substitutions import LaunchConfiguration
 
-from dec_common.core.launch_support import NAOQI_PORT
 from dec_common.core.launch_support import fastdds_profile
-from dec_common.launch_actions import (autostart_argument, node_action, respawning_node,
+from dec_common.launch_actions import (autostart_argument, driver_arguments, driver_layout,
+                                       node_action, respawning_node, robot_connection,
                                        ros2_daemon_start)
 from launch_all.core.stack import CONFIG_FILES, NODES_BY_NAME, chosen_nodes, stack_plan
 
@@ -39,9 +41,6 @@ ARGUMENTS = (
                    "default: person_params' camera"),
     ('launch_camera', 'true', 'start the camera driver (false when replaying a bag)'),
     ('audio_topic', '', "the speech nodes' audio topic; default: speech_params' one"),
-    ('robot_ip', '', "Pepper's address, for camera: pepper"),
-    ('robot_port', str(NAOQI_PORT), "Pepper's NAOqi port"),
-    ('network_interface', 'eth0', 'the network interface that reaches Pepper'),
 ) + tuple((argument, _config(package, file_name), f'{package} parameters (YAML)')
           for argument, (package, file_name) in CONFIG_FILES.items())
 
@@ -51,8 +50,7 @@ def _nodes(context):
     plan = stack_plan({name: [argument[name]] for name in CONFIG_FILES},
                       chosen_nodes(argument['nodes']), argument['camera'],
                       argument['launch_camera'], argument['audio_topic'],
-                      argument['robot_ip'], int(argument['robot_port']),
-                      argument['network_interface'])
+                      robot_connection(context), driver_layout(context))
     # each node as its actions: the stack's nodes with their respawn handler, the driver alone
     started = {n.name: respawning_node(n) if n.name in NODES_BY_NAME else [node_action(n)]
                for n in plan}
@@ -70,6 +68,7 @@ def generate_launch_description():
     return LaunchDescription(
         [DeclareLaunchArgument(name, default_value=default, description=description)
          for name, default, description in ARGUMENTS]
+        + driver_arguments()
         + [SetEnvironmentVariable('FASTDDS_DEFAULT_PROFILES_FILE', fastdds_profile(
             get_package_share_directory('dec_common'))),
            autostart_argument(), OpaqueFunction(function=_nodes)]

@@ -2,6 +2,7 @@
 component container): where there is no `ros2 launch`, and on the robot to save memory.
 
     launch_all [--nodes all|a,b,...] [--camera C] [--audio-topic T] [--autostart false]
+               [--driver-layout stack|readme]
                [--person-params F] [--face-params F] [--speech-params F] [--ros-args ...]
 
 Each node gets `--ros-args -r __node:=<name> --params-file <its file> -p <overrides>` as its
@@ -9,7 +10,8 @@ own arguments, so its parameters are read exactly as by a separate process (node
 `/**`); the arguments after the options are global, as for any node. Each node is configured
 and activated in turn, as `ros2 run` does (`--autostart false` leaves them all unconfigured
 for a lifecycle manager, over the params files). Stops cleanly on Ctrl-C and SIGTERM; a node
-that fails at start-up is named. No camera driver is started.
+that fails at start-up is named. No driver is started: `--driver-layout readme` remaps the
+nodes to drivers started as their READMEs say (dec_common.core.drivers).
 """
 
 import argparse
@@ -22,6 +24,7 @@ from typing import Callable, Dict, List, Optional, Sequence
 
 from ament_index_python.packages import get_package_share_directory
 
+from dec_common.core.drivers import DRIVER_LAYOUTS
 from dec_common.core.launch_support import NodeLaunch
 from dec_common.managed_node import ManagedNode
 from dec_common.node_runner import run_nodes
@@ -31,6 +34,8 @@ from launch_all.core.stack import CONFIG_FILES, NODES_BY_NAME, chosen_nodes, sta
 def node_arguments(launch: NodeLaunch) -> List[str]:
     """The node's own command-line arguments for its parameter files and overrides."""
     arguments = ['--ros-args', '-r', f'__node:={launch.name}']
+    arguments += [item for source, target in launch.remappings
+                  for item in ('-r', f'{source}:={target}')]
     for parameters in launch.parameters:
         if isinstance(parameters, dict):
             # JSON is YAML, which is how `-p name:=value` values are read
@@ -63,6 +68,10 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
     parser.add_argument('--autostart', choices=('true', 'false'), default='true',
                         help='configure and activate every node at start-up (default true); '
                              'false: they wait unconfigured for ros2 lifecycle set')
+    parser.add_argument('--driver-layout', choices=DRIVER_LAYOUTS, default='stack',
+                        help='readme: the drivers were started as their READMEs say (the '
+                             "nodes are remapped to their topics); default stack: the stack's "
+                             'driver launch')
     for argument, (package, file_name) in CONFIG_FILES.items():
         parser.add_argument('--' + argument.replace('_', '-'), dest=argument,
                             action='append', default=[],
@@ -80,7 +89,8 @@ def main(args: Optional[List[str]] = None) -> None:
                     for argument, (package, file_name) in CONFIG_FILES.items()}
     try:
         plan = stack_plan(params_files, chosen_nodes(options.nodes), options.camera,
-                          launch_camera='false', audio_topic=options.audio_topic)
+                          launch_camera='false', audio_topic=options.audio_topic,
+                          driver_layout=options.driver_layout)
     except (ValueError, OSError) as error:
         print(f'start-up failed: {error}', file=sys.stderr, flush=True)
         sys.exit(1)

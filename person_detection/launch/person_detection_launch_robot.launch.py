@@ -2,9 +2,9 @@
 
     ros2 launch person_detection person_detection_launch_robot.launch.py \
         [params_file:=<yaml>] [launch_camera:=true|false] [robot_ip:=<Pepper's address>]
-        [autostart:=false]
+        [password:=<NAOqi 2.9+>] [driver_layout:=stack|readme] [autostart:=false]
 
-The `camera` value of the params file picks the driver (dec_common.core.launch_support): the
+The `camera` value of the params file picks the driver (dec_common.core.drivers): the
 RealSense driver, naoqi_driver for Pepper, or none for any other value (bag replay).
 person_detection is restarted after a crash, not after a start-up failure
 (dec_common.launch_actions).
@@ -17,25 +17,22 @@ from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction, SetEnvironmentVariable
 from launch.substitutions import LaunchConfiguration
 
-from dec_common.core.launch_support import (NAOQI_PORT, NodeLaunch, camera_driver, configured,
-                                       fastdds_profile)
-from dec_common.launch_actions import (autostart_argument, node_action, respawning_node,
+from dec_common.core.drivers import driver_plan
+from dec_common.core.launch_support import NodeLaunch, configured, fastdds_profile, parse_flag
+from dec_common.launch_actions import (autostart_argument, driver_arguments, driver_layout,
+                                       node_action, respawning_node, robot_connection,
                                        ros2_daemon_start)
 
 
 def _nodes(context):
     params_file = LaunchConfiguration('params_file').perform(context)
-    actions = []
-    if LaunchConfiguration('launch_camera').perform(context).lower() == 'true':
-        camera = configured([params_file], 'person_detection', 'camera') or 'realsense'
-        driver = camera_driver(camera,
-                               LaunchConfiguration('robot_ip').perform(context),
-                               int(LaunchConfiguration('robot_port').perform(context)),
-                               LaunchConfiguration('network_interface').perform(context))
-        if driver is not None:
-            actions.append(node_action(driver))
-    return actions + respawning_node(NodeLaunch('person_detection', 'person_detection',
-                                                'person_detection', parameters=(params_file,)))
+    camera = configured([params_file], 'person_detection', 'camera') or 'realsense'
+    plan = driver_plan(camera, parse_flag('launch_camera',
+                                          LaunchConfiguration('launch_camera').perform(context)),
+                       False, robot_connection(context), driver_layout(context))
+    return [node_action(driver) for driver in plan.drivers] + respawning_node(NodeLaunch(
+        'person_detection', 'person_detection', 'person_detection', parameters=(params_file,),
+        remappings=plan.remappings))
 
 
 def generate_launch_description():
@@ -45,10 +42,7 @@ def generate_launch_description():
             share, 'config', 'person_detection_configuration.yaml')),
         DeclareLaunchArgument('launch_camera', default_value='true',
                               description='start the camera driver (false for bag replay)'),
-        DeclareLaunchArgument('robot_ip', default_value='',
-                              description="Pepper's address (camera: pepper)"),
-        DeclareLaunchArgument('robot_port', default_value=str(NAOQI_PORT)),
-        DeclareLaunchArgument('network_interface', default_value='eth0'),
+        *driver_arguments(),
         SetEnvironmentVariable('FASTDDS_DEFAULT_PROFILES_FILE', fastdds_profile(
             get_package_share_directory('dec_common'))),
         autostart_argument(),

@@ -1,10 +1,14 @@
 """Start speech_recognition and speech_localization on one audio stream (ROS 2 installs only).
 
     ros2 launch speech_event speech_event_launch_robot.launch.py [params_file:=<yaml>]
-        [autostart:=false]
+        [robot_ip:=<Pepper's address>] [password:=<NAOqi 2.9+>]
+        [driver_layout:=stack|readme] [autostart:=false]
 
-The audio_recorder is a data-collection tool and is not started here (spec D4.3.2). Both
-nodes are restarted after a crash, not after a start-up failure (dec_common.launch_actions).
+With robot_ip, naoqi_driver is started first for Pepper's microphones
+(dec_common.core.drivers); without, the nodes read the naoqi_driver the user started
+(driver_layout:=readme when started as its README says). The audio_recorder is a
+data-collection tool and is not started here (spec D4.3.2). Both nodes are restarted after a
+crash, not after a start-up failure (dec_common.launch_actions).
 """
 
 import os
@@ -14,16 +18,22 @@ from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 
+from dec_common.core.drivers import driver_plan
 from dec_common.core.launch_support import NodeLaunch
-from dec_common.launch_actions import autostart_argument, respawning_node, ros2_daemon_start
+from dec_common.launch_actions import (autostart_argument, driver_arguments, driver_layout,
+                                       node_action, respawning_node, robot_connection,
+                                       ros2_daemon_start)
 
 NODES = ('speech_recognition', 'speech_localization')
 
 
 def _nodes(context):
     params_file = LaunchConfiguration('params_file').perform(context)
-    return [action for name in NODES for action in
-            respawning_node(NodeLaunch('speech_event', name, name, parameters=(params_file,)))]
+    plan = driver_plan(None, False, True, robot_connection(context), driver_layout(context))
+    return [node_action(driver) for driver in plan.drivers] + [
+        action for name in NODES for action in respawning_node(NodeLaunch(
+            'speech_event', name, name, parameters=(params_file,),
+            remappings=plan.remappings))]
 
 
 def generate_launch_description():
@@ -32,6 +42,7 @@ def generate_launch_description():
     return LaunchDescription([
         DeclareLaunchArgument('params_file', default_value=default_params,
                               description='speech_event parameters (YAML, one group per node)'),
+        *driver_arguments(),
         autostart_argument(),
         OpaqueFunction(function=_nodes),
     ] + ros2_daemon_start())

@@ -4,7 +4,7 @@ with ros2 launch in test_ros2_launch.py."""
 import pytest
 
 from conftest import WORKSPACE
-from dec_common.core.launch_support import camera_driver
+from dec_common.core.drivers import RobotConnection
 from face_detection.core.launch_plan import configured_camera, launch_plan
 
 FACE_CONFIG = WORKSPACE / 'face_detection' / 'config' / 'face_detection_configuration.yaml'
@@ -56,12 +56,12 @@ def test_pepper_needs_the_robot_address(tmp_path):
     pepper = face_config(tmp_path, 'pepper')
     with pytest.raises(ValueError, match='robot_ip'):
         launch_plan(pepper, PERSON_CONFIG)
-    driver, person, _face = launch_plan(pepper, PERSON_CONFIG, robot_ip='10.0.0.7',
-                                        network_interface='wlan0')
+    driver, person, _face = launch_plan(pepper, PERSON_CONFIG, robot=RobotConnection(
+        '10.0.0.7', network_interface='wlan0'))
     assert (driver.package, driver.executable, driver.namespace) == (
         'naoqi_driver', 'naoqi_driver_node', 'naoqi_driver')
     assert driver.parameters[0] == {'nao_ip': '10.0.0.7', 'nao_port': 9559,
-                                    'network_interface': 'wlan0'}
+                                    'password': 'no_password', 'network_interface': 'wlan0'}
     assert person.parameters[1] == {'camera': 'pepper'}
     assert names(launch_plan(pepper, PERSON_CONFIG, launch_camera='False')) == [
         'person_detection', 'face_detection']
@@ -75,4 +75,13 @@ def test_person_detection_can_be_left_to_another_launch_file():
 def test_a_bad_flag_is_refused_by_name():
     with pytest.raises(ValueError, match="'launch_camera'"):
         launch_plan(FACE_CONFIG, PERSON_CONFIG, launch_camera='yes')
-    assert camera_driver('video') is None
+    with pytest.raises(ValueError, match="'driver_layout'"):
+        launch_plan(FACE_CONFIG, PERSON_CONFIG, driver_layout='')
+
+
+def test_a_camera_started_by_its_readme_is_reached_by_remapping():
+    *_, person, face = launch_plan(FACE_CONFIG, PERSON_CONFIG, launch_camera='false',
+                                   driver_layout='readme')
+    assert dict(person.remappings)['/camera/color/image_raw'] == \
+        '/camera/camera/color/image_raw'
+    assert person.remappings == face.remappings

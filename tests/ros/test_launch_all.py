@@ -9,6 +9,7 @@ import pytest
 from conftest import WORKSPACE, log_text, wait_for
 from dec_bags.processes import executable_path
 from dec_bags.replay import is_ready
+from dec_common.core.drivers import README_TOPICS, RobotConnection
 from launch_all.core.nodes import LAUNCH_ALL, NODES
 from launch_all.core.stack import (CONFIG_FILES, STACK_NODES, chosen_nodes, configured,
                               stack_plan)
@@ -44,7 +45,8 @@ def test_the_camera_argument_overrides_the_person_configuration(tmp_path):
                                            '    camera: pepper\n')
     with pytest.raises(ValueError, match='robot_ip'):
         stack_plan(dict(CONFIGS, person_params=[person]))
-    plan = stack_plan(dict(CONFIGS, person_params=[person]), robot_ip='10.1.2.3')
+    plan = stack_plan(dict(CONFIGS, person_params=[person]),
+                      robot=RobotConnection('10.1.2.3'))
     assert plan[0].package == 'naoqi_driver' and plan[0].parameters[0]['nao_ip'] == '10.1.2.3'
     assert plan[2].parameters[-1] == {'camera': 'pepper'}      # face follows person's camera
     bag = stack_plan(dict(CONFIGS, person_params=[person]), camera='bag')
@@ -71,6 +73,28 @@ def test_later_params_files_win_and_the_speech_nodes_share_one_audio_topic(tmp_p
                       audio_topic='/one')[-1].parameters[-1] == {'microphone_topic': '/one'}
 
 
+def test_naoqi_driver_starts_for_the_microphones_beside_the_realsense():
+    plan = stack_plan(CONFIGS, robot=RobotConnection('10.1.2.3', password='secret'))
+    assert [n.name for n in plan][:3] == ['camera', 'naoqi_driver', 'person_detection']
+    assert plan[1].parameters[0]['password'] == 'secret'
+    # without speech nodes, Pepper's driver is not needed
+    vision = stack_plan(CONFIGS, chosen_nodes('person_detection'),
+                        robot=RobotConnection('10.1.2.3'))
+    assert [n.name for n in vision] == ['camera', 'person_detection']
+
+
+def test_driver_layout_readme_remaps_every_node_to_the_drivers_it_does_not_start():
+    readme = stack_plan(CONFIGS, driver_layout='readme')
+    # the stack starts the RealSense, not naoqi_driver (no robot_ip): Pepper's README topics
+    assert all(dict(n.remappings) == README_TOPICS['naoqi'] for n in readme[1:])
+    outside = stack_plan(CONFIGS, launch_camera='false', driver_layout='readme')
+    assert dict(outside[0].remappings) == {**README_TOPICS['realsense'],
+                                           **README_TOPICS['naoqi']}
+    assert all(not n.remappings for n in stack_plan(CONFIGS))
+    with pytest.raises(ValueError, match="'driver_layout'"):
+        stack_plan(CONFIGS, driver_layout='rs_launch')
+
+
 def test_nodes_are_chosen_by_name_in_start_order():
     assert [n.name for n in chosen_nodes('face_detection,person_detection')] == \
         ['person_detection', 'face_detection']
@@ -84,6 +108,10 @@ def test_each_node_gets_its_own_arguments():
     assert node_arguments(launch) == [
         '--ros-args', '-r', '__node:=person_detection',
         '--params-file', CONFIGS['person_params'][0], '-p', 'camera:="bag"']
+    remapped = stack_plan(CONFIGS, chosen_nodes('speech_localization'),
+                          driver_layout='readme')[0]
+    arguments = node_arguments(remapped)
+    assert arguments[arguments.index('/naoqi_driver/audio:=/audio') - 1] == '-r'
 
 
 def _launch_all(*options):

@@ -8,16 +8,16 @@ import re
 import signal
 
 import pytest
-import yaml
 
-from conftest import WORKSPACE, RosHarness
+from conftest import RosHarness
 from dec_bags import audio_scene, rgbd_scene
 from dec_bags.generate import BagScenario, write_bag
 from dec_bags.replay import is_ready
 from dec_common.core.launch_support import MAX_RESPAWNS
 from launch_all.core.nodes import DEFAULT_NODES, NODES
 from ros2_cli import (USER_SHELL_ENV, Ros2, answers_parameter_requests, assert_clean_stop,
-                      needs_ros2_tools, replay_into, ros2_output, wait_ready, wait_until)
+                      continuous_speech_params, needs_ros2_tools, replay_into, ros2_output,
+                      wait_ready, wait_until)
 from face_detection import topics as face_topics
 from hri_bridge import topics as hri_topics
 from person_detection import topics as person_topics
@@ -50,12 +50,7 @@ def bag(tmp_path_factory):
 
 @pytest.fixture(scope='module')
 def continuous_speech(tmp_path_factory):
-    """The packaged speech configuration, speech_recognition publishing every transcription
-    (as launch_all/config/continuous_speech.yaml sets it) instead of serving action goals."""
-    groups = yaml.safe_load((WORKSPACE / 'speech_event' / 'config' /
-                             'speech_event_configuration.yaml').read_text())
-    groups['speech_recognition']['ros__parameters']['action_server'] = False
-    return yaml_file(tmp_path_factory.mktemp('speech'), 'speech.yaml', yaml.safe_dump(groups))
+    return continuous_speech_params(tmp_path_factory.mktemp('speech'))
 
 
 def launch(tmp_path, package, launch_file, *arguments):
@@ -172,17 +167,20 @@ def test_a_node_failing_start_up_is_not_restarted(graph, tmp_path):
         'not restarted' in log, log
 
 
+DRIVERS = ['robot_ip', 'robot_port', 'network_interface', 'password', 'driver_layout']
+
+
 @pytest.mark.parametrize('package, launch_file, documented', [
     ('launch_all', 'launch_all.launch.py',
-     ['nodes', 'camera', 'launch_camera', 'audio_topic', 'robot_ip', 'robot_port',
-      'network_interface', 'person_params', 'face_params', 'speech_params', 'autostart']),
+     ['nodes', 'camera', 'launch_camera', 'audio_topic', 'person_params', 'face_params',
+      'speech_params', *DRIVERS, 'autostart']),
     ('person_detection', 'person_detection_launch_robot.launch.py',
-     ['params_file', 'launch_camera', 'robot_ip', 'robot_port', 'network_interface',
-      'autostart']),
+     ['params_file', 'launch_camera', *DRIVERS, 'autostart']),
     ('face_detection', 'face_detection_launch_robot.launch.py',
      ['launch_camera', 'launch_person_detection', 'face_params_file', 'person_params_file',
-      'robot_ip', 'robot_port', 'network_interface', 'autostart']),
-    ('speech_event', 'speech_event_launch_robot.launch.py', ['params_file', 'autostart']),
+      *DRIVERS, 'autostart']),
+    ('speech_event', 'speech_event_launch_robot.launch.py', ['params_file', *DRIVERS,
+                                                             'autostart']),
     ('hri_bridge', 'hri_bridge_launch.launch.py', ['params_file', 'autostart']),
 ], ids=['launch_all', 'person_detection', 'face_detection', 'speech_event', 'hri_bridge'])
 def test_each_launch_file_declares_its_documented_arguments(package, launch_file, documented):

@@ -2,8 +2,8 @@
 
 import pytest
 
-from dec_common.core.launch_support import (MAX_RESPAWNS, camera_driver, configured, fastdds_profile,
-                                       parse_flag, respawn_decision)
+from dec_common.core.launch_support import (MAX_RESPAWNS, configured, fastdds_profile,
+                                            parse_flag, respawn_decision)
 
 
 def test_parameters_are_read_as_ros_reads_params_files(tmp_path):
@@ -15,24 +15,6 @@ def test_parameters_are_read_as_ros_reads_params_files(tmp_path):
     assert configured([str(first)], 'face_detection', 'camera') == 'pepper'
     assert configured([str(first), str(second)], 'face_detection', 'camera') == 'bag'
     assert configured([str(second)], 'person_detection', 'camera') is None
-
-
-def test_realsense_driver_gives_the_topics_the_nodes_read():
-    driver = camera_driver('realsense')
-    assert (driver.package, driver.executable, driver.name, driver.namespace) == \
-        ('realsense2_camera', 'realsense2_camera_node', 'camera', '')
-    settings = driver.parameters[0]
-    assert settings['align_depth.enable'] is True
-    assert settings['rgb_camera.color_profile'] == '640x480x15'
-
-
-def test_pepper_driver_needs_the_robot_address_and_bags_need_no_driver():
-    with pytest.raises(ValueError, match='robot_ip'):
-        camera_driver('pepper')
-    driver = camera_driver('pepper', robot_ip='10.0.0.5', robot_port=9559)
-    assert driver.parameters[0] == {'nao_ip': '10.0.0.5', 'nao_port': 9559,
-                                    'network_interface': 'eth0'}
-    assert camera_driver('bag') is None
 
 
 def test_flags_and_the_fastdds_profile(monkeypatch):

@@ -1,12 +1,7 @@
 """What the robot launch files decide, as plain functions and data that can be tested
 without ROS 2 launch (which exists only on machines with a ROS install); a launch file only
-turns `NodeLaunch`es into launch_ros Nodes.
-
-The camera driver for each `camera` value: realsense2_camera at 640x480, 15 fps, depth
-aligned to colour and synchronised, best-effort images (the topics /camera/...); naoqi_driver
-for pepper (the topics /naoqi_driver/...), whose robot address is the launch file's to give;
-none for any other value (the data come from a replayed bag). Parameters as params files
-set them, and the environment the nodes need.
+turns `NodeLaunch`es into launch_ros Nodes. Parameters as params files set them, respawns,
+and the environment the nodes need; the drivers are core/drivers.py's.
 """
 
 import os
@@ -28,6 +23,7 @@ class NodeLaunch:
     namespace: str = ''
     # parameter files and dictionaries, later ones overriding earlier ones
     parameters: Tuple[Union[str, Dict[str, object]], ...] = field(default_factory=tuple)
+    remappings: Tuple[Tuple[str, str], ...] = ()     # (from, to) topic names
 
 
 def parse_flag(name: str, text: str) -> bool:
@@ -36,33 +32,6 @@ def parse_flag(name: str, text: str) -> bool:
     if value not in ('true', 'false'):
         raise ValueError(f"launch argument '{name}' must be true or false, not {text!r}")
     return value == 'true'
-
-
-def camera_driver(camera: str, robot_ip: str = '', robot_port: int = NAOQI_PORT,
-                  network_interface: str = 'eth0') -> Optional[NodeLaunch]:
-    """The driver for `camera`, None when the data come from a bag."""
-    if camera == 'realsense':
-        # topics private to the node: node 'camera' in the root namespace gives
-        # /camera/color/image_raw, /camera/aligned_depth_to_color/image_raw, ...
-        return NodeLaunch('realsense2_camera', 'realsense2_camera_node', 'camera', parameters=({
-            'enable_color': True, 'enable_depth': True,
-            'rgb_camera.color_profile': '640x480x15',
-            'depth_module.depth_profile': '640x480x15',
-            'align_depth.enable': True,
-            'enable_sync': True,
-            'color_qos': 'SENSOR_DATA', 'depth_qos': 'SENSOR_DATA',
-        },))
-    if camera == 'pepper':
-        if not robot_ip:
-            raise ValueError("camera is pepper: give the robot's address with the launch "
-                             "argument robot_ip:=<address> (or launch_camera:=false)")
-        # topics relative to the namespace: /naoqi_driver/camera/front/image_raw, ...
-        return NodeLaunch('naoqi_driver', 'naoqi_driver_node', 'naoqi_driver',
-                          namespace='naoqi_driver', parameters=({
-                              'nao_ip': robot_ip, 'nao_port': int(robot_port),
-                              'network_interface': network_interface,
-                          },))
-    return None
 
 
 def configured(params_files: Sequence[str], node_name: str, name: str) -> Optional[str]:

@@ -1,17 +1,18 @@
 """What the whole stack is, decided without launch imports, for launch_all.launch.py (ROS 2
 installs) and the in-one-process launch_all executable (anywhere); tested.
 
-In start order: the camera driver (when `launch_camera` and the camera has one), then
-person_detection, then face_detection (which associates faces with person tracks), then
-speech_recognition and speech_localization on one audio stream. The camera is the `camera`
-launch argument, else the person_detection configuration's; both vision nodes are given it,
-so they read the same topics.
+In start order: the drivers (dec_common.core.drivers: the camera's when `launch_camera`,
+naoqi_driver for the microphones when the robot's address is given), then person_detection,
+then face_detection (which associates faces with person tracks), then speech_recognition and
+speech_localization on one audio stream. The camera is the `camera` launch argument, else the
+person_detection configuration's; both vision nodes are given it, so they read the same
+topics. Every node is remapped to the drivers the stack does not start (`driver_layout`).
 """
 
 from typing import Dict, List, Mapping, Sequence
 
-from dec_common.core.launch_support import (NAOQI_PORT, NodeLaunch, camera_driver, configured,
-                                       parse_flag)
+from dec_common.core.drivers import RobotConnection, driver_plan
+from dec_common.core.launch_support import NodeLaunch, configured, parse_flag
 from launch_all.core.nodes import DEFAULT_NODES, NODES, NodeSpec
 from speech_event import topics as speech_topics
 
@@ -52,27 +53,28 @@ def microphone_topic(speech_params: Sequence[str]) -> str:
 
 def stack_plan(params_files: Mapping[str, Sequence[str]], nodes: Sequence[NodeSpec] = STACK_NODES,
                camera: str = '', launch_camera: str = 'true', audio_topic: str = '',
-               robot_ip: str = '', robot_port: int = NAOQI_PORT,
-               network_interface: str = 'eth0') -> List[NodeLaunch]:
+               robot: RobotConnection = RobotConnection(),
+               driver_layout: str = 'stack') -> List[NodeLaunch]:
     """The nodes to start, in order, each with its parameters (files, then overrides).
 
     `params_files` maps each params argument (person_params, ...) to its files, later ones
     overriding earlier ones. ValueError names a bad launch argument.
     """
     names = {node.name for node in nodes}
-    plan = []
     if names & set(VISION_NODES):
         camera = camera or configured(params_files['person_params'], 'person_detection',
                                       'camera') or DEFAULT_CAMERA
-        if parse_flag('launch_camera', launch_camera):
-            driver = camera_driver(camera, robot_ip, robot_port, network_interface)
-            plan += [driver] if driver is not None else []
     if names & set(SPEECH_NODES):
         audio_topic = audio_topic or microphone_topic(params_files['speech_params'])
+    drivers = driver_plan(camera if names & set(VISION_NODES) else None,
+                          parse_flag('launch_camera', launch_camera),
+                          bool(names & set(SPEECH_NODES)), robot, driver_layout)
+    plan = list(drivers.drivers)
     for node in nodes:
         overrides: Dict[str, object] = (
             {'camera': camera} if node.name in VISION_NODES else {'microphone_topic': audio_topic})
         files = tuple(str(path) for path in params_files[node.params_argument])
         plan.append(NodeLaunch(node.package, node.name, node.name,
-                               parameters=files + (overrides,)))
+                               parameters=files + (overrides,),
+                               remappings=drivers.remappings))
     return plan
