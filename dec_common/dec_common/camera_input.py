@@ -8,7 +8,7 @@ the RealSense topic names, as recorded bags do.
 """
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Callable, Dict, Optional, Type
 
@@ -22,12 +22,14 @@ from sensor_msgs.msg import CameraInfo, CompressedImage, Image
 from std_msgs.msg import Header
 
 from dec_common.core import image_codec
+from dec_common.core.depth_registration import SAME_PIXELS, DepthRegistration
 from dec_common.core.depth_sampling import Intrinsics
 from dec_common.core.latest_worker import LatestWorker
 from dec_common.core.problem_log import ProblemLog
 from dec_common.core.rgbd_pairing import DepthWatch, RgbdPairer
 from dec_common.core.silent_inputs import WatchedInput
 from dec_common.core.stamps import stamp_ns
+from dec_common.core.startup_error import StartupError
 from dec_common.input_watch import InputWatch, type_name
 
 # The synchroniser slop of spec D4.2.1: Pepper's two cameras are not synchronised.
@@ -44,6 +46,7 @@ class CameraTopics:
     depth_type: Type
     color_info: str
     slop_s: float
+    depth_info: Optional[str] = None    # a depth camera of its own (Pepper), else None
 
 
 def camera_topics(camera: str, use_compressed: bool,
@@ -54,12 +57,15 @@ def camera_topics(camera: str, use_compressed: bool,
         topics_file = Path(get_package_share_directory('dec_common')) / 'data' / TOPICS_FILE
     topics: Dict[str, str] = yaml.safe_load(Path(topics_file).read_text())
     if camera == 'pepper':
-        # Pepper's depth camera has no compressedDepth stream (spec Table 2)
-        return CameraTopics(
-            topics['PepperFrontCameraCompressed' if use_compressed else 'PepperFrontCamera'],
-            CompressedImage if use_compressed else Image,
-            topics['PepperDepthCamera'], Image, topics['PepperFrontCameraInfo'],
-            SLOP_S['pepper'])
+        if use_compressed:
+            raise StartupError(
+                "parameter 'useCompressed' is true with camera pepper: not supported (spec "
+                'Table 2). naoqi_driver converts and publishes a camera only while its raw '
+                'topic has subscribers (its publishers/camera.hpp), so a compressed-only '
+                'subscriber would get nothing; set useCompressed: false')
+        return CameraTopics(topics['PepperFrontCamera'], Image, topics['PepperDepthCamera'],
+                            Image, topics['PepperFrontCameraInfo'], SLOP_S['pepper'],
+                            topics['PepperDepthCameraInfo'])
     return CameraTopics(
         topics['RealSenseCameraRGBCompressed' if use_compressed else 'RealSenseCameraRGB'],
         CompressedImage if use_compressed else Image,
@@ -94,16 +100,6 @@ def _decode_depth(msg) -> np.ndarray:
                                     bool(msg.is_bigendian))
 
 
-def check_sizes(color: np.ndarray, depth: np.ndarray) -> None:
-    """Depth may have another resolution (Pepper), but must cover the same field of view."""
-    color_h, color_w = color.shape[:2]
-    depth_h, depth_w = depth.shape[:2]
-    if abs(color_w * depth_h - color_h * depth_w) > max(color_w, color_h):
-        raise image_codec.ImageFormatError(
-            f'colour {color_w}x{color_h} and depth {depth_w}x{depth_h} images have different '
-            f'aspect ratios: not the same view; pair skipped')
-
-
 class RgbdInput:
     """Subscribes to one camera and calls `on_frame(RgbdFrame)` on a worker thread.
 
@@ -119,11 +115,18 @@ class RgbdInput:
     def __init__(self, node: Node, topics: CameraTopics, on_frame: Callable[[RgbdFrame], None],
                  image_timeout_s: float, waiting_frames: int = 1):
         self._node = node
-        self._topics = topics
+        # the names as remapped: what is subscribed, asked of the graph and logged
+        self.topics = topics = replace(topics, **{
+            kind: node.resolve_topic_name(getattr(topics, kind))
+            for kind in ('color', 'depth', 'color_info', 'depth_info')
+            if getattr(topics, kind)})
         self._on_frame = on_frame
         self._problems = ProblemLog(node.get_logger(), WARNING_PERIOD_S)
         self._pairer = RgbdPairer(topics.slop_s)
         self._intrinsics: Optional[Intrinsics] = None
+        self._depth_intrinsics: Optional[Intrinsics] = None
+        self._registration = DepthRegistration()
+        self._registration_said = None     # the sizes and method last logged
         self._depth_watch = DepthWatch(time.monotonic())
         self._last_stamps = {'color': None, 'depth': None}
         self.counts = {'color': 0, 'depth': 0, 'pairs': 0, 'color_only': 0, 'repeated': 0,
@@ -134,23 +137,17 @@ class RgbdInput:
         group = MutuallyExclusiveCallbackGroup()   # the pairer is used from one thread
         self._timer = node.create_timer(1.0, self._check_pairing, callback_group=group)
         inputs = ((CameraInfo, topics.color_info, self._on_info, 'camera info'),
+                  *(((CameraInfo, topics.depth_info, self._on_depth_info, 'depth camera info'),)
+                    if topics.depth_info else ()),
                   (topics.depth_type, topics.depth, self._on_depth, 'depth image'),
                   (topics.color_type, topics.color, self._on_color, 'colour image'))
         # silent inputs named on the console with what the graph carries instead
         self._silence = InputWatch(node, [
-            WatchedInput(what, node.resolve_topic_name(topic), type_name(message_type))
+            WatchedInput(what, topic, type_name(message_type))
             for message_type, topic, _, what in inputs], image_timeout_s, group)
         self._subscriptions = [node.create_subscription(
-            message_type, topic, self._heard(topic, callback), qos_profile_sensor_data,
+            message_type, topic, self._silence.heard(topic, callback), qos_profile_sensor_data,
             callback_group=group) for message_type, topic, callback, _ in inputs]
-
-    def _heard(self, topic: str, callback):
-        resolved = self._node.resolve_topic_name(topic)
-
-        def heard(message):
-            self._silence.arrived(resolved)
-            callback(message)
-        return heard
 
     @property
     def dropped(self) -> int:
@@ -159,6 +156,9 @@ class RgbdInput:
 
     def _on_info(self, msg: CameraInfo) -> None:
         self._intrinsics = Intrinsics.from_k(msg.k)
+
+    def _on_depth_info(self, msg: CameraInfo) -> None:
+        self._depth_intrinsics = Intrinsics.from_k(msg.k)
 
     def _on_color(self, msg) -> None:
         now = time.monotonic()
@@ -172,10 +172,10 @@ class RgbdInput:
         self._last_stamps['color'] = stamp
         self._depth_watch.color_arrived()
         if self._depth_watch.absent(
-                now, lambda: self._node.count_publishers(self._topics.depth)):
+                now, lambda: self._node.count_publishers(self.topics.depth)):
             self.counts['color_only'] += 1
             self._problems.warn(
-                f'no depth image on {self._topics.depth} for '
+                f'no depth image on {self.topics.depth} for '
                 f'{self._depth_watch.silent_for(now):.0f} s: colour frames are processed '
                 'without depth (depth 0, positions NaN)')
             self._worker.submit(((msg, now), None))
@@ -201,14 +201,27 @@ class RgbdInput:
             if depth_msg is None:
                 depth = np.zeros(color.shape[:2], np.float32)
             else:
-                depth = _decode_depth(depth_msg)
-                check_sizes(color, depth)
+                depth = self._onto_color(_decode_depth(depth_msg), color)
         except image_codec.ImageFormatError as error:
             self.counts['bad'] += 1
             self._problems.warn(str(error))
             return
         self._on_frame(RgbdFrame(color_msg.header, color, depth, self._intrinsics,
                                  received, started))
+
+    def _onto_color(self, depth: np.ndarray, color: np.ndarray) -> np.ndarray:
+        """Depth of another size resampled onto the colour pixels (core/depth_registration);
+        how, said once per sizes and method."""
+        size = (color.shape[1], color.shape[0])
+        registered = self._registration.onto_color(depth, size, self._intrinsics,
+                                                   self._depth_intrinsics)
+        said = (depth.shape, size, self._registration.method)
+        if self._registration.method != SAME_PIXELS and said != self._registration_said:
+            self._registration_said = said
+            self._node.get_logger().info(
+                f'depth {depth.shape[1]}x{depth.shape[0]} mapped onto colour '
+                f'{size[0]}x{size[1]}: {self._registration.method}')
+        return registered
 
     def _report_failure(self, error: Exception) -> None:
         self.counts['failed'] += 1
@@ -223,9 +236,9 @@ class RgbdInput:
             return
         apart_s = abs(self._last_stamps['color'] - self._last_stamps['depth']) / 1e9
         self._problems.warn(
-            f'colour ({self._topics.color}) and depth ({self._topics.depth}) images arrive '
+            f'colour ({self.topics.color}) and depth ({self.topics.depth}) images arrive '
             f'but none pair: the newest are {apart_s:.3f} s apart, more than the slop of '
-            f'{self._topics.slop_s:g} s')
+            f'{self.topics.slop_s:g} s')
 
     def close(self) -> None:
         """Unsubscribe and stop the worker (after the frame in progress)."""

@@ -34,6 +34,13 @@ class InputWatch:
         if line:
             self._node.get_logger().info(line)
 
+    def heard(self, topic: str, callback):
+        """`callback` for a subscription to `topic` (as remapped), telling the watch first."""
+        def heard(message):
+            self.arrived(topic)
+            callback(message)
+        return heard
+
     def _check(self) -> None:
         with self._lock:
             warnings = self._watch.due(time.monotonic(), self._published_elsewhere)

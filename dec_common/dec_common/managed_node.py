@@ -105,11 +105,8 @@ class ManagedNode(LifecycleNode):
         watch = InputWatch(self, [WatchedInput(what, resolved, type_name(message_type),
                                                parameter)], self.SILENT_INPUT_S)
         self.release_on_deactivate(watch.close)
-
-        def heard(message):
-            watch.arrived(resolved)
-            callback(message)
-        return self.create_active_subscription(message_type, topic, heard, qos, **kwargs)
+        return self.create_active_subscription(message_type, topic,
+                                               watch.heard(resolved, callback), qos, **kwargs)
 
     def create_active_timer(self, *args, **kwargs):
         timer = self.create_timer(*args, **kwargs)

@@ -104,7 +104,8 @@ class FaceDetectionNode(ManagedNode):
                                 WAITING_FRAMES_WITH_PERSONS if self._persons else 1)
         self.release_on_deactivate(self._input.close)
         self.get_logger().info(
-            f'ready: {self._summary}, colour {self._camera.color}, depth {self._camera.depth}, '
+            f'ready: {self._summary}, colour {self._input.topics.color}, '
+            f'depth {self._input.topics.depth}, '
             'persons '
             f'{person_topics.DATA if self._persons else "not used"}')
 

@@ -35,8 +35,9 @@ person_detection:
     # Minimum IoU between a track's predicted box and a detection for BYTETrack to match them
     # (first association; among such pairs it prefers IoU x confidence). Range 0.0 to 1.0.
     matchThreshold: 0.2
-    # Expected camera frame rate in fps; scales trackBuffer. Range 1 to 240.
-    frameRate: 15
+    # Expected camera frame rate in fps; scales trackBuffer. 0: the camera's own (15 for
+    # realsense, 10 for pepper, as their drivers publish). Range 0 to 240.
+    frameRate: 0
     # Detector model: a file name in the package models/ folder or an absolute path.
     # person_detection_nanodet_m_384x512.onnx (embedded default, COCO-80, the camera's 4:3),
     # person_detection_nanodet_m.onnx (the same at 416x416) or the deliverable

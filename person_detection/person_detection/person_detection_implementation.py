@@ -13,6 +13,7 @@ from sensor_msgs.msg import Image
 
 from dec_common.camera_input import RgbdFrame, RgbdInput, camera_topics
 from dec_common.core import image_codec
+from dec_common.core.camera_parameters import camera_frame_rate
 from dec_common.core.models import resolve_model
 from dec_common.core.onnx_sessions import DeviceError, ModelLoadError, used_providers
 from dec_common.core.startup_error import StartupError
@@ -78,7 +79,8 @@ class PersonDetectionNode(ManagedNode):
     def activate(self) -> None:
         # tracks start afresh: who was there before a pause is not matched to who is now
         self._tracker = PersonTracker(self.config.trackThreshold, self.config.trackBuffer,
-                                      self.config.matchThreshold, self.config.frameRate,
+                                      self.config.matchThreshold,
+                                      camera_frame_rate(self.config.camera, self.config.frameRate),
                                       self.config.trackConfirmationFrames)
         self._frames_since_activation = 0     # the first one is detected
         self._publisher = self.create_active_publisher(PersonDetection, topics.DATA,
@@ -91,7 +93,8 @@ class PersonDetectionNode(ManagedNode):
         self._input = RgbdInput(self, self._camera, self._process, self.config.imageTimeout)
         self.release_on_deactivate(self._input.close)
         self.get_logger().info(
-            f'ready: {self._summary}, colour {self._camera.color}, depth {self._camera.depth}')
+            f'ready: {self._summary}, colour {self._input.topics.color}, '
+            f'depth {self._input.topics.depth}')
 
     def _apply_parameters(self, config, changes) -> None:
         if 'targetClasses' in changes:

@@ -45,9 +45,10 @@ PARAMETERS = (
                   'match them (first association; among such pairs it prefers IoU x '
                   'confidence).',
                   minimum=0.0, maximum=1.0),
-    ParameterSpec('frameRate', 15,
-                  'Expected camera frame rate in fps; scales trackBuffer.',
-                  minimum=1, maximum=240),
+    ParameterSpec('frameRate', 0,
+                  'Expected camera frame rate in fps; scales trackBuffer. 0: the camera\'s own '
+                  '(15 for realsense, 10 for pepper, as their drivers publish).',
+                  minimum=0, maximum=240),
     # beyond Table 2
     ParameterSpec('modelFile', 'person_detection_nanodet_m_384x512.onnx',
                   'Detector model: a file name in the package models/ folder or an absolute '

@@ -42,6 +42,7 @@ import numpy as np
 import supervision as sv
 
 from dec_bags import real_people
+from dec_common.core.camera_parameters import camera_frame_rate
 from dec_common.core.onnx_sessions import ModelLoadError, open_session
 from person_detection.core.detectors import (COCO_CLASSES, Detector, NanoDetDetector, load_detector,
                                         nms_per_class)
@@ -138,7 +139,8 @@ def main(argv=None):
 
     def tracker():
         return PersonTracker(args.track_threshold, DEFAULTS['trackBuffer'],
-                             DEFAULTS['matchThreshold'], DEFAULTS['frameRate'],
+                             DEFAULTS['matchThreshold'],
+                             camera_frame_rate('realsense', DEFAULTS['frameRate']),
                              args.confirmation_frames)
     with tempfile.TemporaryDirectory(prefix='bench_detectors_') as folder:
         chosen = candidates(args.threads, Path(folder))   # sessions keep the models loaded

@@ -30,6 +30,7 @@ import time
 import numpy as np
 
 from dec_bags import real_people
+from dec_common.core.camera_parameters import camera_frame_rate
 from dec_common.core.models import resolve_model
 from face_detection.core.face_association import associate
 from face_detection.core.face_boxes import iou_matrix
@@ -125,7 +126,8 @@ def main(argv=None):
 
     def tracker():
         return PersonTracker(PERSON['trackThreshold'], PERSON['trackBuffer'],
-                             PERSON['matchThreshold'], PERSON['frameRate'],
+                             PERSON['matchThreshold'],
+                             camera_frame_rate('realsense', PERSON['frameRate']),
                              PERSON['trackConfirmationFrames'])
 
     def published(track, bgr):

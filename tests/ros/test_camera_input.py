@@ -9,7 +9,8 @@ import pytest
 
 from conftest import wait_for
 from dec_bags.camera_feed import CameraFeed
-from dec_common.camera_input import RgbdInput, camera_topics, check_sizes
+from dec_common.camera_input import RgbdInput, camera_topics
+from dec_common.core.startup_error import StartupError
 from dec_common.core.depth_sampling import Intrinsics, roi_depth
 from dec_common.core.image_codec import (COMPRESSED_DEPTH_HEADER, ImageFormatError,
                                     decode_color, decode_compressed_color,
@@ -72,10 +73,12 @@ def test_compressed_images_round_trip_and_corrupt_bytes_are_named():
         decode_compressed_depth('32FC1; compressedDepth rvl', data)
 
 
-def test_depth_of_another_resolution_must_show_the_same_view():
-    check_sizes(np.zeros((480, 640, 3)), np.zeros((240, 320)))       # Pepper: half size
-    with pytest.raises(ImageFormatError, match='different aspect ratios'):
-        check_sizes(np.zeros((480, 640, 3)), np.zeros((480, 480)))
+def test_pepper_reads_its_depth_camera_info_and_refuses_compressed_input():
+    pepper = camera_topics('pepper', False)
+    assert pepper.depth_info == '/naoqi_driver/camera/depth/camera_info'
+    assert camera_topics('realsense', False).depth_info is None    # aligned: colour's pixels
+    with pytest.raises(StartupError, match="'useCompressed' is true with camera pepper"):
+        camera_topics('pepper', True)
 
 
 def test_roi_depth_averages_valid_readings_and_scales_to_the_depth_image():

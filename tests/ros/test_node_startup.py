@@ -40,9 +40,12 @@ def test_starts_and_stops_cleanly(ros, process_runner, name, signum):
     ('face_detection', 'sixdrepnetHeadposeAngle:=-3.0', 'sixdrepnetHeadposeAngle'),
     ('speech_recognition', 'device:=tpu', 'device'),
     ('speech_localization', 'nfft:=8', 'nfft'),
+    # naoqi_driver publishes no compressed-only camera (spec Table 2: not for Pepper)
+    ('face_detection', 'camera:=pepper useCompressed:=true', 'useCompressed'),
 ])
 def test_bad_configuration_fails_naming_the_parameter(process_runner, name, override, named):
-    process = process_runner(_command(name, '-p', override), name=name)
+    process = process_runner(_command(name, *[item for setting in override.split()
+                                              for item in ('-p', setting)]), name=name)
     assert process.wait(timeout=30) == 1
     output = log_text(process)
     assert 'start-up failed' in output and f"'{named}'" in output, output

@@ -175,7 +175,7 @@ def _bad_input_frames():
         {'color': dict(image_fields(rgb, 'rgb8'), encoding='yuv9'),
          'depth': image_fields(depth, '16UC1')},                       # unknown encoding
         {'color': image_fields(rgb, 'rgb8'),
-         'depth': image_fields(np.full((480, 480), 2000, np.uint16), '16UC1')},   # sizes
+         'depth': image_fields(np.full((480, 480), 2000, np.uint16), '16UC1')},   # size
         {'color': dict(image_fields(rgb, 'rgb8'), data=b'\x00' * 1000),          # truncated
          'depth': image_fields(depth, '16UC1')},
         {'color': {'encoding': 'rgb8', 'height': 0, 'width': 0, 'step': 0, 'data': b''},
@@ -194,15 +194,19 @@ def test_bad_input_is_named_skipped_and_survived(tmp_path):
                     '--lockstep', '--lockstep-timeout', '3')
     assert result.returncode == 0, result.stdout + result.stderr    # the node exited cleanly
     answered = {_stamp(m): m for m in read_bag(tmp_path / 'out')[person_topics.DATA]}
-    # the good frames and the NaN-depth frame are answered; the broken ones are skipped
+    # the good frames, the depth of another size (scaled onto the colour pixels) and the
+    # NaN-depth frame are answered; the broken ones are skipped
     first_broken, nan_depth = CONFIRMATION_FRAMES, CONFIRMATION_FRAMES + 4
-    assert sorted(answered) == stamps[:first_broken] + stamps[nan_depth:]
+    other_size = first_broken + 1
+    assert sorted(answered) == stamps[:first_broken] + [stamps[other_size]] + stamps[nan_depth:]
+    assert answered[stamps[other_size]].centroids[0].z == pytest.approx(2.0)
     assert len(answered[stamps[first_broken - 1]].centroids) == 1
     nan_frame = answered[stamps[nan_depth]]
     assert len(nan_frame.centroids) == 1
     assert nan_frame.centroids[0].z == pytest.approx(2.0)
     log = (tmp_path / 'out.logs' / 'person_detection.log').read_text()
-    for problem in ("encoding 'yuv9' is not supported", 'different aspect ratios',
+    for problem in ("encoding 'yuv9' is not supported",
+                    'depth 480x480 mapped onto colour 640x480: scaled (no depth camera_info)',
                     'truncated', 'empty rgb8 image'):
         assert problem in log, problem
 

@@ -13,3 +13,13 @@ IMAGE_TIMEOUT_PARAMETER = ParameterSpec(
     'imageTimeout', 5.0,
     'Seconds without images after which a warning is logged (never a shutdown).',
     minimum=0.1, maximum=3600.0)
+
+# Frames per second of each camera as the stack's driver launch or the robot gives them: the
+# RealSense profile 640x480x15 (core/drivers.py); naoqi_driver's boot_config.json, 10 fps for
+# Pepper's front and depth cameras. Bags are taken as RealSense recordings.
+CAMERA_FRAME_RATES = {'realsense': 15, 'pepper': 10}
+
+
+def camera_frame_rate(camera: str, frame_rate: int = 0) -> int:
+    """`frame_rate`, or the camera's own when it is 0."""
+    return frame_rate or CAMERA_FRAME_RATES.get(camera, CAMERA_FRAME_RATES['realsense'])
