@@ -54,7 +54,8 @@ needs_ros2_cli = pytest.mark.skipif(
 # would run alone on one worker while the others sit idle.
 LONGEST_FIRST = ('test_lifecycle.py', 'test_speech_real_replay.py',
                  'test_speech_recognition_node.py', 'test_live_parameters.py',
-                 'test_ros2_launch.py', 'test_node_startup.py', 'test_speech_localization.py')
+                 'test_ros2_launch.py', 'test_node_startup.py', 'test_speech_localization.py',
+                 'test_robot_drivers.py')
 
 
 # The files whose tests judge Whisper's transcripts of live or replayed audio, one after

@@ -98,6 +98,18 @@ def ros2_output(args: Sequence[str], timeout: float = 30.0,
                           timeout=timeout, env=env or os.environ)
 
 
+def continuous_speech_params(directory: Path) -> Path:
+    """The packaged speech configuration, speech_recognition publishing every transcription
+    (as launch_all/config/continuous_speech.yaml sets it) instead of serving action goals."""
+    import yaml
+    groups = yaml.safe_load((WORKSPACE / 'speech_event' / 'config' /
+                             'speech_event_configuration.yaml').read_text())
+    groups['speech_recognition']['ros__parameters']['action_server'] = False
+    path = Path(directory) / 'continuous_speech.yaml'
+    path.write_text(yaml.safe_dump(groups))
+    return path
+
+
 def ros2_on_node(args: Sequence[str], timeout: float = 60.0) -> subprocess.CompletedProcess:
     """A `ros2` command on one node (param, lifecycle), run again while it answers "Node not
     found": without the daemon each call is a new participant, whose discovery of the node

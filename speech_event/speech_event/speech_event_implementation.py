@@ -158,8 +158,9 @@ class SpeechRecognitionNode(ManagedNode):
         mode = f'action server {topics.RECOGNITION_ACTION}' if config.action_server else \
             f'continuous, publishing {topics.TEXT}'
         notches = ', '.join(f'{f:.0f}' for f in sorted(denoiser.notch_hz)) if denoiser else ''
+        audio = self.resolve_topic_name(config.microphone_topic)     # as remapped
         self._summary = (
-            f'{mode}; channel {config.channel} of {config.microphone_topic}; Whisper '
+            f'{mode}; channel {config.channel} of {audio}; Whisper '
             f'{config.whisper_model_id} on {config.device}/{config.compute_type}; denoiser '
             + (f'on, notches at {notches} Hz' if denoiser else 'off'))
         self.get_logger().info(f'configured: {self._summary}')

@@ -57,7 +57,7 @@ class AudioRecorderNode(ManagedNode):
                                          'audio', 'microphone_topic')
         self.release_on_deactivate(self.get_logger().info, 'recording paused (inactive)')
         self.get_logger().info(
-            f'audio_recorder recording {self.config.microphone_topic} to '
+            f'audio_recorder recording {self.resolve_topic_name(self.config.microphone_topic)} to '
             f'{", ".join(map(str, self._paths))} (microphones {", ".join(self._array.names)}),'
             f' at most {self.config.max_duration_s:g} s')
 

@@ -21,7 +21,9 @@ from speech_event import topics as speech_topics
 LOCALIZATION = NODES['speech_localization']
 PERSONS = NODES['person_detection']
 AUDIO_WARNING = ('no audio on /naoqi_driver/audio for {} s; /audio carries '
-                 'naoqi_bridge_msgs/msg/AudioBuffer: set microphone_topic or remap')
+                 'naoqi_bridge_msgs/msg/AudioBuffer: /audio is where its driver publishes it '
+                 'when started as its README says: launch with driver_layout:=readme, or set '
+                 'microphone_topic')
 
 
 class _AudioDriver:
@@ -114,8 +116,11 @@ def test_the_realsense_by_its_readme_is_named_with_the_remap_and_the_alignment(
                  60, what='the alignment warning')
         wait_for(lambda: warned('/camera/camera/color/image_raw, '
                                 '/camera/camera/depth/image_rect_raw carry sensor_msgs/msg/Image:'
-                                ' remap (--ros-args -r /camera/color/image_raw:='
-                                '/camera/camera/color/image_raw)'), 30, what='the colour warning')
+                                ' /camera/camera/color/image_raw is where its driver publishes it'
+                                ' when started as its README says: launch with '
+                                'driver_layout:=readme, or remap (--ros-args -r '
+                                '/camera/color/image_raw:=/camera/camera/color/image_raw)'), 30,
+                 what='the colour warning')
     finally:
         ros.node.destroy_timer(timer)
     _stop(process)

@@ -17,17 +17,34 @@ REALSENSE_BY_ITS_README = [('/camera/camera/color/image_raw', [IMAGE_TYPE]),
                            ('/camera/camera/depth/image_rect_raw', [IMAGE_TYPE])]
 
 
-def test_audio_on_another_topic_is_named_with_the_parameter_to_set():
+def test_audio_where_naoqi_drivers_readme_puts_it_names_the_launch_argument():
     assert silence_warning(AUDIO, 5.2, NAOQI_BY_ITS_README) == (
         'no audio on /naoqi_driver/audio for 5 s; /audio carries '
+        'naoqi_bridge_msgs/msg/AudioBuffer: /audio is where its driver publishes it when '
+        'started as its README says: launch with driver_layout:=readme, or set '
+        'microphone_topic')
+
+
+def test_audio_on_another_topic_is_named_with_the_parameter_to_set():
+    assert silence_warning(AUDIO, 5.2, [('/mic', [AUDIO_TYPE])]) == (
+        'no audio on /naoqi_driver/audio for 5 s; /mic carries '
         'naoqi_bridge_msgs/msg/AudioBuffer: set microphone_topic or remap')
 
 
-def test_a_topic_without_a_parameter_gets_the_remapping_to_type():
+def test_colour_where_rs_launch_puts_it_names_the_launch_argument_and_the_remapping():
     warning = silence_warning(COLOUR, 6.0, REALSENSE_BY_ITS_README)
-    assert warning.startswith('no colour image on /camera/color/image_raw for 6 s; '
-                              '/camera/camera/color/image_raw, /camera/camera/depth/image_rect_raw'
-                              ' carry sensor_msgs/msg/Image: remap (--ros-args -r ')
+    assert warning == (
+        'no colour image on /camera/color/image_raw for 6 s; /camera/camera/color/image_raw, '
+        '/camera/camera/depth/image_rect_raw carry sensor_msgs/msg/Image: '
+        '/camera/camera/color/image_raw is where its driver publishes it when started as its '
+        'README says: launch with driver_layout:=readme, or remap (--ros-args -r '
+        '/camera/color/image_raw:=/camera/camera/color/image_raw)')
+
+
+def test_a_topic_without_a_parameter_gets_the_remapping_to_type():
+    warning = silence_warning(COLOUR, 6.0, [('/webcam/image', [IMAGE_TYPE])])
+    assert warning.endswith('/webcam/image carries sensor_msgs/msg/Image: remap (--ros-args '
+                            '-r /camera/color/image_raw:=/webcam/image)')
 
 
 def test_depth_that_exists_but_is_not_aligned_says_how_to_align_it():

@@ -13,11 +13,16 @@ Plain Python: the node gives the times, the graph and the logger.
 from dataclasses import dataclass
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
+from dec_common.core.drivers import README_TOPICS
+
 Graph = Sequence[Tuple[str, Sequence[str]]]      # (topic, [type names]), as rclpy lists them
 
 # the RealSense's own depth (unaligned): present with align_depth.enable false
 REALSENSE_DEPTH_SUFFIX = '/depth/image_rect_raw'
 ALIGNED_DEPTH_MARK = 'aligned_depth_to_color'
+# where a driver started as its own README says publishes each topic the nodes read
+README_TOPIC = {topic: readme for topics in README_TOPICS.values()
+                for topic, readme in topics.items()}
 
 
 @dataclass(frozen=True)
@@ -44,8 +49,15 @@ def silence_warning(watched: WatchedInput, silent_s: float, graph: Graph,
     if not candidates:
         return (f'{message}; no other topic of type {watched.type_name} is published: is the '
                 f'driver running?')
-    how = (f'set {watched.parameter} or remap' if watched.parameter
-           else f'remap (--ros-args -r {watched.topic}:={candidates[0]})')
+    readme = README_TOPIC.get(watched.topic)
+    if readme in candidates:
+        how = (f'{readme} is where its driver publishes it when started as its README says: '
+               f'launch with driver_layout:=readme, or ' +
+               (f'set {watched.parameter}' if watched.parameter
+                else f'remap (--ros-args -r {watched.topic}:={readme})'))
+    else:
+        how = (f'set {watched.parameter} or remap' if watched.parameter
+               else f'remap (--ros-args -r {watched.topic}:={candidates[0]})')
     carried = ', '.join(candidates)
     verb = 'carries' if len(candidates) == 1 else 'carry'
     return f'{message}; {carried} {verb} {watched.type_name}: {how}'
