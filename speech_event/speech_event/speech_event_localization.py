@@ -102,8 +102,6 @@ class SpeechLocalizationNode(ManagedNode):
         # a new stream: what came before the deactivation is not continued
         self._scheduler = WindowScheduler(self._window_samples(), 1.0 / config.update_rate_hz)
         self._stream_clock = StreamClock(config.sample_rate)
-        # (end of the buffer, how many VAD chunks of it the gate heard as speech)
-        self._speech_scores = deque()
         if self._gate is not None:
             self._gate.reset()
         self._outputs = {
@@ -157,28 +155,23 @@ class SpeechLocalizationNode(ManagedNode):
             self._problems.warn(str(error))
             return
         reading = self._stream_clock.observe(stamp_ns(message.header.stamp), samples.shape[1])
-        chunk = AudioChunk(samples, self.config.sample_rate, reading.start_ns)
         if reading.gap:
             gap = reading.gap
             self.counts['gaps'] += 1
             self._scheduler.restart_after_gap(gap.retimed_buffers, round(gap.missing_s * 1e9))
-            self._speech_scores.clear()
             if self._gate is not None:
                 self._gate.reset()
             self._problems.warn(
                 f'audio discontinuity of {gap.missing_s * 1e3:+.0f} ms, '
                 f'{gap.retimed_buffers + 1} buffer(s) ago (messages lost, or a driver stall); '
                 'accumulation restarted after it')
-        if self._gate is not None:
-            self._speech_scores.append((chunk.end_ns, self._gate.push(samples[self._gate_row])))
-        window = self._scheduler.add(chunk)
+        heard = self._gate.push(samples[self._gate_row]) if self._gate is not None else 0
+        window = self._scheduler.add(AudioChunk(samples, self.config.sample_rate,
+                                                reading.start_ns, heard))
         if window is None:
             return
         if self._gate is not None:
-            while self._speech_scores[0][0] <= window.start_ns:    # buffers before the window
-                self._speech_scores.popleft()
-            heard = sum(score for _end, score in self._speech_scores)
-            window = replace(window, speech=heard >= MIN_SPEECH_CHUNKS)
+            window = replace(window, speech=window.speech_chunks >= MIN_SPEECH_CHUNKS)
         if window.samples.shape[1] < self.config.nfft:
             self._problems.warn(
                 f'{window.samples.shape[1]} samples per estimate is fewer than nfft '

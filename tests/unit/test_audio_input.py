@@ -120,6 +120,15 @@ def test_buffers_of_85_and_170_ms_give_the_same_windows():
     assert odd and all(w.samples.shape == (4, 6 * CHUNK) for w in odd)
 
 
+def test_a_window_counts_the_speech_of_its_own_buffers_only():
+    scheduler = WindowScheduler(window_samples=3 * CHUNK, period_s=0.0)
+    heard = [5, 0, 0, 1, 2, 0]
+    windows = [scheduler.add(AudioChunk(np.zeros((4, CHUNK), np.float32), FS,
+                                        START_NS + k * CHUNK * 10**9 // FS, speech))
+               for k, speech in enumerate(heard)]
+    assert [w.speech_chunks for w in windows if w is not None] == [5, 1, 3, 3]
+
+
 def test_a_reset_starts_the_accumulation_over():
     scheduler = WindowScheduler(window_samples=3 * CHUNK, period_s=0.2)
     assert [scheduler.add(_chunk(k)) is not None for k in range(3)] == [False, False, True]

@@ -43,6 +43,7 @@ class AudioChunk:
     samples: np.ndarray   # float32 [channels, n]
     sample_rate: int
     stamp_ns: int         # time of the first sample
+    speech_chunks: int = 0    # VAD chunks of it a speech gate heard as speech
 
     @property
     def duration_s(self) -> float:
@@ -112,6 +113,7 @@ class AudioWindow:
     end_ns: int               # time just after the last sample
     continues_previous: bool  # the audio ran on unbroken since the previous window
     speech: Optional[bool] = None   # whether the VAD heard speech in it (None: not asked)
+    speech_chunks: int = 0    # of its buffers' VAD chunks, those heard as speech
 
     @property
     def centre_ns(self) -> int:
@@ -172,6 +174,7 @@ class WindowScheduler:
         excess = samples.shape[1] - self._window_samples
         window = AudioWindow(samples[:, excess:],
                              self._chunks[0].stamp_ns + round(excess * 1e9 / chunk.sample_rate),
-                             end_ns, self._continuous)
+                             end_ns, self._continuous,
+                             speech_chunks=sum(c.speech_chunks for c in self._chunks))
         self._continuous = True
         return window
