@@ -191,12 +191,13 @@ def replay_into(node, bag: Path, nodes: Sequence[str], outputs: Sequence[str],
         for topic in outputs]
     vision = [topic for topic in outputs if topic in (person_topics.DATA,
                                                       face_topics.DATA)]
-    # another participant may have seen the nodes first: this one must, to read their inputs
-    wait_until(lambda: set(nodes) <= set(node.get_node_names()), 30,
-               f'{", ".join(nodes)} discovered by {node.get_name()}')
+    # another participant may have seen the nodes first: this one must, with their
+    # subscriptions, to read their inputs (a node listed without them yet is seen at times)
     with AnyReader([Path(bag)], default_typestore=typestore()) as reader:
-        inputs = subscribed_inputs(node, [NODES[name] for name in nodes],
-                                   [connection.topic for connection in reader.connections])
+        played = [connection.topic for connection in reader.connections]
+    inputs = wait_until(lambda: set(nodes) <= set(node.get_node_names()) and subscribed_inputs(
+        node, [NODES[name] for name in nodes], played), 30,
+        f'{", ".join(nodes)} discovered by {node.get_name()} with their subscriptions')
     player = BagPlayer(node, bag, topics=inputs, tracker=tracker,
                        lockstep={'/camera/color/image_raw': vision} if vision else None)
     deadline = time.monotonic() + timeout

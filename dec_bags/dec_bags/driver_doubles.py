@@ -6,12 +6,15 @@ follow me' from the left, on a thread, stamped with the wall clock at publicatio
 drivers stamp with their arrival time: base_realsense_node.cpp:960 for frames from the
 host clock, audio.cpp:174 `Time::now()`).
 
-Each runs as a participant of its own, as a driver process does; `restart()` ends it and
-starts a new one (new publishers) with its stamps set back, as a driver that was stopped and
-started again (respawned) looks to a subscriber.
+Tests run each as a process of its own (`python -m dec_bags.driver_doubles realsense --layout
+readme`), as the drivers run; a restarted driver is a new process (new participant, new
+publishers) with `--stamps-back-s`, as a driver that was stopped and started again
+(respawned) looks to a subscriber.
 """
 
+import argparse
 import array
+import signal
 import threading
 import time
 from typing import Dict, List
@@ -27,7 +30,7 @@ from sensor_msgs.msg import CameraInfo, Image
 from dec_bags import audio_scene, rgbd_scene
 from dec_common.core.depth_registration import DepthRegistration
 from dec_common.core.depth_sampling import Intrinsics
-from dec_common.core.drivers import README_TOPICS
+from dec_common.core.drivers import DRIVER_LAYOUTS, README_TOPICS
 from dec_common.core.image_codec import message_bytes
 
 CAMERA_PERIOD_S = 0.1           # 10 fps: enough for tests, Pepper's own rate
@@ -58,8 +61,8 @@ def _info(intrinsics: Intrinsics, width: int, height: int, frame_id: str) -> Cam
 
 
 class _Double:
-    """A driver process: its own DDS participant (an rclpy context and node), publishing on
-    a thread at the driver's period."""
+    """A driver: its own DDS participant (an rclpy context and node), publishing on a thread
+    at the driver's period."""
 
     def __init__(self, name: str, period_s: float):
         self._name = name
@@ -91,13 +94,9 @@ class _Double:
         # the driver's clock: the wall clock, set back after a restart
         return Time(nanoseconds=time.time_ns() - self._stamp_offset_ns).to_msg()
 
-    def restart(self, stamps_back_s: float = 100.0) -> None:
-        """Gone and back as a new participant with new publishers, the stamps set back (a
-        respawned driver)."""
-        with self._lock:
-            self._go_down()
-            self._stamp_offset_ns += round(stamps_back_s * 1e9)
-            self._come_up()
+    def set_back(self, stamps_back_s: float) -> None:
+        """Stamps this much behind the wall clock: a driver restarted on a clock of its own."""
+        self._stamp_offset_ns = round(stamps_back_s * 1e9)
 
     def _run(self) -> None:
         # on a fixed schedule, as a device delivers: waits that overrun do not add up
@@ -244,3 +243,41 @@ class NaoqiDouble(_Double):
             info.header.stamp = image.header.stamp = stamp
             self._publishers[f'{camera}_info'].publish(info)
             self._publishers[camera].publish(image)
+
+
+def parse_args(argv=None) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(
+        prog='python -m dec_bags.driver_doubles',
+        description='One driver double as a process of its own, until SIGINT or SIGTERM.')
+    parser.add_argument('driver', choices=('realsense', 'naoqi'))
+    parser.add_argument('--layout', choices=DRIVER_LAYOUTS, default='stack')
+    parser.add_argument('--unaligned', action='store_true',
+                        help='realsense: no aligned depth (rs_launch.py defaults)')
+    parser.add_argument('--channel-map', default='3,5,0,2', help='naoqi: the labels')
+    parser.add_argument('--buffer-samples', type=int, default=4096, help='naoqi: per buffer')
+    parser.add_argument('--stereo', action='store_true', help='naoqi: 640x360 stereo depth')
+    parser.add_argument('--no-camera', action='store_true', help='naoqi: audio only')
+    parser.add_argument('--stamps-back-s', type=float, default=0.0,
+                        help='stamps this much behind the wall clock (a restarted driver)')
+    return parser.parse_args(argv)
+
+
+def main(argv=None) -> None:
+    args = parse_args(argv)
+    if args.driver == 'realsense':
+        double = RealSenseDouble(args.layout, aligned=not args.unaligned)
+    else:
+        double = NaoqiDouble(args.layout, [int(c) for c in args.channel_map.split(',')],
+                             args.buffer_samples, args.stereo, not args.no_camera)
+    double.set_back(args.stamps_back_s)
+    stop = threading.Event()
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda *_: stop.set())
+    double.start()
+    print(f'{args.driver} double publishing', flush=True)
+    stop.wait()
+    double.close()
+
+
+if __name__ == '__main__':
+    main()

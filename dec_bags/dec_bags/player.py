@@ -94,6 +94,9 @@ class BagPlayer:
         wanted = set(topics) if topics is not None else None
         self._connections = [c for c in self._reader.connections
                              if wanted is None or c.topic in wanted]
+        if wanted is not None and not self._connections:
+            # (rosbags would read every connection when given none)
+            raise ValueError(f'{self.bag}: none of the topics {sorted(wanted)} is in it')
         self.topics = {c.topic: c.msgtype for c in self._connections}
         self._publishers = {
             topic: node.create_publisher(message_class(msgtype), topic,

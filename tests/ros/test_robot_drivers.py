@@ -7,12 +7,15 @@ stack's layout); without it, its console names the topic the driver publishes an
 argument. A driver that stops and comes back (new publishers, its stamps set back) is picked
 up again without restarting the stack."""
 
+import signal
+import subprocess
+import sys
 from collections import defaultdict
+from contextlib import contextmanager
 
 import pytest
 
 from conftest import RosHarness
-from dec_bags.driver_doubles import NaoqiDouble, RealSenseDouble
 from dec_bags.ros_io import RECORDER_QOS, header_stamp_ns, message_class
 from face_detection import topics as face_topics
 from launch_all.core.nodes import DEFAULT_NODES, NODES
@@ -30,6 +33,7 @@ STAMPED = (person_topics.DATA, face_topics.DATA, speech_topics.UTTERANCE,
            speech_topics.ESTIMATE)
 OUTPUTS = STAMPED + (speech_topics.TEXT, speech_topics.AZIMUTH)
 RESTART_STAMPS_BACK_S = 100.0
+DOUBLE_STOP_TIMEOUT_S = 10.0
 
 
 @pytest.fixture(scope='module')
@@ -62,14 +66,66 @@ class Outputs:
             return any(stamp is None or stamped_before_ns is None or stamp < stamped_before_ns
                        for stamp in self.stamps[topic])
         self.stamps.clear()
-        wait_until(lambda: all(answered(topic) for topic in self.topics), timeout,
-                   f'{what}: a message on each of {", ".join(self.topics)} (so far '
-                   f'{ {topic: len(stamps) for topic, stamps in self.stamps.items()} })',
-                   while_running=process)
+        try:
+            wait_until(lambda: all(answered(topic) for topic in self.topics), timeout,
+                       f'{what}: a message on each of {", ".join(self.topics)}',
+                       while_running=process)
+        except pytest.fail.Exception as failure:
+            received = {topic: (len(stamps), sum(
+                stamp is not None and stamped_before_ns is not None
+                and stamp < stamped_before_ns for stamp in stamps))
+                for topic, stamps in self.stamps.items()}
+            pytest.fail(f'{failure}; received (all, stamped after the restart): {received}')
 
     def close(self):
         for subscription in self._subscriptions:
             self._node.destroy_subscription(subscription)
+
+
+class DriverDouble:
+    """`python -m dec_bags.driver_doubles <arguments>` as a process of its own, like a
+    driver."""
+
+    def __init__(self, directory, *arguments):
+        self._directory, self._arguments, self._starts = directory, arguments, 0
+        self._popen = None
+
+    def start(self, stamps_back_s: float = 0.0):
+        self._starts += 1
+        log = open(self._directory / f'{self._arguments[0]}_{self._starts}.log', 'wb')
+        self._popen = subprocess.Popen(
+            [sys.executable, '-m', 'dec_bags.driver_doubles', *self._arguments,
+             '--stamps-back-s', str(stamps_back_s)], stdout=log, stderr=subprocess.STDOUT)
+        log.close()
+        return self
+
+    def restart(self, stamps_back_s: float) -> None:
+        """Stopped, and started again as a new process with its stamps set back."""
+        self.close()
+        self.start(stamps_back_s)
+
+    def close(self) -> None:
+        if self._popen.poll() is None:
+            self._popen.send_signal(signal.SIGINT)
+            try:
+                self._popen.wait(DOUBLE_STOP_TIMEOUT_S)
+            except subprocess.TimeoutExpired:
+                self._popen.kill()
+                self._popen.wait(DOUBLE_STOP_TIMEOUT_S)
+
+
+@contextmanager
+def closing(process, doubles, outputs=None):
+    """The launch, the doubles and the output subscriptions ended, whatever happens."""
+    try:
+        yield
+    finally:
+        if outputs is not None:
+            outputs.close()
+        for double in doubles:
+            double.close()
+        if process.running():
+            process.kill()
 
 
 def stack(tmp_path, *arguments, nodes=DEFAULT_NODES):
@@ -81,27 +137,29 @@ def stack(tmp_path, *arguments, nodes=DEFAULT_NODES):
 
 # (doubles, the stack's launch arguments, a line its log must have)
 CONFIGURATIONS = {
+    # as the stack's own launch starts them (launch_camera:=true, robot_ip given)
+    'realsense_stack+naoqi_stack': (
+        [('realsense',), ('naoqi', '--no-camera')], ['camera:=realsense'], None),
     'rs_launch_aligned+naoqi_readme': (
-        lambda: [RealSenseDouble('readme', aligned=True), NaoqiDouble('readme', camera=False)],
+        [('realsense', '--layout', 'readme'), ('naoqi', '--layout', 'readme', '--no-camera')],
         ['camera:=realsense', 'driver_layout:=readme'], None),
     'pepper_readme_stereo_map_0_2_1_4_170ms': (
-        lambda: [NaoqiDouble('readme', channel_map=(0, 2, 1, 4), buffer_samples=8192,
-                            stereo=True)],
+        [('naoqi', '--layout', 'readme', '--channel-map', '0,2,1,4', '--buffer-samples',
+          '8192', '--stereo')],
         ['camera:=pepper', 'driver_layout:=readme'],
         'depth 640x360 mapped onto colour 320x240: through both camera_infos'),
-    'pepper_stack_xtion': (
-        lambda: [NaoqiDouble('stack')], ['camera:=pepper'], None),
+    'pepper_stack_xtion': ([('naoqi',)], ['camera:=pepper'], None),
 }
 
 
 @pytest.mark.parametrize('configuration', CONFIGURATIONS)
 def test_the_stack_answers_each_driver_configuration_and_a_restarted_driver(
         graph, tmp_path, configuration):
-    make_doubles, arguments, said = CONFIGURATIONS[configuration]
-    doubles = [double.start() for double in make_doubles()]
+    drivers, arguments, said = CONFIGURATIONS[configuration]
+    doubles = [DriverDouble(tmp_path, *driver).start() for driver in drivers]
     outputs = Outputs(graph)
     process = stack(tmp_path, *arguments)
-    try:
+    with closing(process, doubles, outputs):
         # (the nodes' inputs are remapped: answers, not default subscriptions, show them up)
         outputs.wait_all(process, configuration, STARTUP_TIMEOUT_S + ANSWER_TIMEOUT_S)
         # answers to the restarted drivers' own messages, not to ones in flight before
@@ -111,12 +169,6 @@ def test_the_stack_answers_each_driver_configuration_and_a_restarted_driver(
         outputs.wait_all(process, f'{configuration} after the drivers restarted',
                          stamped_before_ns=restarted_ns - round(RESTART_STAMPS_BACK_S / 2 * 1e9))
         log = assert_clean_stop(process, timeout=60)
-    finally:
-        outputs.close()
-        for double in doubles:
-            double.close()
-        if process.running():
-            process.kill()
     if said:
         assert said in log, log[-3000:]
 
@@ -124,8 +176,8 @@ def test_the_stack_answers_each_driver_configuration_and_a_restarted_driver(
 def test_without_the_argument_the_console_names_the_drivers_topic_and_the_argument(tmp_path):
     """rs_launch.py without alignment and naoqi_driver by its README; the stack as its
     defaults (the stack's own driver layout)."""
-    doubles = [RealSenseDouble('readme', aligned=False).start(),
-               NaoqiDouble('readme', camera=False).start()]
+    doubles = [DriverDouble(tmp_path, 'realsense', '--layout', 'readme', '--unaligned').start(),
+               DriverDouble(tmp_path, 'naoqi', '--layout', 'readme', '--no-camera').start()]
     process = stack(tmp_path, 'camera:=realsense',
                     nodes=('person_detection', 'speech_localization'))
     expected = (
@@ -136,23 +188,18 @@ def test_without_the_argument_the_console_names_the_drivers_topic_and_the_argume
         'naoqi_bridge_msgs/msg/AudioBuffer: /audio is where its driver publishes it when '
         'started as its README says: launch with driver_layout:=readme, or set '
         'microphone_topic')
-    try:
+    with closing(process, doubles):
         wait_until(lambda: all(line in process.log() for line in expected), STARTUP_TIMEOUT_S,
                    'the warnings naming the drivers\' topics', while_running=process)
         assert_clean_stop(process, timeout=60)
-    finally:
-        for double in doubles:
-            double.close()
-        if process.running():
-            process.kill()
 
 
 def test_unaligned_realsense_is_named_and_colour_is_processed_alone(graph, tmp_path):
-    doubles = [RealSenseDouble('readme', aligned=False).start()]
+    doubles = [DriverDouble(tmp_path, 'realsense', '--layout', 'readme', '--unaligned').start()]
     outputs = Outputs(graph, (person_topics.DATA,))
     process = stack(tmp_path, 'camera:=realsense', 'driver_layout:=readme',
                     nodes=('person_detection',))
-    try:
+    with closing(process, doubles, outputs):
         wait_until(lambda: 'aligned depth is off (/camera/camera/depth/image_rect_raw is '
                            'published): start the RealSense with align_depth.enable:=true'
                    in process.log(), STARTUP_TIMEOUT_S, 'the alignment warning',
@@ -160,9 +207,3 @@ def test_unaligned_realsense_is_named_and_colour_is_processed_alone(graph, tmp_p
         outputs.wait_all(process, 'colour frames without depth',
                          STARTUP_TIMEOUT_S + ANSWER_TIMEOUT_S)
         assert_clean_stop(process, timeout=60)
-    finally:
-        outputs.close()
-        for double in doubles:
-            double.close()
-        if process.running():
-            process.kill()

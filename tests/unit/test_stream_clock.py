@@ -88,6 +88,17 @@ def test_samples_counted_twice_are_a_negative_gap_at_once():
     assert gap.missing_s == pytest.approx(-CHUNK_S, abs=1e-3) and gap.retimed_buffers == 0
 
 
+def test_a_driver_restarted_on_an_earlier_clock_is_a_negative_gap_at_once():
+    """naoqi_driver respawned, its stamps 100 s back: declared at once, so that the nodes
+    start the stream over (speech_localization waited 100 s of stamps for its next window)."""
+    stamps = arrival_stamps(30, CHUNK_S, START_NS, 'exact')
+    clock = StreamClock(FS)
+    assert all(r.gap is None for r in _readings(stamps[:20], clock))
+    gap = clock.observe(stamps[20] - 100 * 10**9, CHUNK).gap
+    assert gap is not None and gap.missing_s == pytest.approx(-100.0, abs=0.01)
+    assert clock.observe(stamps[21] - 100 * 10**9, CHUNK).gap is None
+
+
 def test_a_sound_card_clock_off_nominal_is_followed_without_gaps():
     for ppm in (-300.0, 300.0):
         period_s = CHUNK_S * (1 + ppm * 1e-6)

@@ -80,6 +80,9 @@ class StreamClock:
             return ClockReading(offset_ns + start_ns)
         envelope_ns = self._offset_ns + round(
             self._max_drift * max(0, stamp_ns - self._last_stamp_ns))
+        # run for confirm_s by its stamps so far (a stamp before the first one, from a driver
+        # that restarted on an earlier clock, is no reason to count the stream as young)
+        warmed_up = self._last_stamp_ns - self._first_stamp_ns >= self._confirm_ns
         self._last_stamp_ns = max(self._last_stamp_ns, stamp_ns)
         lateness_ns = offset_ns - envelope_ns
         gap = None
@@ -91,7 +94,6 @@ class StreamClock:
                 envelope_ns += round(gap.missing_s * 1e9)
         else:
             self._late = None
-            warmed_up = stamp_ns - self._first_stamp_ns >= self._confirm_ns
             if lateness_ns < -self._tolerance_ns and warmed_up:
                 gap = Gap(lateness_ns / 1e9, 0)
             envelope_ns = min(envelope_ns, offset_ns)
