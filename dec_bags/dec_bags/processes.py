@@ -84,13 +84,18 @@ def _start(spec: NodeSpec, command: List[str], log_dir: Path,
     return NodeProcess(spec, popen, log_path, members)
 
 
-def stop_node(process: NodeProcess, timeout: float = 10.0) -> int:
+def interrupt(popen: subprocess.Popen, timeout: float = 10.0) -> int:
     """SIGINT, then SIGKILL after `timeout`; return the exit code (-9 when killed)."""
-    if process.popen.poll() is None:
-        process.popen.send_signal(signal.SIGINT)
+    if popen.poll() is None:
+        popen.send_signal(signal.SIGINT)
         try:
-            process.popen.wait(timeout)
+            popen.wait(timeout)
         except subprocess.TimeoutExpired:
-            process.popen.kill()
-            process.popen.wait()
-    return process.popen.returncode
+            popen.kill()
+            popen.wait()
+    return popen.returncode
+
+
+def stop_node(process: NodeProcess, timeout: float = 10.0) -> int:
+    """interrupt() of the node's process."""
+    return interrupt(process.popen, timeout)

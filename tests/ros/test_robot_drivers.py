@@ -7,7 +7,6 @@ stack's layout); without it, its console names the topic the driver publishes an
 argument. A driver that stops and comes back (new publishers, its stamps set back) is picked
 up again without restarting the stack."""
 
-import signal
 import subprocess
 import sys
 from collections import defaultdict
@@ -16,6 +15,7 @@ from contextlib import contextmanager
 import pytest
 
 from conftest import RosHarness
+from dec_bags.processes import interrupt
 from dec_bags.ros_io import RECORDER_QOS, header_stamp_ns, message_class
 from face_detection import topics as face_topics
 from launch_all.core.nodes import DEFAULT_NODES, NODES
@@ -105,13 +105,7 @@ class DriverDouble:
         self.start(stamps_back_s)
 
     def close(self) -> None:
-        if self._popen.poll() is None:
-            self._popen.send_signal(signal.SIGINT)
-            try:
-                self._popen.wait(DOUBLE_STOP_TIMEOUT_S)
-            except subprocess.TimeoutExpired:
-                self._popen.kill()
-                self._popen.wait(DOUBLE_STOP_TIMEOUT_S)
+        interrupt(self._popen, DOUBLE_STOP_TIMEOUT_S)
 
 
 @contextmanager
