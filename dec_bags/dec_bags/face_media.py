@@ -26,6 +26,7 @@ from dec_bags.workspace import WORKSPACE
 MODELS = WORKSPACE / 'face_detection' / 'models'
 CENTERFACE = MODELS / 'face_detection_centerface.onnx'
 FACE_MESH = MODELS / 'face_detection_face_mesh.onnx'
+WHENET = MODELS / 'face_detection_whenet.onnx'
 
 
 def astronaut() -> np.ndarray:

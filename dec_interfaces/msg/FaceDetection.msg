@@ -23,7 +23,9 @@ float32[] confidences
 # head pose in degrees relative to looking straight into the camera, 0 = facing the robot
 # (6DRepNet's convention, whichever model is used): yaw > 0 when the person turns to their
 # right, pitch > 0 when they look up, roll > 0 when the head tilts clockwise in the image;
-# NaN when the pose could not be estimated (e.g. a face too small).
+# composed as R = Rz(roll) Ry(yaw) Rx(pitch) (6DRepNet utils.get_R; x right, y up, z toward
+# the camera), which matters on turned faces; NaN when the pose could not be estimated (e.g.
+# a face too small).
 float32[] yaw
 float32[] pitch
 float32[] roll

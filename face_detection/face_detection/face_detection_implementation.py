@@ -31,7 +31,7 @@ from face_detection import topics
 from face_detection.core import face_debug_view
 from face_detection.core.face_detector import load_face_detector
 from face_detection.core.face_pipeline import Face, FacePipeline
-from face_detection.core.head_pose_estimator import load_head_pose_estimator
+from face_detection.core.head_pose_estimator import TurnedFaces, load_head_pose_estimator
 from face_detection.core.model_files import how_to_get
 from face_detection.core.person_tracks import PersonBoxes, PersonTracks
 from face_detection.face_detection_parameters import PARAMETERS
@@ -60,10 +60,11 @@ class FaceDetectionNode(ManagedNode):
         detector = self._load_model(
             'faceDetectorModel',
             lambda path: load_face_detector(path, self.config.sixdrepnetConfidence, *on_device))
-        head_pose = self._load_model(
-            'headPoseModel', lambda path: load_head_pose_estimator(path, *on_device))
-        provider, device_warning = used_providers(self.config.inferenceDevice,
-                                                  (detector.session, head_pose.session))
+        head_pose = self._head_pose_estimator(on_device)
+        pose_models = head_pose.models if isinstance(head_pose, TurnedFaces) else (head_pose,)
+        provider, device_warning = used_providers(
+            self.config.inferenceDevice,
+            (detector.session, *(model.session for model in pose_models)))
         if device_warning:
             self.get_logger().warning(device_warning)
         self._detector = detector
@@ -74,8 +75,8 @@ class FaceDetectionNode(ManagedNode):
         self._latencies = deque(maxlen=300)   # receipt -> publish, seconds
         self.counts = {'published': 0, 'faces': 0, 'frames_without_persons': 0,
                        'frames_searched_in_regions': 0, 'bad_person_messages': 0}
-        self.diagnostics.hardware_id = (f'{detector.model_path.name}, '
-                                        f'{head_pose.model_path.name} on {provider}')
+        self.diagnostics.hardware_id = ', '.join(
+            model.model_path.name for model in (detector, *pose_models)) + f' on {provider}'
         # kept over deactivations: a reactivated node does not wait out the start-up grace
         self._persons = PersonTracks(
             self.config.objectDetectionTimeout,
@@ -108,6 +109,17 @@ class FaceDetectionNode(ManagedNode):
             f'depth {self._input.topics.depth}, '
             'persons '
             f'{person_topics.DATA if self._persons else "not used"}')
+
+    def _head_pose_estimator(self, on_device):
+        """headPoseModel, and turnedHeadPoseModel after it where one is named."""
+        def load(path):
+            return load_head_pose_estimator(path, *on_device,
+                                            mirror_pass=self.config.headPoseMirrorPass)
+        first = self._load_model('headPoseModel', load)
+        if self.config.turnedHeadPoseModel in ('', self.config.headPoseModel):
+            return first
+        return TurnedFaces(first, self._load_model('turnedHeadPoseModel', load),
+                           self.config.turnedHeadPoseYaw)
 
     def _load_model(self, parameter: str, load):
         name = getattr(self.config, parameter)

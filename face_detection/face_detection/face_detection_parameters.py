@@ -45,9 +45,23 @@ PARAMETERS = (
                   'path. face_detection_centerface.onnx (provisioned default) or the '
                   'deliverable face_detection_goldYOLO.onnx; the file\'s layout picks the code.'),
     ParameterSpec('headPoseModel', 'face_detection_face_mesh.onnx',
-                  'Head-pose model: a file name in the package models/ folder or an absolute '
-                  'path. face_detection_face_mesh.onnx (provisioned default) or the '
-                  'deliverable face_detection_sixdrepnet360.onnx.'),
+                  'Head-pose model for every face: a file name in the package models/ folder '
+                  'or an absolute path. face_detection_face_mesh.onnx (provisioned default), '
+                  'face_detection_whenet.onnx (provisioned) or the deliverable '
+                  'face_detection_sixdrepnet360.onnx; the file\'s layout picks the code.'),
+    ParameterSpec('turnedHeadPoseModel', 'face_detection_whenet.onnx',
+                  'Head-pose model that reads again the faces headPoseModel reads turned by '
+                  'turnedHeadPoseYaw or more, or cannot read (WHENet, the provisioned default, '
+                  'covers the full circle of yaw); a file as for headPoseModel, or empty for '
+                  'none.'),
+    ParameterSpec('turnedHeadPoseYaw', 20.0,
+                  '|yaw| in degrees from which headPoseModel\'s reading of a face is replaced '
+                  'by turnedHeadPoseModel\'s.',
+                  minimum=0.0, maximum=180.0),
+    ParameterSpec('headPoseMirrorPass', True,
+                  'Average each face\'s head pose with the one read on its mirror image, in '
+                  'the same inference call (WHENet and SixDRepNet360, not the face mesh): '
+                  'slightly steadier angles for twice the model\'s cost.'),
     ParameterSpec('inferenceThreads', 1,
                   'ONNX Runtime intra-op threads per model; 0 lets ONNX Runtime choose (one per '
                   'core). 1: both vision nodes together keep up with 15 fps on 2 cores.',

@@ -32,6 +32,7 @@ MANIFEST = Path(__file__).with_name('manifest.yaml')
 CACHE = Path(os.environ.get('DEC_MODEL_CACHE',
                             Path.home() / '.cache' / 'cssr4africa-models'))
 STAMP_SUFFIX = '.provenance.json'
+NOTICE_SUFFIX = '.NOTICE'
 QUANTIZER = Path(__file__).with_name('quantize_static.py')
 FINGERPRINT_RTOL = 1e-3
 
@@ -121,12 +122,15 @@ def extract_members(package: Path, members: Dict[str, str], into: Path) -> None:
 
 # --- conversion ------------------------------------------------------------------------------
 
-def tools_python(packages) -> Path:
-    """A venv of its own for the conversion tools (they pin numpy and protobuf)."""
+def tools_python(tools: dict) -> Path:
+    """A venv of its own for the conversion tools (they pin numpy and protobuf); the manifest's
+    `python_packages` with their dependencies, then `without_dependencies` alone (packages
+    whose declared dependencies the conversion does not use)."""
+    packages, bare = tools['python_packages'], tools.get('without_dependencies', [])
     venv = CACHE / 'tools-venv'
     python = venv / 'bin' / 'python'
     stamp = venv / 'requirements.txt'
-    wanted = '\n'.join(packages)
+    wanted = '\n'.join(packages + bare)
     if not (python.exists() and stamp.exists() and stamp.read_text() == wanted):
         shutil.rmtree(venv, ignore_errors=True)
         base = shutil.which('python3.11') or shutil.which('python3')
@@ -135,6 +139,9 @@ def tools_python(packages) -> Path:
         run([base, '-m', 'venv', venv], 'creating the tools venv')
         run([python, '-m', 'pip', 'install', '--quiet', '--disable-pip-version-check',
              *packages], 'installing the conversion tools')
+        if bare:
+            run([python, '-m', 'pip', 'install', '--quiet', '--disable-pip-version-check',
+                 '--no-deps', *bare], 'installing the conversion tools')
         stamp.write_text(wanted)
     return python
 
@@ -155,7 +162,14 @@ def convert(convert_spec: dict, workdir: Path, output: Path, tools) -> None:
         run([python, Path(__file__).with_name('complete_tfjs_attrs.py'), main, completed],
             f'completing the node attributes of {convert_spec["main"]}', env=tf_env)
         main = completed
-    flag = {'tfjs': '--tfjs', 'tflite': '--tflite'}[convert_spec['format']]
+    if convert_spec['format'] == 'keras_h5':
+        # a builder script makes the network of the weights file and saves it as a SavedModel
+        saved = workdir / 'saved_model'
+        run([python, Path(__file__).with_name(convert_spec['builder']), main, saved],
+            f'building the network of {convert_spec["main"]}', env=tf_env)
+        main = saved
+    flag = {'tfjs': '--tfjs', 'tflite': '--tflite',
+            'keras_h5': '--saved-model'}[convert_spec['format']]
     converted = workdir / 'converted.onnx' if 'input_dims' in convert_spec else output
     run([python, '-m', 'tf2onnx.convert', flag, main, '--output', converted,
          '--opset', str(convert_spec['opset'])],
@@ -316,6 +330,8 @@ def provision(name: str, entry: dict, tools, force: bool = False,
         if staged.is_file():
             check_onnx(name, staged, entry.get('check', {}))
         install(staged, target, provenance(entry))
+    if 'notice' in entry:   # a licence that asks for its notice to go with the file
+        target.with_name(target.name + NOTICE_SUFFIX).write_text(entry['notice'])
     return 'installed'
 
 
@@ -342,8 +358,7 @@ def main(argv=None) -> int:
     failed = False
     for name in names:
         try:
-            outcome = provision(name, models[name], manifest['tools']['python_packages'],
-                                args.force, models)
+            outcome = provision(name, models[name], manifest['tools'], args.force, models)
         except (ProvisionError, OSError, KeyError) as error:
             failed = True
             print(f'[models] ERROR: {name} ({models[name]["target"]}) could not be provisioned:'

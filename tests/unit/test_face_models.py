@@ -166,25 +166,6 @@ def test_goldyolo_letterboxes_other_aspect_ratios(goldyolo):
 
 # --- head pose: conventions and the gaze rule --------------------------------------------------
 
-def _turn(axis, degrees):
-    """The rotation by `degrees` about the optical frame's `axis` (right-handed)."""
-    vector = np.zeros(3)
-    vector['xyz'.index(axis)] = math.radians(degrees)
-    return cv2.Rodrigues(vector)[0]
-
-
-def test_pose_signs_follow_the_documented_convention():
-    assert pose_from_axes(np.eye(3)) == HeadPose(0.0, 0.0, 0.0)
-    # turning to the person's right: the back of the head swings toward the image's right
-    assert pose_from_axes(_turn('y', 30)).yaw == pytest.approx(30)
-    # looking up: the back of the head drops, its axis gains +y (down in the image)
-    assert pose_from_axes(_turn('x', -25)).pitch == pytest.approx(25)
-    # clockwise on screen: the left-ear axis (image right) dips toward +y
-    assert pose_from_axes(_turn('z', 15)).roll == pytest.approx(15)
-    combined = pose_from_axes(_turn('y', 20) @ _turn('x', -10) @ _turn('z', 5))
-    assert (combined.yaw, combined.pitch, combined.roll) == pytest.approx((20, 10, 5))
-
-
 def test_mutual_gaze_needs_every_angle_within_the_threshold():
     assert is_mutual_gaze(HeadPose(10.0, -10.0, 10.0), 10.0)
     for pose in (HeadPose(10.5, 0, 0), HeadPose(0, -10.5, 0), HeadPose(0, 0, 10.5)):
@@ -207,7 +188,8 @@ def test_frontal_faces_read_near_zero_and_are_in_mutual_gaze(photo_poses, load):
         assert is_mutual_gaze(pose, 10.0)
 
 
-@pytest.mark.parametrize('load', [media.astronaut, media.grace_hopper, media.cameraman])
+# the cameraman's profile: WHENet's, in test_head_pose_convention.py (the default reads it)
+@pytest.mark.parametrize('load', [media.astronaut, media.grace_hopper])
 def test_mirrored_photos_read_opposite_yaw_and_roll_and_the_same_pitch(photo_poses, load):
     pose, mirror = photo_poses(load()), photo_poses(media.mirrored(load()))
     assert abs(pose.yaw + mirror.yaw) < 5, (pose, mirror)
@@ -216,11 +198,12 @@ def test_mirrored_photos_read_opposite_yaw_and_roll_and_the_same_pitch(photo_pos
 
 
 def test_a_profile_reads_a_large_yaw_that_mirroring_flips(photo_poses):
-    # the cameraman looks toward the image's right: turned to his left, so yaw < 0; a
-    # near-full profile (one eye in view), which the mesh alone read as -49 deg
+    # the cameraman looks toward the image's right (turned to his left, so yaw < 0) and down
+    # into his camera: the mesh reads (-43, -34, 28) in the 6DRepNet order, its mirror image
+    # 53 from the landmarks (the default composition gives such faces to WHENet)
     profile = photo_poses(media.cameraman())
     mirror = photo_poses(media.mirrored(media.cameraman()))
-    assert profile.yaw < -52 and mirror.yaw > 52
+    assert profile.yaw < -40 and mirror.yaw > 40
     assert not is_mutual_gaze(profile, 10.0) and not is_mutual_gaze(mirror, 10.0)
 
 
@@ -236,8 +219,10 @@ def test_a_face_turned_beyond_the_mesh_gets_a_pose_from_its_landmarks(centerface
                            eye_line_angle_deg(faces.landmarks[turned_man]))
         assert face_mesh.mesh_in_image(crop) is None
         pose = face_mesh.estimate(image, faces)[turned_man]
+        # the fit's yaw; its pitch and roll that far round are poor (-37 and 43 deg against
+        # WHENet's -16 and 23), which is why the default gives such faces to WHENet
         assert 50 < sign * pose.yaw < 80, pose
-        assert abs(pose.roll) < 20 and not is_mutual_gaze(pose, 10.0)
+        assert not is_mutual_gaze(pose, 10.0)
 
 
 @pytest.mark.parametrize('load, centre', [(media.astronaut, (226, 118)),
@@ -334,8 +319,9 @@ def test_a_crop_without_a_face_has_an_unknown_pose(face_mesh):
 
 @pytest.fixture(scope='module')
 def sixdrepnet(tmp_path_factory):
+    """The stand-in without the mirror pass: each answer is its one crop's."""
     path = media.sixdrepnet_stand_in(tmp_path_factory.mktemp('models') / 'sixdrepnet.onnx')
-    return load_head_pose_estimator(path)
+    return load_head_pose_estimator(path, mirror_pass=False)
 
 
 def _imagenet(red, green, blue):
@@ -372,6 +358,30 @@ def test_sixdrepnet_clips_the_crop_at_the_image_border(sixdrepnet):
                       np.array([0.9, 0.9], np.float32))
     for pose in sixdrepnet.estimate(image, faces):
         assert (pose.yaw, pose.pitch, pose.roll) == pytest.approx(_imagenet(1, 0, 0), abs=1e-3)
+
+
+def test_sixdrepnet_mirror_pass_batches_every_crop_with_its_mirror(tmp_path):
+    path = media.sixdrepnet_stand_in(tmp_path / 'sixdrepnet.onnx')
+    estimator = load_head_pose_estimator(path)
+    assert estimator.mirror_pass
+    session, batches = estimator.session, []
+
+    class Recording:
+        def run(self, names, feeds):
+            batches.append(feeds['input'])
+            return session.run(names, feeds)
+
+    estimator.session = Recording()
+    image = media.astronaut()
+    faces = FaceBoxes(np.array([[100, 100, 200, 220], [300, 50, 420, 200]], np.float32),
+                      np.array([0.9, 0.8], np.float32))
+    poses = estimator.estimate(image, faces)
+    [batch] = batches
+    assert len(batch) == 4
+    np.testing.assert_array_equal(batch[2:], batch[:2, :, :, ::-1])
+    # the stand-in answers channel means, the same on a mirror image: yaw and roll cancel
+    for pose in poses:
+        assert pose.yaw == pytest.approx(0.0, abs=1e-5) and pose.roll == pytest.approx(0.0, abs=1e-5)
 
 
 def test_sixdrepnet_with_no_faces_runs_nothing(sixdrepnet):

@@ -4,7 +4,8 @@ A PINTO model zoo export (6DRepNet, MIT) with the 6-D representation -> rotation
 Euler angles step inside the graph: input `input` [N, 3, 224, 224] RGB in 0..1 normalised
 with the ImageNet mean and deviation, output [N, 3] yaw, pitch, roll in degrees in 6DRepNet's
 sign convention (the one `head_pose` documents). All faces of a frame go through in one batch.
-The crop is the ROS 1 system's: the box grown by 1.2, resized to 224 x 224.
+The crop is the ROS 1 system's: the box grown by 1.2, resized to 224 x 224. With the mirror
+pass each crop's mirror image goes through in the same batch and their poses are averaged.
 """
 
 from pathlib import Path
@@ -16,7 +17,7 @@ import onnxruntime
 
 from face_detection.core.face_boxes import FaceBoxes
 from face_detection.core.face_crops import expanded_box_crop
-from face_detection.core.head_pose import HeadPose
+from face_detection.core.head_pose import HeadPose, mirror_averaged
 from face_detection.core.model_files import Signature, dims_match
 
 INPUT_NAME = 'input'
@@ -28,9 +29,11 @@ _IMAGENET_STD = np.array([0.229, 0.224, 0.225], np.float32)
 
 class SixDRepNetHeadPose:
 
-    def __init__(self, session: onnxruntime.InferenceSession, model_path: Path):
+    def __init__(self, session: onnxruntime.InferenceSession, model_path: Path,
+                 mirror_pass: bool = True):
         self.session = session
         self.model_path = model_path
+        self.mirror_pass = mirror_pass
 
     @staticmethod
     def accepts(layout: Signature) -> bool:
@@ -50,5 +53,11 @@ class SixDRepNetHeadPose:
     def estimate(self, bgr: np.ndarray, faces: FaceBoxes) -> List[HeadPose]:
         if len(faces) == 0:
             return []
-        angles = self.session.run(None, {INPUT_NAME: self.input_tensor(bgr, faces)})[0]
-        return [HeadPose(float(yaw), float(pitch), float(roll)) for yaw, pitch, roll in angles]
+        crops = self.input_tensor(bgr, faces)
+        if not self.mirror_pass:
+            angles = self.session.run(None, {INPUT_NAME: crops})[0]
+            return [HeadPose(float(yaw), float(pitch), float(roll))
+                    for yaw, pitch, roll in angles]
+        both = np.concatenate([crops, crops[:, :, :, ::-1]])
+        angles = self.session.run(None, {INPUT_NAME: both})[0]
+        return mirror_averaged(angles[:len(crops)], angles[len(crops):])
