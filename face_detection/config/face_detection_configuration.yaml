@@ -51,7 +51,7 @@ face_detection:
     # Average each face's head pose with the one read on its mirror image, in the same
     # inference call (WHENet and SixDRepNet360, not the face mesh): slightly steadier angles
     # for twice the model's cost.
-    headPoseMirrorPass: true
+    headPoseMirrorPass: false
     # ONNX Runtime intra-op threads per model; 0 lets ONNX Runtime choose (one per core). 1:
     # both vision nodes together keep up with 15 fps on 2 cores. Range 0 to 64.
     inferenceThreads: 1

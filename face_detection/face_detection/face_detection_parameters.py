@@ -58,7 +58,7 @@ PARAMETERS = (
                   '|yaw| in degrees from which headPoseModel\'s reading of a face is replaced '
                   'by turnedHeadPoseModel\'s.',
                   minimum=0.0, maximum=180.0),
-    ParameterSpec('headPoseMirrorPass', True,
+    ParameterSpec('headPoseMirrorPass', False,
                   'Average each face\'s head pose with the one read on its mirror image, in '
                   'the same inference call (WHENet and SixDRepNet360, not the face mesh): '
                   'slightly steadier angles for twice the model\'s cost.'),

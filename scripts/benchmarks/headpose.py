@@ -72,7 +72,7 @@ def main(argv=None):
                                  mirror_pass=DEFAULTS['headPoseMirrorPass']),
         load_head_pose_estimator(MODELS / DEFAULTS['turnedHeadPoseModel'],
                                  mirror_pass=DEFAULTS['headPoseMirrorPass']),
-        DEFAULTS['turnedHeadPoseYaw']), **backends}
+        DEFAULTS['turnedHeadPoseYaw'], turned_every=1), **backends}   # photos, not frames
     readings = {name: [] for name in backends}
     for file, label, centre, ill in labelled_faces():
         bgr = cv2.imread(str(DATA / file))

@@ -154,14 +154,15 @@ def test_a_goal_with_a_negative_wait_is_rejected(server):
 def test_speech_begun_before_the_goal_is_not_missed(server):
     """vad_always_active (the default): the utterance under way when the goal arrives is the
     goal's, from its onset on."""
-    _process, client, microphone, probabilities = server
+    process, client, microphone, probabilities = server
     heard = len(probabilities)
     microphone.say(_speech(SENTENCE, seed=2))
     wait_for(lambda: any(p >= 0.7 for p in probabilities[heard:]), 10,
              what='the onset to be detected')
     response = Goal(client, wait=1.0).result()
     assert response.result.speech_detected
-    assert word_error_rate([SENTENCE], [response.result.transcription]) <= 0.35
+    assert word_error_rate([SENTENCE], [response.result.transcription]) <= 0.35, (
+        response.result.transcription, log_text(process)[-3000:])
     # its first word was heard (Whisper sometimes puts a filler such as "so" before it)
     assert 'please' in words(response.result.transcription)[:2], response.result.transcription
     microphone.wait_until_said()

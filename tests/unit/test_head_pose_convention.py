@@ -262,7 +262,7 @@ def test_whenet_on_real_labelled_faces_is_in_the_documented_convention(centerfac
 # --- the default: the face mesh, then WHENet on turned faces ----------------------------------
 
 def test_turned_faces_go_to_the_second_model_and_frontal_ones_stay(centerface, backends):
-    default = TurnedFaces(backends['face_mesh'], backends['whenet'], 20.0)
+    default = TurnedFaces(backends['face_mesh'], backends['whenet'], 20.0, turned_every=1)
     for image in (media.astronaut(), media.cameraman(), media.zidane()):
         faces = centerface.detect(image)
         first = backends['face_mesh'].estimate(image, faces)
@@ -276,3 +276,27 @@ def test_turned_faces_go_to_the_second_model_and_frontal_ones_stay(centerface, b
     faces = centerface.detect(media.zidane())
     turned_man = int(np.argmin(faces.xyxy[:, 0]))
     assert default.estimate(media.zidane(), faces)[turned_man].yaw < -50
+
+
+def test_a_turned_face_is_read_by_the_second_model_every_other_frame(centerface, backends):
+    default = TurnedFaces(backends['face_mesh'], backends['whenet'], 20.0, turned_every=2)
+    image = media.cameraman()
+    faces = centerface.detect(image)
+    session, calls = backends['whenet'].session, []
+
+    class Counting:
+        def run(self, names, feeds):
+            calls.append(len(feeds['crops']))
+            return session.run(names, feeds)
+
+    backends['whenet'].session = Counting()
+    try:
+        poses = [default.estimate(image, faces)[0] for _ in range(4)]
+        # the face moved away: its box no longer overlaps, so it is read at once
+        moved = FaceBoxes(faces.xyxy + np.float32([200, 0, 200, 0]), faces.confidence)
+        default.estimate(np.roll(image, 200, axis=1), moved)
+    finally:
+        backends['whenet'].session = session
+    assert len(calls) == 3                    # frames 1 and 3, then the moved face
+    assert poses[1] == poses[0] and poses[3] == poses[2]
+    assert poses[0].yaw < -40

@@ -16,7 +16,7 @@ from face_detection.core.face_boxes import FaceBoxes, non_maximum_suppression
 from face_detection.core.face_detector import FaceDetector
 from face_detection.core.face_ids import OwnFaceIds
 from face_detection.core.head_pose import HeadPose, is_mutual_gaze
-from face_detection.core.head_pose_estimator import HeadPoseEstimator
+from face_detection.core.head_pose_estimator import HeadPoseEstimator, TurnedFaces
 from face_detection.core.person_tracks import PersonBoxes
 from face_detection.core.search_regions import FACE_SIDE_PX, search_regions
 
@@ -80,6 +80,8 @@ class FacePipeline:
         one_face = FaceBoxes(np.array([[280, 180, 360, 280]], np.float32),
                              np.ones(1, np.float32))
         self.head_pose.estimate(blank, one_face)
+        if isinstance(self.head_pose, TurnedFaces):
+            self.head_pose.forget()
 
     def head_poses(self, bgr: np.ndarray, faces: FaceBoxes) -> List[HeadPose]:
         """Head poses of the faces large enough to have one; unknown for the others."""

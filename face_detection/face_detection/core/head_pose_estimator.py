@@ -13,13 +13,13 @@ WHENet on turned faces, where the mesh is trained on too few (README, "Numbers n
 
 from pathlib import Path
 import math
-from typing import List, Protocol, Tuple, Union
+from typing import List, Optional, Protocol, Tuple, Union
 
 import numpy as np
 import onnxruntime
 
 from dec_common.core.onnx_sessions import ModelLoadError
-from face_detection.core.face_boxes import FaceBoxes
+from face_detection.core.face_boxes import FaceBoxes, iou_matrix
 from face_detection.core.face_mesh_head_pose import FaceMeshHeadPose
 from face_detection.core.head_pose import HeadPose
 from face_detection.core.model_files import describe, open_session, signature
@@ -39,30 +39,69 @@ class HeadPoseEstimator(Protocol):
 
 class TurnedFaces:
     """`first` on every face, `turned` again on the faces `first` reads turned by
-    `turned_yaw_deg` or more, or cannot read (their pose is `turned`'s)."""
+    `turned_yaw_deg` or more, or cannot read (their pose is `turned`'s).
+
+    `turned` reads such a face on one frame in `turned_every` only: on the frames between, a
+    face whose box overlaps the box it read last frame by REUSE_IOU keeps that pose. A turned
+    face is never in mutual gaze, and its pose changes little in a frame; the second model
+    costs several times the first (WHENet 25 ms a crop against the mesh's 9 here)."""
+
+    REUSE_IOU = 0.5
 
     def __init__(self, first: HeadPoseEstimator, turned: HeadPoseEstimator,
-                 turned_yaw_deg: float):
+                 turned_yaw_deg: float, turned_every: int = 3):
         self.first = first
         self.turned = turned
         self.turned_yaw_deg = turned_yaw_deg
+        self.turned_every = turned_every
         self.model_path = first.model_path
         self.session = first.session
+        # the boxes `turned` read on the last frame, their poses, and how many frames ago
+        self._read_xyxy = np.zeros((0, 4), np.float32)
+        self._read_poses: List[HeadPose] = []
+        self._read_age: List[int] = []
 
     @property
     def models(self) -> Tuple[HeadPoseEstimator, HeadPoseEstimator]:
         return self.first, self.turned
 
+    def forget(self) -> None:
+        """No pose is reused on the next frame (after a warm-up pass on a blank image)."""
+        self._read_xyxy = np.zeros((0, 4), np.float32)
+        self._read_poses, self._read_age = [], []
+
     def estimate(self, bgr: np.ndarray, faces: FaceBoxes) -> List[HeadPose]:
         poses = self.first.estimate(bgr, faces)
         again = [index for index, pose in enumerate(poses)
                  if math.isnan(pose.yaw) or abs(pose.yaw) >= self.turned_yaw_deg]
-        if again:
-            subset = FaceBoxes(faces.xyxy[again], faces.confidence[again],
-                               None if faces.landmarks is None else faces.landmarks[again])
-            for index, pose in zip(again, self.turned.estimate(bgr, subset)):
+        kept = self._reusable(faces.xyxy[again]) if again else []
+        fresh = [index for index, reuse in zip(again, kept) if reuse is None]
+        if fresh:
+            subset = FaceBoxes(faces.xyxy[fresh], faces.confidence[fresh],
+                               None if faces.landmarks is None else faces.landmarks[fresh])
+            for index, pose in zip(fresh, self.turned.estimate(bgr, subset)):
                 poses[index] = pose
+        ages = []
+        for index, reuse in zip(again, kept):
+            if reuse is not None:
+                poses[index] = self._read_poses[reuse]
+            ages.append(0 if reuse is None else self._read_age[reuse] + 1)
+        self._read_xyxy = faces.xyxy[again] if again else np.zeros((0, 4), np.float32)
+        self._read_poses = [poses[index] for index in again]
+        self._read_age = ages
         return poses
+
+    def _reusable(self, xyxy: np.ndarray) -> List[Optional[int]]:
+        """For each box, the last frame's read it may reuse (None: read it again)."""
+        if len(self._read_xyxy) == 0:
+            return [None] * len(xyxy)
+        overlaps = iou_matrix(xyxy, self._read_xyxy)
+        reuse: List[Optional[int]] = []
+        for row in overlaps:
+            best = int(np.argmax(row))
+            fresh_enough = self._read_age[best] + 1 < self.turned_every
+            reuse.append(best if row[best] >= self.REUSE_IOU and fresh_enough else None)
+        return reuse
 
 
 def load_head_pose_estimator(path: Union[str, Path], threads: int = 1, device: str = 'cpu',
