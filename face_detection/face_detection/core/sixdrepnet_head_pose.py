@@ -8,17 +8,12 @@ The crop is the ROS 1 system's: the box grown by 1.2, resized to 224 x 224. With
 pass each crop's mirror image goes through in the same batch and their poses are averaged.
 """
 
-from pathlib import Path
-from typing import List
-
 import cv2
 import numpy as np
-import onnxruntime
 
 from face_detection.core.face_boxes import FaceBoxes
 from face_detection.core.face_crops import expanded_box_crop
-from face_detection.core.head_pose import HeadPose, mirror_averaged
-from face_detection.core.model_files import Signature, dims_match
+from face_detection.core.pose_regressor import PoseRegressor
 
 INPUT_NAME = 'input'
 CROP_SIZE = 224
@@ -27,21 +22,11 @@ _IMAGENET_MEAN = np.array([0.485, 0.456, 0.406], np.float32)
 _IMAGENET_STD = np.array([0.229, 0.224, 0.225], np.float32)
 
 
-class SixDRepNetHeadPose:
+class SixDRepNetHeadPose(PoseRegressor):
 
-    def __init__(self, session: onnxruntime.InferenceSession, model_path: Path,
-                 mirror_pass: bool = True):
-        self.session = session
-        self.model_path = model_path
-        self.mirror_pass = mirror_pass
-
-    @staticmethod
-    def accepts(layout: Signature) -> bool:
-        inputs, outputs = layout
-        return (list(inputs) == [INPUT_NAME]
-                and dims_match(inputs[INPUT_NAME], [None, 3, CROP_SIZE, CROP_SIZE])
-                and len(outputs) == 1
-                and dims_match(next(iter(outputs.values())), [None, 3]))
+    INPUT_NAME = INPUT_NAME
+    INPUT_DIMS = [None, 3, CROP_SIZE, CROP_SIZE]
+    WIDTH_AXIS = 3          # [N, 3, H, W]
 
     def input_tensor(self, bgr: np.ndarray, faces: FaceBoxes) -> np.ndarray:
         crops = [expanded_box_crop(bgr, box, CROP_MARGIN, CROP_SIZE).pixels
@@ -49,15 +34,3 @@ class SixDRepNetHeadPose:
         rgb = np.stack([cv2.cvtColor(crop, cv2.COLOR_BGR2RGB) for crop in crops])
         normalised = (rgb.astype(np.float32) / 255.0 - _IMAGENET_MEAN) / _IMAGENET_STD
         return normalised.transpose(0, 3, 1, 2)
-
-    def estimate(self, bgr: np.ndarray, faces: FaceBoxes) -> List[HeadPose]:
-        if len(faces) == 0:
-            return []
-        crops = self.input_tensor(bgr, faces)
-        if not self.mirror_pass:
-            angles = self.session.run(None, {INPUT_NAME: crops})[0]
-            return [HeadPose(float(yaw), float(pitch), float(roll))
-                    for yaw, pitch, roll in angles]
-        both = np.concatenate([crops, crops[:, :, :, ::-1]])
-        angles = self.session.run(None, {INPUT_NAME: both})[0]
-        return mirror_averaged(angles[:len(crops)], angles[len(crops):])

@@ -10,49 +10,25 @@ of its height on each side, clipped to the image, resized to 224 x 224. With the
 each crop and its mirror image go through in one batch and their poses are averaged.
 """
 
-from pathlib import Path
-from typing import List
-
 import cv2
 import numpy as np
-import onnxruntime
 
 from face_detection.core.face_boxes import FaceBoxes
-from face_detection.core.head_pose import HeadPose, mirror_averaged
-from face_detection.core.model_files import Signature, dims_match
+from face_detection.core.pose_regressor import PoseRegressor
 
 INPUT_NAME = 'crops'
 CROP_SIZE = 224
 WIDEN, HEIGHTEN = 0.2, 0.1
 
 
-class WhenetHeadPose:
+class WhenetHeadPose(PoseRegressor):
 
-    def __init__(self, session: onnxruntime.InferenceSession, model_path: Path,
-                 mirror_pass: bool = True):
-        self.session = session
-        self.model_path = model_path
-        self.mirror_pass = mirror_pass
+    INPUT_NAME = INPUT_NAME
+    INPUT_DIMS = [None, CROP_SIZE, CROP_SIZE, 3]
+    WIDTH_AXIS = 2          # [N, H, W, 3]
 
-    @staticmethod
-    def accepts(layout: Signature) -> bool:
-        inputs, outputs = layout
-        return (list(inputs) == [INPUT_NAME]
-                and dims_match(inputs[INPUT_NAME], [None, CROP_SIZE, CROP_SIZE, 3])
-                and len(outputs) == 1
-                and dims_match(next(iter(outputs.values())), [None, 3]))
-
-    def estimate(self, bgr: np.ndarray, faces: FaceBoxes) -> List[HeadPose]:
-        if len(faces) == 0:
-            return []
-        crops = np.stack([whenet_crop(bgr, box) for box in faces.xyxy])
-        if not self.mirror_pass:
-            angles = self.session.run(None, {INPUT_NAME: crops})[0]
-            return [HeadPose(float(yaw), float(pitch), float(roll))
-                    for yaw, pitch, roll in angles]
-        both = np.concatenate([crops, crops[:, :, ::-1]])
-        angles = self.session.run(None, {INPUT_NAME: both})[0]
-        return mirror_averaged(angles[:len(crops)], angles[len(crops):])
+    def input_tensor(self, bgr: np.ndarray, faces: FaceBoxes) -> np.ndarray:
+        return np.stack([whenet_crop(bgr, box) for box in faces.xyxy])
 
 
 def whenet_crop(bgr: np.ndarray, xyxy: np.ndarray) -> np.ndarray:
