@@ -21,26 +21,17 @@ packaged configuration, requirePersonDetection false (its own cost only). Per sc
   - `frames_lost`: frames whose answer never came (lost on the way as best-effort images).
 Prints one JSON line.
 
-    scripts/bench face --head-pose
-
-measures head-pose accuracy instead, on real faces, for the current default and the previous
-one (pitch offset -8.5 deg, no landmark fallback) in the same run: the mean signed angles on
-LFW's 100 faces (nearly all frontal, so a reference for the bias), mirrored pairs of the
-package photos (mirroring flips yaw and roll and keeps pitch), the face each reads no pose
-for, and the package photos' faces re-rendered turned by known yaws
-(dec_bags.face_media.turned_view). Prints one JSON line.
+Head-pose accuracy on real labelled faces: scripts/bench headpose.
 """
 
 import argparse
 import json
-import math
 import os
 import statistics
 import threading
 import time
 from pathlib import Path
 
-import cv2
 import numpy as np
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray
@@ -55,18 +46,13 @@ from dec_common.core.percentile import percentile
 from dec_interfaces.msg import FaceDetection
 from face_detection import topics as face_topics
 from face_detection.core import face_mesh_head_pose
-from face_detection.core.face_crops import eye_line_angle_deg, square_crop
+from face_detection.core.face_crops import square_crop
 from face_detection.core.face_detector import load_face_detector
-from face_detection.core.head_pose import HeadPose, axes_from_pose, is_mutual_gaze, pose_from_axes
 from face_detection.core.head_pose_estimator import load_head_pose_estimator
 from launch_all.core.nodes import NODES
 
 WORKSPACE = Path(__file__).resolve().parents[2]
 MODELS = WORKSPACE / 'face_detection' / 'models'
-# the previous default's pitch offset, re-applied to the mesh's frame for the baseline
-PREVIOUS_PITCH_OFFSET_DEG = -8.5
-TURNED_YAWS_DEG = (15, 30, 45, 60, 70, 80)
-GAZE_ANGLE_DEG = 10.0
 SPEC = NODES['face_detection']
 # a frame without an answer by then was lost on the way (best-effort images) and is counted
 ANSWER_TIMEOUT_S = 3.0
@@ -242,153 +228,11 @@ def _measure_node(node, driver, bare: BareInference, frames: int, fps: float,
             'node_cpu_ms_per_frame': node_cpu_s / max(frames - lost, 1) * 1000}
 
 
-class HeadPoseReader:
-    """Both defaults' readings of every face CenterFace finds in an image."""
-
-    def __init__(self, config: dict):
-        self.detector = load_face_detector(MODELS / config['faceDetectorModel'],
-                                           config['sixdrepnetConfidence'])
-        self.head_pose = load_head_pose_estimator(MODELS / config['headPoseModel'])
-        rebase = [pitch_levelling(offset) for offset in (face_mesh_head_pose.PITCH_OFFSET_DEG,
-                                                      PREVIOUS_PITCH_OFFSET_DEG)]
-        self._to_previous = rebase[0].T @ rebase[1]
-
-    def read(self, bgr):
-        """[(box, current pose, previous pose, mesh or None)] for each face."""
-        faces = self.detector.detect(bgr)
-        readings = []
-        for index in range(len(faces)):
-            landmarks = faces.landmarks[index]
-            crop = square_crop(bgr, faces.xyxy[index], face_mesh_head_pose.CROP_MARGIN,
-                               face_mesh_head_pose.CROP_SIZE, eye_line_angle_deg(landmarks))
-            mesh = self.head_pose.mesh_in_image(crop)
-            mesh_pose = None if mesh is None else face_mesh_head_pose.pose_from_mesh(mesh)
-            previous = HeadPose.unknown() if mesh_pose is None else pose_from_axes(
-                axes_from_pose(mesh_pose) @ self._to_previous)
-            readings.append((faces.xyxy[index], face_mesh_head_pose.combined_pose(
-                mesh_pose, landmarks), previous, mesh))
-        return readings
-
-
-def pitch_levelling(pitch_offset_deg: float) -> np.ndarray:
-    return cv2.Rodrigues(np.array([math.radians(pitch_offset_deg), 0.0, 0.0]))[0]
-
-
-def _angles(pose: HeadPose):
-    return [pose.yaw, pose.pitch, pose.roll]
-
-
-def _signed_means(poses) -> dict:
-    angles = np.array([_angles(pose) for pose in poses], float).reshape(-1, 3)
-    known = angles[~np.isnan(angles[:, 0])]
-    return {'faces': len(angles), 'unknown': int(len(angles) - len(known)),
-            'mean_yaw_pitch_roll': [round(float(v), 1) for v in known.mean(0)],
-            'median_yaw_pitch_roll': [round(float(v), 1) for v in np.median(known, 0)],
-            'mutual_gaze': sum(is_mutual_gaze(pose, GAZE_ANGLE_DEG) for pose in poses)}
-
-
-def head_pose_accuracy() -> dict:
-    from dec_bags import face_media as media
-    from dec_bags import real_people
-    reader = HeadPoseReader(packaged_config())
-    result = {'benchmark': 'face_head_pose', 'gaze_angle_deg': GAZE_ANGLE_DEG,
-              'pitch_offset_deg': {'current': face_mesh_head_pose.PITCH_OFFSET_DEG,
-                                   'previous': PREVIOUS_PITCH_OFFSET_DEG}}
-    gaze_changes = []
-    for upscale in (4, 2):
-        readings = [reading for first in (0, 50)
-                    for reading in reader.read(media.lfw_mosaic(True, first, upscale=upscale))]
-        result[f'lfw_{25 * upscale}px'] = {
-            which: _signed_means([reading[column] for reading in readings])
-            for which, column in (('current', 1), ('previous', 2))}
-        gaze_changes += [(f'lfw_{25 * upscale}px', reading[1], reading[2])
-                         for reading in readings]
-    photos = {'astronaut': media.astronaut(), 'grace_hopper': media.grace_hopper(),
-              'cameraman': media.cameraman()}
-    photos.update((photo.name, photo.load()) for photo in real_people.PHOTOS
-                  if photo.name in ('t1', 'zidane', 'bus'))
-    per_face, mirror_gaps = {}, {'current': [], 'previous': []}
-    for name, bgr in photos.items():
-        width = bgr.shape[1]
-        mirrored = reader.read(media.mirrored(bgr))
-        for index, (box, current, previous, _mesh) in enumerate(reader.read(bgr)):
-            centre_x = width - (box[0] + box[2]) / 2
-            twin = min(mirrored, key=lambda r: abs((r[0][0] + r[0][2]) / 2 - centre_x))
-            per_face[f'{name}#{index}'] = {
-                'current': [round(v, 1) for v in _angles(current)],
-                'current_mirrored': [round(v, 1) for v in _angles(twin[1])],
-                'previous': [round(v, 1) for v in _angles(previous)],
-                'previous_mirrored': [round(v, 1) for v in _angles(twin[2])]}
-            for which, pose, mirror in (('current', current, twin[1]),
-                                        ('previous', previous, twin[2])):
-                # mirroring flips yaw and roll and keeps pitch
-                mirror_gaps[which].append([pose.yaw + mirror.yaw, pose.pitch - mirror.pitch,
-                                           pose.roll + mirror.roll])
-            gaze_changes += [(name, current, previous), (name + '_mirrored', twin[1], twin[2])]
-    result['photo_faces'] = per_face
-    result['mirror_gap_mean_abs_yaw_pitch_roll'] = {
-        which: [round(float(v), 1) for v in np.nanmean(np.abs(np.array(gaps)), 0)]
-        for which, gaps in mirror_gaps.items()}
-    result['mutual_gaze_changed'] = [
-        {'image': image, 'current': [round(v, 1) for v in _angles(current)],
-         'previous': [round(v, 1) for v in _angles(previous)],
-         'gaze_now': is_mutual_gaze(current, GAZE_ANGLE_DEG)}
-        for image, current, previous in gaze_changes
-        if is_mutual_gaze(current, GAZE_ANGLE_DEG) != is_mutual_gaze(previous, GAZE_ANGLE_DEG)]
-    result['turned_views'] = turned_view_accuracy(reader, media, photos)
-    return result
-
-
-def turned_view_accuracy(reader: HeadPoseReader, media, photos) -> dict:
-    """The photos' faces of 60 px or more, turned by known yaws both ways: per |yaw|, how many
-    are found, have no pose, read the turn's sign, and the mean error of the yaw's change
-    (reading on the turned view minus reading on the photo, against the turn)."""
-    rows = {which: {yaw: [] for yaw in TURNED_YAWS_DEG} for which in ('current', 'previous')}
-    found = {yaw: [0, 0] for yaw in TURNED_YAWS_DEG}
-    for bgr in photos.values():
-        for box, current, previous, mesh in reader.read(bgr):
-            if mesh is None or box[2] - box[0] < 60:
-                continue
-            centre = (box[:2] + box[2:]) / 2
-            for yaw in TURNED_YAWS_DEG:
-                for signed in (yaw, -yaw):
-                    view = reader.read(media.turned_view(bgr, mesh, signed))
-                    near = [r for r in view if np.linalg.norm((r[0][:2] + r[0][2:]) / 2 - centre)
-                            < 0.5 * (box[2] - box[0]) + 20]
-                    found[yaw][1] += 1
-                    if not near:
-                        continue
-                    found[yaw][0] += 1
-                    for which, column, start in (('current', 1, current),
-                                                 ('previous', 2, previous)):
-                        rows[which][yaw].append((signed, near[0][column].yaw - start.yaw))
-    summary = {}
-    for yaw in TURNED_YAWS_DEG:
-        entry = {'found': f'{found[yaw][0]}/{found[yaw][1]}'}
-        for which in rows:
-            pairs = np.array(rows[which][yaw], float).reshape(-1, 2)
-            known = pairs[~np.isnan(pairs[:, 1])]
-            entry[which] = {
-                'unknown': int(len(pairs) - len(known)),
-                'right_sign': int((np.sign(known[:, 1]) == np.sign(known[:, 0])).sum()),
-                'mean_abs_error': round(float(np.abs(known[:, 1] - known[:, 0]).mean()), 1)
-                if len(known) else None,
-                'mean_read_turn': round(float(np.abs(known[:, 1]).mean()), 1)
-                if len(known) else None}
-        summary[f'yaw_{yaw}'] = entry
-    return summary
-
-
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--frames', type=int, default=60)
     parser.add_argument('--fps', type=float, default=10.0)
-    parser.add_argument('--head-pose', action='store_true',
-                        help='measure head-pose accuracy on real faces instead of the cost')
     args = parser.parse_args(argv)
-    if args.head_pose:
-        print(json.dumps(head_pose_accuracy()))
-        return
     log_dir = Path('/tmp/face_benchmark_logs')
     log_dir.mkdir(parents=True, exist_ok=True)
     params = log_dir / 'face_benchmark.yaml'

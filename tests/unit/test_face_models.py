@@ -18,7 +18,8 @@ from face_detection.core.face_boxes import FaceBoxes
 from face_detection.core.face_crops import eye_line_angle_deg, square_crop
 from face_detection.core.face_detector import load_face_detector
 from face_detection.core.face_mesh_head_pose import (CROP_MARGIN, CROP_SIZE, TURNED_YAW_DEG,
-                                                FaceMeshHeadPose, combined_pose)
+                                                FaceMeshHeadPose, combined_pose,
+                                                pose_from_mesh)
 from face_detection.core.goldyolo_detector import GoldYoloDetector
 from face_detection.core.head_pose import HeadPose, axes_from_pose, is_mutual_gaze, pose_from_axes
 from face_detection.core.head_pose_estimator import load_head_pose_estimator
@@ -253,18 +254,41 @@ def test_a_face_re_rendered_turned_reads_the_side_it_was_turned_to(centerface, f
 
 
 @pytest.mark.parametrize('upscale', [4, 2])
-def test_lfw_faces_read_level_on_average(centerface, face_mesh, upscale):
-    # the pitch offset is LFW's mean at 100 px (upscale 4); at 50 px it is a check at another
-    # size. LFW's faces were found by a frontal detector: near level on average.
-    poses = []
-    for first in (0, 50):
-        image = media.lfw_mosaic(faces=True, first=first, upscale=upscale)
-        poses += face_mesh.estimate(image, centerface.detect(image))
-    angles = np.array([[pose.yaw, pose.pitch, pose.roll] for pose in poses])
-    assert len(angles) >= 98 and np.isnan(angles[:, 0]).sum() <= 2
-    mean_yaw, mean_pitch, mean_roll = np.nanmean(angles, axis=0)
-    assert abs(mean_pitch) < 1.5, mean_pitch
-    assert abs(mean_yaw) < 5 and abs(mean_roll) < 5
+def test_lfw_faces_read_the_pitch_whenet_reads(centerface, face_mesh, upscale):
+    # the pitch offset makes headpose_dev's near-frontal faces (AFLW2000-3D labels) read level
+    # on average; LFW's faces, found by a frontal detector, then read WHENet's mean pitch
+    # (WHENet was trained on that convention's labels), at 100 px and at 50 px
+    whenet = load_head_pose_estimator(media.WHENET, mirror_pass=False)
+    means = []
+    for estimator in (face_mesh, whenet):
+        poses = []
+        for first in (0, 50):
+            image = media.lfw_mosaic(faces=True, first=first, upscale=upscale)
+            poses += estimator.estimate(image, centerface.detect(image))
+        angles = np.array([[pose.yaw, pose.pitch, pose.roll] for pose in poses])
+        assert len(angles) >= 98 and np.isnan(angles[:, 0]).sum() <= 2
+        means.append(np.nanmean(angles, axis=0))
+    (mesh_yaw, mesh_pitch, mesh_roll), (_, whenet_pitch, _) = means
+    assert abs(mesh_pitch - whenet_pitch) < 1.5, (mesh_pitch, whenet_pitch)
+    assert abs(mesh_yaw) < 5 and abs(mesh_roll) < 5
+
+
+def test_the_pose_ignores_the_jaw(face_mesh, centerface):
+    """An open mouth moves the chin, the lower face outline and the lips; the pose is read
+    from rigid landmarks only, so it does not move with speech."""
+    image = media.astronaut()
+    faces = centerface.detect(image)
+    crop = square_crop(image, faces.xyxy[0], CROP_MARGIN, CROP_SIZE,
+                       eye_line_angle_deg(faces.landmarks[0]))
+    mesh = face_mesh.mesh_in_image(crop)
+    speaking = mesh.copy()
+    below_nose = mesh[:, 1] > mesh[2, 1] + 2.0            # image y grows downward
+    # the jaw drops: everything below the nose stretches down by 30 %
+    speaking[below_nose, 1] += 0.3 * (mesh[below_nose, 1] - mesh[2, 1])
+    closed, opened = pose_from_mesh(mesh), pose_from_mesh(speaking)
+    assert below_nose.sum() > 100
+    assert (opened.yaw, opened.pitch, opened.roll) == pytest.approx(
+        (closed.yaw, closed.pitch, closed.roll), abs=1e-9)
 
 
 # --- head pose: CenterFace's five landmarks, and when they stand in for the mesh ------------

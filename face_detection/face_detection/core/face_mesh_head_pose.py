@@ -5,11 +5,14 @@ RGB crop in 0..1 and gives x, y in crop pixels and a relative depth z on the sam
 a face-presence logit. The crop is made as MediaPipe makes it: square, a margin around the
 face box, turned so that the eyes are level when the detector gives eye landmarks.
 
-The head's axes come from the landmarks mapped back into the image: left-right from pairs of
-points mirrored across the face (eye corners, mouth corners, the face outline), up-down from
-the chin to the top of the forehead (the pairs were checked to mirror each other on the
-frontal photos). Symmetry fixes yaw and roll; for pitch nothing marks a face's "level", and
-frontal faces read PITCH_OFFSET_DEG: the head's frame is tipped back by that much.
+The head's axes come from the landmarks mapped back into the image, rigid ones only (the
+jaw, chin and mouth move with speech, as MediaPipe's own rigid landmark basis leaves them
+out): left-right from pairs of points mirrored across the face (eye corners, the face
+outline from the forehead to the cheekbones), up-down along the midline from the top of the
+forehead to below the nose (its principal direction). For pitch nothing marks a face's
+"level": the head's frame is tipped by PITCH_OFFSET_DEG, which makes the faces within 30 deg
+of yaw of ../shared/data/headpose_dev (AFLW2000-3D labels, WHENet's training convention)
+read level on average; on LFW's frontal faces the mesh then reads WHENet's mean pitch.
 
 Beyond about 45 deg of yaw the mesh reads too little turn and, further on, loses the face
 (its presence drops): there the fit to CenterFace's five landmarks gives the yaw, and the
@@ -36,20 +39,20 @@ CROP_MARGIN = 1.5
 _LANDMARK_COUNT = 468
 # below this presence logit (probability 0.5) the crop holds no face the mesh can read
 MIN_FACE_PRESENCE_LOGIT = 0.0
-# the pitch frontal faces read uncorrected: the mean over 99 LFW faces at 100 px (see README)
-PITCH_OFFSET_DEG = -5.2
+# the head frame's tip: zero mean pitch error on headpose_dev's faces within 30 deg of yaw
+PITCH_OFFSET_DEG = 16.0
 # beyond this yaw the mesh reads too little turn, and the landmarks' fit is used (see README)
 TURNED_YAW_DEG = 45.0
 
-# (person's right, person's left) landmark pairs mirrored across the face
+# (person's right, person's left) landmark pairs mirrored across the face, none below the
+# cheekbones
 _MIRRORED_PAIRS = np.array([
     (33, 263), (133, 362),                    # outer and inner eye corners
-    (61, 291),                                # mouth corners
     (109, 338), (67, 297), (103, 332), (54, 284), (21, 251), (162, 389), (127, 356),
-    (234, 454), (93, 323), (132, 361), (58, 288), (172, 397), (136, 365), (150, 379),
-    (149, 378), (176, 400), (148, 377),       # the face outline, forehead to chin
+    (234, 454), (93, 323),                    # the face outline, forehead to cheekbones
 ])
-_FOREHEAD_TOP, _CHIN = 10, 152
+# the midline from the top of the forehead down the nose to below its tip
+_MIDLINE = np.array([10, 151, 9, 8, 168, 6, 197, 195, 5, 4, 1, 2])
 _LEVELLING = cv2.Rodrigues(np.array([math.radians(PITCH_OFFSET_DEG), 0.0, 0.0]))[0]
 
 
@@ -102,7 +105,11 @@ class FaceMeshHeadPose:
 def pose_from_mesh(mesh: np.ndarray) -> HeadPose:
     """Head pose from the 468 landmarks (x right, y down, z away from the camera)."""
     toward_left_ear = _unit((mesh[_MIRRORED_PAIRS[:, 1]] - mesh[_MIRRORED_PAIRS[:, 0]]).mean(0))
-    toward_chin = mesh[_CHIN] - mesh[_FOREHEAD_TOP]
+    midline = mesh[_MIDLINE] - mesh[_MIDLINE].mean(0)
+    direction = np.linalg.svd(midline, full_matrices=False)[2][0]
+    # the sign: from the forehead toward the nose
+    toward_chin = direction if direction.dot(mesh[_MIDLINE[-1]] - mesh[_MIDLINE[0]]) > 0 \
+        else -direction
     toward_chin = _unit(toward_chin - toward_chin.dot(toward_left_ear) * toward_left_ear)
     axes = np.column_stack([toward_left_ear, toward_chin,
                             np.cross(toward_left_ear, toward_chin)])
