@@ -1,14 +1,16 @@
-"""Build WHENet (Zhou and Gregson, BMVC 2020) from its Keras weights as a SavedModel whose
-graph holds the whole model: RGB crops in, yaw, pitch, roll in degrees out.
+"""Build WHENet (Zhou and Gregson, BMVC 2020) from its Keras weights and convert it to ONNX
+with tf2onnx, the graph holding the whole model: RGB crops in, yaw, pitch, roll in degrees
+out.
 
-    tools-venv/bin/python build_whenet.py WHENet.h5 OUTPUT_DIR
+    tools-venv/bin/python build_whenet.py WHENet.h5 OUTPUT.onnx OPSET
 
 The network is the upstream one (EfficientNet-B0 without its top, global average pooling,
 one dense layer of bins per angle: 120 of 3 deg for yaw over the full circle, 66 of 3 deg
 for pitch and roll from -99 deg); the graph adds the upstream pre-processing (0..1, ImageNet
 mean and deviation) and read-out (softmax, expected bin, degrees), so that the node feeds
 float RGB crops of 224 x 224 in 0..255 and reads angles. Runs in the model tools venv
-(tensorflow, efficientnet, keras-applications).
+(tensorflow, tf2onnx, efficientnet, keras-applications). Converted from the Keras model in
+this process: a SavedModel in between took four times as long.
 """
 
 import sys
@@ -41,15 +43,18 @@ def whenet(weights: str) -> tf.keras.Model:
         expected_bin = tf.reduce_sum(tf.nn.softmax(logits) * tf.range(bins, dtype=tf.float32),
                                      axis=1)
         angles.append(expected_bin * _BIN_DEG + first_deg)
-    return keras.Model(crops, tf.stack(angles, axis=1, name='yaw_pitch_roll'))
+    stacked = keras.layers.Lambda(lambda columns: tf.stack(columns, axis=1),
+                                  name='yaw_pitch_roll')(angles)
+    return keras.Model(crops, stacked)
 
 
 def main() -> None:
-    weights, output = sys.argv[1:3]
-    model = whenet(weights)
-    signature = tf.function(lambda crops: {'yaw_pitch_roll': model(crops)}).get_concrete_function(
-        tf.TensorSpec([None, CROP_SIZE, CROP_SIZE, 3], tf.float32, name='crops'))
-    tf.saved_model.save(model, output, signatures=signature)
+    import tf2onnx
+    weights, output, opset = sys.argv[1:4]
+    tf2onnx.convert.from_keras(
+        whenet(weights), opset=int(opset), output_path=output,
+        input_signature=(tf.TensorSpec([None, CROP_SIZE, CROP_SIZE, 3], tf.float32,
+                                       name='crops'),))
 
 
 if __name__ == '__main__':

@@ -162,18 +162,17 @@ def convert(convert_spec: dict, workdir: Path, output: Path, tools) -> None:
         run([python, Path(__file__).with_name('complete_tfjs_attrs.py'), main, completed],
             f'completing the node attributes of {convert_spec["main"]}', env=tf_env)
         main = completed
-    if convert_spec['format'] == 'keras_h5':
-        # a builder script makes the network of the weights file and saves it as a SavedModel
-        saved = workdir / 'saved_model'
-        run([python, Path(__file__).with_name(convert_spec['builder']), main, saved],
-            f'building the network of {convert_spec["main"]}', env=tf_env)
-        main = saved
-    flag = {'tfjs': '--tfjs', 'tflite': '--tflite',
-            'keras_h5': '--saved-model'}[convert_spec['format']]
     converted = workdir / 'converted.onnx' if 'input_dims' in convert_spec else output
-    run([python, '-m', 'tf2onnx.convert', flag, main, '--output', converted,
-         '--opset', str(convert_spec['opset'])],
-        f'converting {convert_spec["main"]} with tf2onnx', env=tf_env)
+    if convert_spec['format'] == 'keras_h5':
+        # a builder script makes the network of the weights file and converts it (tf2onnx)
+        run([python, Path(__file__).with_name(convert_spec['builder']), main, converted,
+             str(convert_spec['opset'])],
+            f'building and converting the network of {convert_spec["main"]}', env=tf_env)
+    else:
+        flag = {'tfjs': '--tfjs', 'tflite': '--tflite'}[convert_spec['format']]
+        run([python, '-m', 'tf2onnx.convert', flag, main, '--output', converted,
+             '--opset', str(convert_spec['opset'])],
+            f'converting {convert_spec["main"]} with tf2onnx', env=tf_env)
     if 'input_dims' in convert_spec:
         run([python, Path(__file__).with_name('free_input_dims.py'), converted, output,
              *convert_spec['input_dims']], f'setting the input size of {convert_spec["main"]}')
