@@ -20,7 +20,7 @@ import numpy as np
 from dec_bags import audio_scene
 from dec_bags.word_error_rate import word_error_rate
 from speech_event.core.beamformer import ArrayBeamformer, ArrayRecorder
-from speech_event.core.segment_transcriber import WhisperTranscriber
+from speech_event.core.segment_transcriber import Context, WhisperTranscriber
 from speech_event.core.silero_vad import SAMPLE_RATE
 
 MODEL = audio_scene.WORKSPACE / 'speech_event' / 'models' / 'faster-whisper-tiny.en'
@@ -55,16 +55,25 @@ def main() -> None:
     report = {'benchmark': 'hotwords', 'requests': len(requests),
               'hotwords': audio_scene.NAMED_REQUEST_HOTWORDS,
               'kernel': os.environ.get('CT2_FORCE_CPU_ISA', 'default')}
-    for label, hotwords in (('without', ''), ('with', audio_scene.NAMED_REQUEST_HOTWORDS)):
+    per_seed = len(requests) // args.seeds
+    for label, hotwords, with_context in (
+            ('without', '', False), ('with', audio_scene.NAMED_REQUEST_HOTWORDS, False),
+            ('context_without', '', True),
+            ('context_with', audio_scene.NAMED_REQUEST_HOTWORDS, True)):
         whisper = WhisperTranscriber(str(MODEL), 'cpu', 'int8', 'en', True, hotwords=hotwords)
-        hypotheses = [whisper(audio) for _, audio in requests]
+        hypotheses = []
+        for index, (_, audio) in enumerate(requests):
+            # the first request of each noise draw has none before it
+            context = (Context(requests[index - 1][1], hypotheses[-1], 0)
+                       if with_context and index % per_seed else None)
+            hypotheses.append(whisper(audio, context))
         said = [w for text in references for w in words(text) if w in names]
         heard = sum(min(words(h).count(name), words(r).count(name))
                     for r, h in zip(references, hypotheses) for name in names)
         report[label] = {'wer': round(word_error_rate([' '.join(references)],
                                                       [' '.join(hypotheses)]), 3),
                          'names_heard': f'{heard}/{len(said)}',
-                         'transcripts': hypotheses[:len(requests) // args.seeds]}
+                         'transcripts': hypotheses[:per_seed]}
     print(json.dumps(report))
 
 

@@ -41,8 +41,8 @@ speech_recognition:
     # deepdml/faster-whisper-large-v3-turbo-ct2 (with device: cuda, compute_type: float16).
     whisper_model_id: faster-whisper-tiny.en
     # Words and phrases the deployment expects (the robot's name, places, commands), e.g.
-    # 'Pepper, Kigali, follow me': given to Whisper as hotwords, a hint in its prompt (not for
-    # an utterance transcribed with context, whose prompt is the previous text); empty: none.
+    # 'Pepper, Kigali, follow me': given to Whisper as hotwords, a hint in its prompt, also for
+    # an utterance transcribed with context; empty: none.
     hotwords: ""
     # Seconds of audio Whisper's encoder is given: the utterance and silence after it (a
     # longer utterance, all of it); 30.0 is Whisper's own window, 20.0 costs a third as much

@@ -64,8 +64,8 @@ SPEECH_RECOGNITION_PARAMETERS = (
     ParameterSpec('hotwords', '',
                   "Words and phrases the deployment expects (the robot's name, places, "
                   "commands), e.g. 'Pepper, Kigali, follow me': given to Whisper as hotwords, "
-                  'a hint in its prompt (not for an utterance transcribed with context, whose '
-                  'prompt is the previous text); empty: none.'),
+                  'a hint in its prompt, also for an utterance transcribed with context; '
+                  'empty: none.'),
     ParameterSpec('whisper_window_s', 20.0,
                   "Seconds of audio Whisper's encoder is given: the utterance and silence after "
                   "it (a longer utterance, all of it); 30.0 is Whisper's own window, 20.0 costs "

@@ -11,7 +11,8 @@ from conftest import WORKSPACE, wait_for
 from dec_bags import audio_scene
 from dec_bags.word_error_rate import word_error_rate, word_errors, words
 from speech_event.core.listen_goal import SPEECH, TRANSCRIBING, WAITING, ListenGoal
-from speech_event.core.segment_transcriber import Context, SegmentTranscriber, WhisperTranscriber
+from speech_event.core.segment_transcriber import (Context, SegmentTranscriber, WhisperTranscriber,
+                                                   _after_prefix)
 from speech_event.core.speech_segmenter import (Segment, SegmentEnded, SpeechPaused,
                                            SpeechResumed)
 from speech_event.core.streaming_resampler import StreamingResampler
@@ -233,6 +234,32 @@ def test_whisper_keeps_only_the_words_after_the_context():
     context = Context(np.concatenate([speech[0], pause]), whisper(speech[0]), 16000)
     assert word_error_rate([first], [context.text]) == 0
     assert word_error_rate([second], [whisper(speech[1], context)]) <= 0.25
+
+
+def test_hotwords_are_in_the_prompt_with_context_and_without():
+    """faster-whisper's own hotwords are dropped where a prefix is forced (the context), so
+    the node gives them as the prompt's previous text: the same prompt without a prefix as
+    faster-whisper's, and the hotwords kept with one."""
+    hotwords = 'Pepper, Amina, Kigali'
+    whisper = WhisperTranscriber(str(WHISPER_TINY), 'cpu', 'int8', 'en', local_files_only=True,
+                                 hotwords=hotwords)
+    tokenizer, model = whisper._tokenizer, whisper._model
+    hotword_tokens = tokenizer.encode(' ' + hotwords)
+    assert whisper.prompt() == model.get_prompt(tokenizer, [], without_timestamps=True,
+                                                hotwords=hotwords)
+    with_context = whisper.prompt(prefix='Where is the library?')
+    assert with_context[:len(hotword_tokens) + 1] == [tokenizer.sot_prev, *hotword_tokens]
+    assert with_context[-len(tokenizer.encode(' Where is the library?')):] == \
+        tokenizer.encode(' Where is the library?')
+    plain = WhisperTranscriber(str(WHISPER_TINY), 'cpu', 'int8', 'en', local_files_only=True)
+    assert tokenizer.sot_prev not in plain.prompt(prefix='Where is the library?')
+
+
+def test_the_text_after_the_context_starts_at_its_first_word():
+    assert _after_prefix('Take me to the Kigali room. Ask Amara to come.',
+                         'Take me to the Kigali room') == 'Ask Amara to come.'
+    assert _after_prefix('Hello there. How are you?', 'Hello there.') == 'How are you?'
+    assert _after_prefix('Something else entirely', 'Hello there.') == 'Something else entirely'
 
 
 def test_a_goal_follows_its_own_segment_only():

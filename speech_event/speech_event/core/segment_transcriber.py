@@ -19,7 +19,7 @@ import threading
 import time
 from concurrent.futures import Future, ThreadPoolExecutor, wait
 from dataclasses import dataclass
-from typing import Callable, Optional, Tuple
+from typing import Callable, List, Optional, Tuple
 
 import numpy as np
 
@@ -93,12 +93,16 @@ class WhisperTranscriber:
                 if supported == ['en'] else
                 f"'{language}' is not a Whisper language code (e.g. 'en', 'fr', 'sw', 'rw')")
         self.language = language
-        # faster-whisper puts them in the prompt, except where a prefix is forced
         self.hotwords = hotwords.strip() or None
         self._window_frames = min(MAX_FRAMES, round(window_s * FRAMES_PER_S))
         self._tokenizer = Tokenizer(self._model.hf_tokenizer, self._model.model.is_multilingual,
                                     task='transcribe', language=language)
         self._suppressed = get_suppressed_tokens(self._tokenizer, [-1])
+        # the hotwords as the previous text of Whisper's prompt, as faster-whisper's own
+        # hotwords are, but with a forced prefix too (faster-whisper drops them there, so an
+        # utterance transcribed with context lost them)
+        self._hotword_tokens = (self._tokenizer.encode(' ' + self.hotwords)
+                                [:self._model.max_length // 2 - 1] if self.hotwords else [])
 
     def __call__(self, audio: np.ndarray, context: Optional[Context] = None) -> str:
         prefix = None
@@ -114,8 +118,7 @@ class WhisperTranscriber:
         encoded = self._model.model.encode(
             ctranslate2.StorageView.from_array(np.ascontiguousarray(features[None], np.float32)),
             to_cpu=False)
-        prompt = self._model.get_prompt(self._tokenizer, [], without_timestamps=True,
-                                        prefix=prefix, hotwords=self.hotwords)
+        prompt = self.prompt(prefix)
         # beam search only, never the fallback to sampling: the same audio, the same text
         result = self._model.model.generate(
             encoded, [prompt], beam_size=5, patience=1, length_penalty=1,
@@ -130,6 +133,12 @@ class WhisperTranscriber:
         text = self._tokenizer.decode(tokens).strip()
         return _after_prefix(text, prefix) if prefix else text
 
+    def prompt(self, prefix: Optional[str] = None) -> List[int]:
+        """Whisper's prompt tokens: the hotwords (as previous text), the start of the
+        transcript, and the forced prefix where one is given."""
+        return self._model.get_prompt(self._tokenizer, self._hotword_tokens,
+                                      without_timestamps=True, prefix=prefix)
+
     def warm_up(self) -> None:
         """One transcription of a second of low noise, so the first real one is not slow."""
         noise = np.random.default_rng(0).standard_normal(SAMPLE_RATE).astype(np.float32)
@@ -138,9 +147,12 @@ class WhisperTranscriber:
 
 def _after_prefix(text: str, prefix: str) -> str:
     """The text Whisper wrote after the forced prefix (decoding concatenates tokens, so the
-    output begins with the prefix exactly)."""
+    output begins with the prefix exactly), without the punctuation that ends the prefix's
+    sentence when the prefix lacked it ("... the Kigali room" + ". Ask Amara ...")."""
     prefix = prefix.strip()
-    return text[len(prefix):].strip() if text.startswith(prefix) else text
+    if not text.startswith(prefix):
+        return text
+    return text[len(prefix):].lstrip(' .,;:!?')
 
 
 class SegmentTranscriber:
