@@ -48,10 +48,13 @@ face_detection:
     # |yaw| in degrees from which headPoseModel's reading of a face is replaced by
     # turnedHeadPoseModel's. Range 0.0 to 180.0.
     turnedHeadPoseYaw: 20.0
-    # Average each face's head pose with the one read on its mirror image, in the same
-    # inference call (WHENet and SixDRepNet360, not the face mesh): slightly steadier angles
-    # for twice the model's cost.
-    headPoseMirrorPass: false
+    # Average a face's head pose with the one read on its mirror image (WHENet and
+    # SixDRepNet360, not the face mesh), for the faces they read at headPoseMirrorYaw or more:
+    # twice their cost on those faces.
+    headPoseMirrorPass: true
+    # |yaw| in degrees from which the mirror pass reads a face again, mirrored (where it pays
+    # most); 0: every face, its mirror image in the same call. Range 0.0 to 180.0.
+    headPoseMirrorYaw: 60.0
     # ONNX Runtime intra-op threads per model; 0 lets ONNX Runtime choose (one per core). 1:
     # both vision nodes together keep up with 15 fps on 2 cores. Range 0 to 64.
     inferenceThreads: 1

@@ -112,9 +112,10 @@ class FaceDetectionNode(ManagedNode):
 
     def _head_pose_estimator(self, on_device):
         """headPoseModel, and turnedHeadPoseModel after it where one is named."""
+        mirror = self.config.headPoseMirrorYaw if self.config.headPoseMirrorPass else None
+
         def load(path):
-            return load_head_pose_estimator(path, *on_device,
-                                            mirror_pass=self.config.headPoseMirrorPass)
+            return load_head_pose_estimator(path, *on_device, mirror_from_yaw_deg=mirror)
         first = self._load_model('headPoseModel', load)
         if self.config.turnedHeadPoseModel in ('', self.config.headPoseModel):
             return first

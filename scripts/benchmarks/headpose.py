@@ -6,7 +6,8 @@ CMU Panoptic photographs with their datasets' angles, kept out of the repository
 Each photograph goes through the node's own objects: CenterFace finds the faces, the one
 nearest the labelled face box is kept, and each head-pose backend provisioned here reads it:
 the default (the face mesh, then WHENet on the faces it reads turned by turnedHeadPoseYaw or
-cannot read), WHENet alone with and without the mirror pass, the face mesh alone. Per |yaw| band of the labels
+cannot read, its mirror pass from headPoseMirrorYaw), WHENet alone without and with the
+mirror pass on every face, the face mesh alone. Per |yaw| band of the labels
 (0-30, 30-60, >60 deg) and overall:
   - `euler_mae_deg`: the mean of |yaw|, |pitch| and |roll| errors, and `yaw_pitch_roll_mae`,
     over the rows without the dataset's `large_pitch_or_roll` flag (at large yaw its Euler
@@ -33,10 +34,11 @@ from face_detection.face_detection_parameters import PARAMETERS
 
 MODELS = WORKSPACE / 'face_detection' / 'models'
 DEFAULTS = {spec.name: spec.default for spec in PARAMETERS}
+# name: (model file, mirror pass from this |yaw|, None: none)
 BACKENDS = {
-    'whenet_mirror': ('face_detection_whenet.onnx', True),
-    'whenet': ('face_detection_whenet.onnx', False),
-    'face_mesh': ('face_detection_face_mesh.onnx', False),
+    'whenet_mirror_every_face': ('face_detection_whenet.onnx', 0.0),
+    'whenet': ('face_detection_whenet.onnx', None),
+    'face_mesh': ('face_detection_face_mesh.onnx', None),
 }
 DEFAULT = 'default_mesh_then_whenet'   # the node's packaged composition
 BANDS = (('0-30', 0, 30), ('30-60', 30, 60), ('>60', 60, 181))
@@ -65,13 +67,14 @@ def main(argv=None):
     gaze_deg = DEFAULTS['sixdrepnetHeadposeAngle']
     detector = load_face_detector(MODELS / DEFAULTS['faceDetectorModel'],
                                   DEFAULTS['sixdrepnetConfidence'])
-    backends = {name: load_head_pose_estimator(MODELS / file, mirror_pass=mirror)
+    backends = {name: load_head_pose_estimator(MODELS / file, mirror_from_yaw_deg=mirror)
                 for name, (file, mirror) in BACKENDS.items()}
+    mirror = DEFAULTS['headPoseMirrorYaw'] if DEFAULTS['headPoseMirrorPass'] else None
     backends = {DEFAULT: TurnedFaces(
         load_head_pose_estimator(MODELS / DEFAULTS['headPoseModel'],
-                                 mirror_pass=DEFAULTS['headPoseMirrorPass']),
+                                 mirror_from_yaw_deg=mirror),
         load_head_pose_estimator(MODELS / DEFAULTS['turnedHeadPoseModel'],
-                                 mirror_pass=DEFAULTS['headPoseMirrorPass']),
+                                 mirror_from_yaw_deg=mirror),
         DEFAULTS['turnedHeadPoseYaw'], turned_every=1), **backends}   # photos, not frames
     readings = {name: [] for name in backends}
     for file, label, centre, ill in labelled_faces():

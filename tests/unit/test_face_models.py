@@ -258,7 +258,7 @@ def test_lfw_faces_read_the_pitch_whenet_reads(centerface, face_mesh, upscale):
     # the pitch offset makes headpose_dev's near-frontal faces (AFLW2000-3D labels) read level
     # on average; LFW's faces, found by a frontal detector, then read WHENet's mean pitch
     # (WHENet was trained on that convention's labels), at 100 px and at 50 px
-    whenet = load_head_pose_estimator(media.WHENET, mirror_pass=False)
+    whenet = load_head_pose_estimator(media.WHENET, mirror_from_yaw_deg=None)
     means = []
     for estimator in (face_mesh, whenet):
         poses = []
@@ -345,7 +345,7 @@ def test_a_crop_without_a_face_has_an_unknown_pose(face_mesh):
 def sixdrepnet(tmp_path_factory):
     """The stand-in without the mirror pass: each answer is its one crop's."""
     path = media.sixdrepnet_stand_in(tmp_path_factory.mktemp('models') / 'sixdrepnet.onnx')
-    return load_head_pose_estimator(path, mirror_pass=False)
+    return load_head_pose_estimator(path, mirror_from_yaw_deg=None)
 
 
 def _imagenet(red, green, blue):
@@ -387,7 +387,7 @@ def test_sixdrepnet_clips_the_crop_at_the_image_border(sixdrepnet):
 def test_sixdrepnet_mirror_pass_batches_every_crop_with_its_mirror(tmp_path):
     path = media.sixdrepnet_stand_in(tmp_path / 'sixdrepnet.onnx')
     estimator = load_head_pose_estimator(path)
-    assert estimator.mirror_pass
+    assert estimator.mirror_from_yaw_deg == 0.0
     session, batches = estimator.session, []
 
     class Recording:

@@ -125,7 +125,7 @@ def _one_face(centerface, image, near_x=None):
 
 def test_the_whenet_file_is_read_as_whenet(backends):
     assert isinstance(backends['whenet'], WhenetHeadPose)
-    assert backends['whenet'].mirror_pass
+    assert backends['whenet'].mirror_from_yaw_deg == 0.0     # every face, in one call
 
 
 def test_whenet_crops_the_box_widened_and_heightened_as_upstream():
@@ -300,3 +300,29 @@ def test_a_turned_face_is_read_by_the_second_model_every_other_frame(centerface,
     assert len(calls) == 3                    # frames 1 and 3, then the moved face
     assert poses[1] == poses[0] and poses[3] == poses[2]
     assert poses[0].yaw < -40
+
+
+def test_the_mirror_pass_from_a_yaw_reads_only_the_faces_turned_that_far_again(centerface):
+    """zidane.jpg: Zidane frontal, the man beside him turned far: from 45 deg only the turned
+    man's mirror image is read, in a second call, and only his pose changes."""
+    plain = load_head_pose_estimator(media.WHENET, mirror_from_yaw_deg=None)
+    from_45 = load_head_pose_estimator(media.WHENET, mirror_from_yaw_deg=45.0)
+    every = load_head_pose_estimator(media.WHENET, mirror_from_yaw_deg=0.0)
+    image = media.zidane()
+    faces = centerface.detect(image)
+    session, batches = from_45.session, []
+
+    class Recording:
+        def run(self, names, feeds):
+            batches.append(len(feeds['crops']))
+            return session.run(names, feeds)
+
+    from_45.session = Recording()
+    poses = from_45.estimate(image, faces)
+    alone, both_ways = plain.estimate(image, faces), every.estimate(image, faces)
+    turned = [abs(pose.yaw) >= 45.0 for pose in alone]
+    assert batches == [len(faces), sum(turned)] and 0 < sum(turned) < len(faces)
+    for pose, single, averaged, far in zip(poses, alone, both_ways, turned):
+        expected = averaged if far else single
+        assert (pose.yaw, pose.pitch, pose.roll) == pytest.approx(
+            (expected.yaw, expected.pitch, expected.roll), abs=1e-3)

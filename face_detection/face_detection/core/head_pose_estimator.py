@@ -106,16 +106,16 @@ class TurnedFaces:
 
 def load_head_pose_estimator(path: Union[str, Path], threads: int = 1, device: str = 'cpu',
                              allow_fallback: bool = True,
-                             mirror_pass: bool = True) -> HeadPoseEstimator:
+                             mirror_from_yaw_deg: Optional[float] = 0.0) -> HeadPoseEstimator:
     """Open `path` on `device` and wrap it in the backend its layout belongs to;
-    `mirror_pass`: the regressors average each face's pose with its mirror image's."""
+    `mirror_from_yaw_deg`: the regressors' mirror pass (pose_regressor), None for none."""
     session = open_session(path, threads, device, allow_fallback)
     layout = signature(session)
     if FaceMeshHeadPose.accepts(layout):
         return FaceMeshHeadPose(session, Path(path))
     for backend in (WhenetHeadPose, SixDRepNetHeadPose):
         if backend.accepts(layout):
-            return backend(session, Path(path), mirror_pass)
+            return backend(session, Path(path), mirror_from_yaw_deg)
     raise ModelLoadError(
         f'model file {path} is not a head-pose model this node knows ({describe(layout)}); '
         'expected WHENet (input "crops" [N,224,224,3], output [N,3] yaw, pitch, roll), the '
