@@ -179,7 +179,7 @@ models:
         "540": [0.5212945342063904, 0.20418159663677216]
 
   face_detection_face_mesh:
-    role: default head-pose model (MediaPipe face mesh, 468 3-D landmarks)
+    role: default head-pose model for every face (MediaPipe face mesh, 468 3-D landmarks)
     target: face_detection/models/face_detection_face_mesh.onnx
     licence: Apache-2.0
     source:
@@ -200,8 +200,8 @@ models:
         conv2d_31: [-10.575321197509766, 0.0]
 
   face_detection_whenet:
-    role: default head-pose model (WHENet, Zhou and Gregson, BMVC 2020; EfficientNet-B0, yaw
-      over the full circle, pitch and roll within 99 deg)
+    role: default head-pose model for turned faces, after the face mesh (WHENet, Zhou and
+      Gregson, BMVC 2020; EfficientNet-B0, yaw over the full circle, pitch and roll within 99 deg)
     target: face_detection/models/face_detection_whenet.onnx
     licence: BSD-3-Clause (Huawei 2020; the wheel carries no licence file, so provisioning
       writes the notice beside the model)

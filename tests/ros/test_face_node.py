@@ -254,6 +254,8 @@ def test_bad_frames_border_and_tiny_faces_do_not_stop_the_node(tmp_path):
     ('faceSearchArea:=people', 'faceSearchArea'),                       # not one of the choices
     ('faceDetectorModel:=face_detection_missing.onnx', 'faceDetectorModel'),
     ('headPoseModel:=face_detection_centerface.onnx', 'headPoseModel'),  # not a pose model
+    ('turnedHeadPoseModel:=face_detection_missing.onnx', 'turnedHeadPoseModel'),
+    ('headPoseMirrorYaw:=200.0', 'headPoseMirrorYaw'),                  # beyond 180
 ])
 def test_bad_configuration_fails_naming_the_parameter(process_runner, override, named):
     spec = NODES['face_detection']
