@@ -44,6 +44,10 @@ speech_recognition:
     # 'Pepper, Kigali, follow me': given to Whisper as hotwords, a hint in its prompt, also for
     # an utterance transcribed with context; empty: none.
     hotwords: ""
+    # A text file of more such names and phrases, one per line (# starts a comment), joined to
+    # hotwords at configure; empty: none. Together they must fit half of Whisper's prompt (223
+    # tokens, about 100 names).
+    vocabulary_file: ""
     # Seconds of audio Whisper's encoder is given: the utterance and silence after it (a
     # longer utterance, all of it); 30.0 is Whisper's own window, 20.0 costs a third as much
     # with the same text (tiny.en), below about 10 the decoder repeats itself. Range 10.0 to

@@ -66,6 +66,10 @@ SPEECH_RECOGNITION_PARAMETERS = (
                   "commands), e.g. 'Pepper, Kigali, follow me': given to Whisper as hotwords, "
                   'a hint in its prompt, also for an utterance transcribed with context; '
                   'empty: none.'),
+    ParameterSpec('vocabulary_file', '',
+                  'A text file of more such names and phrases, one per line (# starts a '
+                  'comment), joined to hotwords at configure; empty: none. Together they must '
+                  'fit half of Whisper\'s prompt (223 tokens, about 100 names).'),
     ParameterSpec('whisper_window_s', 20.0,
                   "Seconds of audio Whisper's encoder is given: the utterance and silence after "
                   "it (a longer utterance, all of it); 30.0 is Whisper's own window, 20.0 costs "

@@ -39,6 +39,7 @@ def test_starts_and_stops_cleanly(ros, process_runner, name, signum):
     ('person_detection', 'imageTimeout:=5', 'imageTimeout'),      # an integer for a float
     ('face_detection', 'sixdrepnetHeadposeAngle:=-3.0', 'sixdrepnetHeadposeAngle'),
     ('speech_recognition', 'device:=tpu', 'device'),
+    ('speech_recognition', 'vocabulary_file:=/nonexistent/names.txt', 'vocabulary_file'),
     ('speech_localization', 'nfft:=8', 'nfft'),
     # naoqi_driver publishes no compressed-only camera (spec Table 2: not for Pepper)
     ('face_detection', 'camera:=pepper useCompressed:=true', 'useCompressed'),

@@ -101,8 +101,10 @@ class WhisperTranscriber:
         # the hotwords as the previous text of Whisper's prompt, as faster-whisper's own
         # hotwords are, but with a forced prefix too (faster-whisper drops them there, so an
         # utterance transcribed with context lost them)
-        self._hotword_tokens = (self._tokenizer.encode(' ' + self.hotwords)
-                                [:self._model.max_length // 2 - 1] if self.hotwords else [])
+        self.max_hotword_tokens = self._model.max_length // 2 - 1
+        tokens = self._tokenizer.encode(' ' + self.hotwords) if self.hotwords else []
+        self.hotword_overflow = max(len(tokens) - self.max_hotword_tokens, 0)
+        self._hotword_tokens = tokens[:self.max_hotword_tokens]
 
     def __call__(self, audio: np.ndarray, context: Optional[Context] = None) -> str:
         prefix = None

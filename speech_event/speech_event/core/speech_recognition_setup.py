@@ -18,6 +18,7 @@ from speech_event.core.segment_transcriber import UnsupportedLanguage, WhisperTr
 from speech_event.core.silero_vad import SAMPLE_RATE, SileroVad
 from speech_event.core.speech_event_denoiser import SpeechDenoiser
 from speech_event.core.speech_segmenter import SegmenterConfig
+from speech_event.core.vocabulary import VocabularyError, deployment_vocabulary
 
 PACKAGE = 'speech_event'
 VAD_MODEL = 'silero_vad_v6.onnx'
@@ -107,10 +108,14 @@ def load_whisper(config) -> WhisperTranscriber:
                            f'{HOW_TO_GET_WHISPER}')
     offline = os.environ.get('HF_HUB_OFFLINE', '') not in ('', '0')
     try:
-        return WhisperTranscriber(name if is_hub_id else str(path), config.device,
-                                  config.compute_type, config.language,
-                                  local_files_only=offline or not is_hub_id,
-                                  hotwords=config.hotwords, window_s=config.whisper_window_s)
+        vocabulary = deployment_vocabulary(config.hotwords, config.vocabulary_file)
+    except VocabularyError as error:
+        raise StartupError(f"parameter 'vocabulary_file': {error}") from None
+    try:
+        whisper = WhisperTranscriber(name if is_hub_id else str(path), config.device,
+                                     config.compute_type, config.language,
+                                     local_files_only=offline or not is_hub_id,
+                                     hotwords=vocabulary, window_s=config.whisper_window_s)
     except UnsupportedLanguage as error:
         raise StartupError(f"parameter 'language' = {config.language!r}: {error}") from None
     except Exception as error:  # noqa: BLE001 - CTranslate2 and the hub raise many kinds
@@ -123,6 +128,12 @@ def load_whisper(config) -> WhisperTranscriber:
         raise StartupError(f"parameters 'whisper_model_id', 'device', 'compute_type': "
                            f'faster-whisper cannot load {path} as '
                            f'{config.device}/{config.compute_type}: {error}') from None
+    if whisper.hotword_overflow:
+        raise StartupError(
+            f"parameters 'hotwords', 'vocabulary_file': the vocabulary is "
+            f'{whisper.hotword_overflow} tokens longer than the half of Whisper\'s prompt it '
+            f'may take ({whisper.max_hotword_tokens} tokens); leave out the names least needed')
+    return whisper
 
 
 def load_denoiser(config) -> SpeechDenoiser:
