@@ -62,6 +62,7 @@ class Utterance:
     onset_s: float  # when its first non-silent sample leaves the source
     azimuth_deg: float
     recording: Optional[str] = None  # a clip in SPEECH_DEV saying `text`; None: espeak-ng
+    voice: str = 'en-us'             # the espeak-ng voice (`espeak-ng --voices=en`)
 
 
 @dataclass
@@ -80,11 +81,11 @@ class AudioScenario:
 
 
 @functools.lru_cache(maxsize=None)
-def speak(text: str) -> np.ndarray:
-    """espeak-ng's rendering of text at FS, trimmed to its non-silent part."""
+def speak(text: str, voice: str = 'en-us') -> np.ndarray:
+    """espeak-ng's rendering of text at FS in `voice`, trimmed to its non-silent part."""
     with tempfile.TemporaryDirectory() as tmp:
         wav = Path(tmp) / 'out.wav'
-        subprocess.run(['espeak-ng', '-v', 'en-us', '-s', '160', '-w', str(wav), text],
+        subprocess.run(['espeak-ng', '-v', voice, '-s', '160', '-w', str(wav), text],
                        check=True, capture_output=True)
         rate, pcm = wavfile.read(wav)
     speech = resample_poly(pcm.astype(np.float64) / 32768.0, FS, rate)
@@ -114,7 +115,8 @@ def recorded_transcripts() -> Dict[str, str]:
 
 
 def _source_signal(utterance: Utterance) -> np.ndarray:
-    return recorded(utterance.recording) if utterance.recording else speak(utterance.text)
+    return (recorded(utterance.recording) if utterance.recording
+            else speak(utterance.text, utterance.voice))
 
 
 def microphone_positions() -> np.ndarray:

@@ -1,21 +1,31 @@
-"""What `hotwords` does for the names a deployment expects: the named requests
-(dec_bags.audio_scene.named_requests: six requests naming the robot, people and places, in
-Pepper's fan noise at 10 dB SNR) as speech_recognition hears them (the array steered at each
-request by the node's beamformer (MVDR against the 0.4 s of noise before it), from its true
-start - 0.4 s to its end + 0.1 s), through
-the node's Whisper call without and with audio_scene.NAMED_REQUEST_HOTWORDS.
+"""What the deployment vocabulary (`hotwords`, `vocabulary_file`) does for the names a robot
+in African contexts must hear: 43 people's names, cities and the robot's rooms from several
+countries, each in a request, spoken by two espeak-ng voices (one per noise draw), in Pepper's
+fan noise at 10 dB SNR, heard as speech_recognition hears them (the array steered at each
+request by the node's beamformer, MVDR against the 0.4 s of noise before it, from its true
+start - 0.4 s to its end + 0.1 s); and 12 requests without any vocabulary word, for false
+insertions. Each way through the node's Whisper call: without the vocabulary, with it, and
+with it and the request before as context (its audio and transcript, as the node gives an
+utterance within context_window_s of the one before). The real speech of
+../shared/data/speech_dev (its clips, clean) without and with the vocabulary shows whether
+anything else got worse.
 
-    scripts/bench hotwords [--seeds 3]
+    scripts/bench hotwords [--seeds 2]
 
-Prints one JSON line: WER and the share of the names heard, each way, on the same audio.
+Prints one JSON line per way: names heard (a vocabulary entry said and written, its words in
+order), false insertions (a vocabulary entry written in a request that holds none), WER of
+the named and the plain requests, speech_dev WER, and the Whisper call's p50 time.
 """
 
 import argparse
 import json
 import os
 import re
+import statistics
+import time
 
 import numpy as np
+from scipy.signal import resample_poly
 
 from dec_bags import audio_scene
 from dec_bags.word_error_rate import word_error_rate
@@ -25,55 +35,117 @@ from speech_event.core.silero_vad import SAMPLE_RATE
 
 MODEL = audio_scene.WORKSPACE / 'speech_event' / 'models' / 'faster-whisper-tiny.en'
 LEAD_S, TAIL_S = 0.4, 0.1
-
-
-def heard_requests(seed: int):
-    """[(reference, beamformed audio)] of one noise draw."""
-    audio, truth = audio_scene.synthesize(audio_scene.named_requests(), seed)
-    pcm = (np.clip(np.rint(audio * 32767.0), -32768, 32767) / 32768.0).astype(np.float32)
-    recorder = ArrayRecorder(len(pcm), audio_scene.FS, SAMPLE_RATE, truth['duration_s'] + 1)
-    for start in range(0, pcm.shape[1], audio_scene.CHUNK_SAMPLES):
-        recorder.push(pcm[:, start:start + audio_scene.CHUNK_SAMPLES])
-    beamformer = ArrayBeamformer(audio_scene.microphone_positions(), SAMPLE_RATE, mvdr=True)
-    return [(s['text'], beamformer(recorder.span(round((s['start_s'] - LEAD_S) * SAMPLE_RATE),
-                                                 round((s['end_s'] + TAIL_S) * SAMPLE_RATE)),
-                                   round(LEAD_S * SAMPLE_RATE)).audio)
-            for s in truth['segments']]
+VOICES = ('en-us', 'en-029')     # espeak-ng's American and Caribbean English
+PEOPLE = ('Amina', 'Kwame', 'Chidi', 'Ngozi', 'Abebe', 'Tendai', 'Wanjiru', 'Kofi',
+          'Thandiwe', 'Oluwaseun', 'Fatoumata', 'Mwangi', 'Nia', 'Babajide', 'Zanele',
+          'Kagiso', 'Mariama', 'Yaw', 'Adaeze', 'Tsegaye', 'Nomvula', 'Ayodele', 'Nkechi',
+          'Jabari', 'Makena')
+PLACES = ('Kigali', 'Nairobi', 'Accra', 'Lagos', 'Kampala', 'Addis Ababa', 'Dakar', 'Lusaka',
+          'Harare', 'Bamako', 'Dodoma', 'Maputo', 'Kumasi', 'Mombasa')
+ROOMS = ('Nyerere room', 'Mandela hall', 'Sankara library', 'Lumumba lab')
+VOCABULARY = ('Pepper',) + PEOPLE + PLACES + ROOMS
+PERSON_REQUESTS = ('please call {}', 'my name is {}', 'is {} here today',
+                   'tell {} that the taxi is waiting', 'pepper please find {}')
+PLACE_REQUESTS = ('what is the weather in {}', 'i flew in from {} this morning',
+                  'how far is {} from here')
+ROOM_REQUESTS = ('take me to the {}', 'where is the {}')
 
 
 def words(text: str):
     return re.findall(r"[a-z']+", text.lower())
 
 
+def requests():
+    """[(text, vocabulary entries said)]: every name in a request, then the plain ones."""
+    named = [(PERSON_REQUESTS[k % len(PERSON_REQUESTS)].format(name.lower()), [name])
+             for k, name in enumerate(PEOPLE)]
+    named += [(PLACE_REQUESTS[k % len(PLACE_REQUESTS)].format(name.lower()), [name])
+              for k, name in enumerate(PLACES)]
+    named += [(ROOM_REQUESTS[k % len(ROOM_REQUESTS)].format(name.lower()), [name])
+              for k, name in enumerate(ROOMS)]
+    named = [(text, said + (['Pepper'] if 'pepper' in words(text) else []))
+             for text, said in named]
+    return named + [(text, []) for text in audio_scene.ASR_SENTENCES]
+
+
+def heard(texts, seed: int):
+    """The requests as the node's beamformer gives them, one noise draw and voice each."""
+    utterances, onset = [], 1.0
+    for k, text in enumerate(texts):
+        voice = VOICES[(k + seed) % len(VOICES)]
+        utterances.append(audio_scene.Utterance(text, onset, (0.0, 30.0, -30.0)[k % 3],
+                                                voice=voice))
+        onset += len(audio_scene.speak(text, voice)) / audio_scene.FS + 2.0
+    audio, truth = audio_scene.synthesize(audio_scene.AudioScenario(round(onset, 1),
+                                                                    utterances), seed)
+    pcm = (np.clip(np.rint(audio * 32767.0), -32768, 32767) / 32768.0).astype(np.float32)
+    recorder = ArrayRecorder(len(pcm), audio_scene.FS, SAMPLE_RATE, truth['duration_s'] + 1)
+    for start in range(0, pcm.shape[1], audio_scene.CHUNK_SAMPLES):
+        recorder.push(pcm[:, start:start + audio_scene.CHUNK_SAMPLES])
+    beamformer = ArrayBeamformer(audio_scene.microphone_positions(), SAMPLE_RATE, mvdr=True)
+    return [beamformer(recorder.span(round((s['start_s'] - LEAD_S) * SAMPLE_RATE),
+                                     round((s['end_s'] + TAIL_S) * SAMPLE_RATE)),
+                       round(LEAD_S * SAMPLE_RATE)).audio for s in truth['segments']]
+
+
+def written(entry: str, text: str) -> bool:
+    """Whether `entry`'s words stand in `text` in order, side by side."""
+    entry_words, text_words = words(entry), words(text)
+    return any(text_words[k:k + len(entry_words)] == entry_words
+               for k in range(len(text_words) - len(entry_words) + 1))
+
+
+def speech_dev_clips():
+    transcripts = audio_scene.recorded_transcripts()
+    return [(text, resample_poly(audio_scene.recorded(name), SAMPLE_RATE, audio_scene.FS)
+             .astype(np.float32)) for name, text in sorted(transcripts.items())]
+
+
+def measure(whisper, heard_requests, with_context: bool, per_draw: int) -> dict:
+    hypotheses, times = [], []
+    for index, (text, said, audio) in enumerate(heard_requests):
+        context = (Context(heard_requests[index - 1][2], hypotheses[-1], 0)
+                   if with_context and index % per_draw else None)
+        started = time.perf_counter()
+        hypotheses.append(whisper(audio, context))
+        times.append(time.perf_counter() - started)
+    named = [(r, h) for r, h in zip(heard_requests, hypotheses) if r[1]]
+    plain = [(r, h) for r, h in zip(heard_requests, hypotheses) if not r[1]]
+    said = sum(len(r[1]) for r, _ in named)
+    caught = sum(written(entry, h) for r, h in named for entry in r[1])
+    inserted = [h for r, h in zip(heard_requests, hypotheses)
+                if any(written(entry, h) and not written(entry, r[0]) for entry in VOCABULARY)]
+    return {
+        'names_heard': f'{caught}/{said}', 'names_heard_share': round(caught / said, 3),
+        'false_insertions': f'{sum(1 for r, h in plain if h in inserted)}/{len(plain)}',
+        'requests_with_a_wrong_name': len(inserted),
+        'wer_named': round(word_error_rate([r[0] for r, _ in named], [h for _, h in named]), 3),
+        'wer_plain': round(word_error_rate([r[0] for r, _ in plain], [h for _, h in plain]), 3),
+        'whisper_p50_s': round(statistics.median(times), 3),
+        'missed_examples': [h for r, h in named if not all(written(e, h) for e in r[1])][:8],
+        'inserted_examples': inserted[:5],
+    }
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--seeds', type=int, default=3, help='noise draws')
+    parser.add_argument('--seeds', type=int, default=2, help='noise draws (and voices)')
     args = parser.parse_args()
-    names = set(words(audio_scene.NAMED_REQUEST_HOTWORDS))
-    requests = [r for seed in range(args.seeds) for r in heard_requests(seed)]
-    references = [text for text, _ in requests]
-    report = {'benchmark': 'hotwords', 'requests': len(requests),
-              'hotwords': audio_scene.NAMED_REQUEST_HOTWORDS,
+    texts = requests()
+    heard_requests = [(text, said, audio) for seed in range(args.seeds)
+                      for (text, said), audio in zip(texts, heard([t for t, _ in texts], seed))]
+    vocabulary = ', '.join(VOCABULARY)
+    clips = speech_dev_clips()
+    report = {'benchmark': 'hotwords', 'requests': len(heard_requests),
+              'vocabulary_entries': len(VOCABULARY), 'voices': VOICES, 'seeds': args.seeds,
               'kernel': os.environ.get('CT2_FORCE_CPU_ISA', 'default')}
-    per_seed = len(requests) // args.seeds
-    for label, hotwords, with_context in (
-            ('without', '', False), ('with', audio_scene.NAMED_REQUEST_HOTWORDS, False),
-            ('context_without', '', True),
-            ('context_with', audio_scene.NAMED_REQUEST_HOTWORDS, True)):
+    for label, hotwords, with_context in (('without', '', False), ('with', vocabulary, False),
+                                          ('with_context', vocabulary, True)):
         whisper = WhisperTranscriber(str(MODEL), 'cpu', 'int8', 'en', True, hotwords=hotwords)
-        hypotheses = []
-        for index, (_, audio) in enumerate(requests):
-            # the first request of each noise draw has none before it
-            context = (Context(requests[index - 1][1], hypotheses[-1], 0)
-                       if with_context and index % per_seed else None)
-            hypotheses.append(whisper(audio, context))
-        said = [w for text in references for w in words(text) if w in names]
-        heard = sum(min(words(h).count(name), words(r).count(name))
-                    for r, h in zip(references, hypotheses) for name in names)
-        report[label] = {'wer': round(word_error_rate([' '.join(references)],
-                                                      [' '.join(hypotheses)]), 3),
-                         'names_heard': f'{heard}/{len(said)}',
-                         'transcripts': hypotheses[:per_seed]}
+        report[label] = measure(whisper, heard_requests, with_context, len(texts))
+        if not with_context:
+            report[label]['speech_dev_wer'] = round(word_error_rate(
+                [text for text, _ in clips], [whisper(audio) for _, audio in clips]), 3)
     print(json.dumps(report))
 
 
