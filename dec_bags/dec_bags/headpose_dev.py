@@ -39,6 +39,4 @@ def nearest_face(faces: FaceBoxes, centre: Tuple[float, float]) -> FaceBoxes:
     """Of the faces found (at least one), the one whose centre is nearest `centre`."""
     distance = np.abs((faces.xyxy[:, 0] + faces.xyxy[:, 2]) / 2 - centre[0]) + \
         np.abs((faces.xyxy[:, 1] + faces.xyxy[:, 3]) / 2 - centre[1])
-    k = int(np.argmin(distance))
-    return FaceBoxes(faces.xyxy[k:k + 1], faces.confidence[k:k + 1],
-                     None if faces.landmarks is None else faces.landmarks[k:k + 1])
+    return faces.take([int(np.argmin(distance))])

@@ -119,8 +119,7 @@ def _one_face(centerface, image, near_x=None):
     faces = centerface.detect(image)
     assert len(faces) >= 1
     k = 0 if near_x is None else int(np.argmin(np.abs(faces.xyxy[:, ::2].mean(1) - near_x)))
-    return FaceBoxes(faces.xyxy[k:k + 1], faces.confidence[k:k + 1],
-                     None if faces.landmarks is None else faces.landmarks[k:k + 1])
+    return faces.take([k])
 
 
 def test_the_whenet_file_is_read_as_whenet(backends):

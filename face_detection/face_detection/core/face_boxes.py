@@ -22,6 +22,11 @@ class FaceBoxes:
     def __len__(self) -> int:
         return len(self.confidence)
 
+    def take(self, indices) -> 'FaceBoxes':
+        """The faces at `indices` (a sequence or an array of positions), in that order."""
+        return FaceBoxes(self.xyxy[indices], self.confidence[indices],
+                         None if self.landmarks is None else self.landmarks[indices])
+
     @staticmethod
     def empty() -> 'FaceBoxes':
         return FaceBoxes(np.zeros((0, 4), np.float32), np.zeros(0, np.float32))

@@ -90,9 +90,7 @@ class FacePipeline:
         large = np.flatnonzero(sides >= MIN_POSE_FACE_PX)
         poses = [HeadPose.unknown()] * len(faces)
         if len(large):
-            subset = FaceBoxes(faces.xyxy[large], faces.confidence[large],
-                               None if faces.landmarks is None else faces.landmarks[large])
-            for index, pose in zip(large, self.head_pose.estimate(bgr, subset)):
+            for index, pose in zip(large, self.head_pose.estimate(bgr, faces.take(large))):
                 poses[index] = pose
         return poses
 

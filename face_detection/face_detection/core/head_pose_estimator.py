@@ -77,9 +77,7 @@ class TurnedFaces:
         kept = self._reusable(faces.xyxy[again]) if again else []
         fresh = [index for index, reuse in zip(again, kept) if reuse is None]
         if fresh:
-            subset = FaceBoxes(faces.xyxy[fresh], faces.confidence[fresh],
-                               None if faces.landmarks is None else faces.landmarks[fresh])
-            for index, pose in zip(fresh, self.turned.estimate(bgr, subset)):
+            for index, pose in zip(fresh, self.turned.estimate(bgr, faces.take(fresh))):
                 poses[index] = pose
         ages = []
         for index, reuse in zip(again, kept):
