@@ -1,7 +1,7 @@
 """Cut a face out of the image as a head-pose model wants it, and know how to map back."""
 
 from dataclasses import dataclass
-from typing import Optional
+from typing import Optional, Tuple, Union
 
 import cv2
 import numpy as np
@@ -43,13 +43,15 @@ def square_crop(bgr: np.ndarray, xyxy: np.ndarray, margin: float, size: int,
     return FaceCrop(pixels, cv2.invertAffineTransform(to_crop))
 
 
-def expanded_box_crop(bgr: np.ndarray, xyxy: np.ndarray, margin: float,
-                      size: int) -> FaceCrop:
-    """The box grown by `margin` about its centre, clipped to the image, resized to size x size
-    (aspect ratio not kept): the crop SixDRepNet was used with in the ROS 1 system."""
+def expanded_box_crop(bgr: np.ndarray, xyxy: np.ndarray,
+                      margin: Union[float, Tuple[float, float]], size: int) -> FaceCrop:
+    """The box grown by `margin` (or by (width margin, height margin)) about its centre,
+    clipped to the image, resized to size x size (aspect ratio not kept): the crop SixDRepNet
+    was used with in the ROS 1 system, and WHENet's."""
     height, width = bgr.shape[:2]
+    margin_x, margin_y = margin if isinstance(margin, tuple) else (margin, margin)
     centre_x, centre_y = (xyxy[0] + xyxy[2]) / 2, (xyxy[1] + xyxy[3]) / 2
-    half_w, half_h = (xyxy[2] - xyxy[0]) * margin / 2, (xyxy[3] - xyxy[1]) * margin / 2
+    half_w, half_h = (xyxy[2] - xyxy[0]) * margin_x / 2, (xyxy[3] - xyxy[1]) * margin_y / 2
     x1 = int(np.clip(centre_x - half_w, 0, width - 1))
     y1 = int(np.clip(centre_y - half_h, 0, height - 1))
     # at least one pixel, for a box squashed flat against the border

@@ -14,6 +14,7 @@ import cv2
 import numpy as np
 
 from face_detection.core.face_boxes import FaceBoxes
+from face_detection.core.face_crops import expanded_box_crop
 from face_detection.core.pose_regressor import PoseRegressor
 
 INPUT_NAME = 'crops'
@@ -33,12 +34,5 @@ class WhenetHeadPose(PoseRegressor):
 
 def whenet_crop(bgr: np.ndarray, xyxy: np.ndarray) -> np.ndarray:
     """The face as WHENet reads it: [224, 224, 3] float RGB in 0..255."""
-    height, width = bgr.shape[:2]
-    box_w, box_h = xyxy[2] - xyxy[0], xyxy[3] - xyxy[1]
-    x1 = int(np.clip(xyxy[0] - WIDEN * box_w, 0, width - 1))
-    y1 = int(np.clip(xyxy[1] - HEIGHTEN * box_h, 0, height - 1))
-    # at least one pixel, for a box squashed flat against the border
-    x2 = max(int(min(xyxy[2] + WIDEN * box_w, width)), x1 + 1)
-    y2 = max(int(min(xyxy[3] + HEIGHTEN * box_h, height)), y1 + 1)
-    crop = cv2.resize(bgr[y1:y2, x1:x2], (CROP_SIZE, CROP_SIZE), interpolation=cv2.INTER_LINEAR)
+    crop = expanded_box_crop(bgr, xyxy, (1 + 2 * WIDEN, 1 + 2 * HEIGHTEN), CROP_SIZE).pixels
     return cv2.cvtColor(crop, cv2.COLOR_BGR2RGB).astype(np.float32)
