@@ -56,10 +56,7 @@ class TurnedFaces:
         self.turned_every = turned_every
         self.model_path = first.model_path
         self.session = first.session
-        # the boxes `turned` read on the last frame, their poses, and how many frames ago
-        self._read_xyxy = np.zeros((0, 4), np.float32)
-        self._read_poses: List[HeadPose] = []
-        self._read_age: List[int] = []
+        self.forget()
 
     @property
     def models(self) -> Tuple[HeadPoseEstimator, HeadPoseEstimator]:
@@ -67,37 +64,37 @@ class TurnedFaces:
 
     def forget(self) -> None:
         """No pose is reused on the next frame (after a warm-up pass on a blank image)."""
-        self._read_xyxy = np.zeros((0, 4), np.float32)
-        self._read_poses, self._read_age = [], []
+        # what `turned` gave last frame: (box, pose, frames since it read that box)
+        self._last: List[Tuple[np.ndarray, HeadPose, int]] = []
 
     def estimate(self, bgr: np.ndarray, faces: FaceBoxes) -> List[HeadPose]:
         poses = self.first.estimate(bgr, faces)
         again = [index for index, pose in enumerate(poses)
                  if math.isnan(pose.yaw) or abs(pose.yaw) >= self.turned_yaw_deg]
-        kept = self._reusable(faces.xyxy[again]) if again else []
-        fresh = [index for index, reuse in zip(again, kept) if reuse is None]
+        reused = self._reusable(faces.xyxy[again])
+        fresh = [index for index, reuse in zip(again, reused) if reuse is None]
         if fresh:
             for index, pose in zip(fresh, self.turned.estimate(bgr, faces.take(fresh))):
                 poses[index] = pose
-        ages = []
-        for index, reuse in zip(again, kept):
+        last = []
+        for index, reuse in zip(again, reused):
+            age = 0
             if reuse is not None:
-                poses[index] = self._read_poses[reuse]
-            ages.append(0 if reuse is None else self._read_age[reuse] + 1)
-        self._read_xyxy = faces.xyxy[again] if again else np.zeros((0, 4), np.float32)
-        self._read_poses = [poses[index] for index in again]
-        self._read_age = ages
+                _box, poses[index], age = self._last[reuse]
+                age += 1
+            last.append((faces.xyxy[index], poses[index], age))
+        self._last = last
         return poses
 
     def _reusable(self, xyxy: np.ndarray) -> List[Optional[int]]:
         """For each box, the last frame's read it may reuse (None: read it again)."""
-        if len(self._read_xyxy) == 0:
+        if not self._last or len(xyxy) == 0:
             return [None] * len(xyxy)
-        overlaps = iou_matrix(xyxy, self._read_xyxy)
+        overlaps = iou_matrix(xyxy, np.array([box for box, _pose, _age in self._last]))
         reuse: List[Optional[int]] = []
         for row in overlaps:
             best = int(np.argmax(row))
-            fresh_enough = self._read_age[best] + 1 < self.turned_every
+            fresh_enough = self._last[best][2] + 1 < self.turned_every
             reuse.append(best if row[best] >= self.REUSE_IOU and fresh_enough else None)
         return reuse
 
