@@ -26,6 +26,7 @@ from face_detection.core.head_pose_estimator import load_head_pose_estimator
 from face_detection.core.landmark_head_pose import (LANDMARK_MODEL, LANDMARK_PITCH_OFFSET_DEG,
                                                pose_from_landmarks)
 from face_detection.core.sixdrepnet_head_pose import SixDRepNetHeadPose
+from recorded_inputs import recorded_inputs
 
 CONFIDENCE = 0.5
 # face centre (x, y) and a width range, read off each photo by eye
@@ -388,18 +389,11 @@ def test_sixdrepnet_mirror_pass_batches_every_crop_with_its_mirror(tmp_path):
     path = media.sixdrepnet_stand_in(tmp_path / 'sixdrepnet.onnx')
     estimator = load_head_pose_estimator(path)
     assert estimator.mirror_from_yaw_deg == 0.0
-    session, batches = estimator.session, []
-
-    class Recording:
-        def run(self, names, feeds):
-            batches.append(feeds['input'])
-            return session.run(names, feeds)
-
-    estimator.session = Recording()
     image = media.astronaut()
     faces = FaceBoxes(np.array([[100, 100, 200, 220], [300, 50, 420, 200]], np.float32),
                       np.array([0.9, 0.8], np.float32))
-    poses = estimator.estimate(image, faces)
+    with recorded_inputs(estimator) as batches:
+        poses = estimator.estimate(image, faces)
     [batch] = batches
     assert len(batch) == 4
     np.testing.assert_array_equal(batch[2:], batch[:2, :, :, ::-1])

@@ -20,10 +20,11 @@ from dec_bags import headpose_dev
 from face_detection.core.face_boxes import FaceBoxes
 from face_detection.core.face_detector import load_face_detector
 from face_detection.core.head_pose import (HeadPose, axes_from_pose, geodesic_error_deg,
-                                           is_mutual_gaze, mirror_averaged, mirrored,
+                                           is_mutual_gaze, mirror_averaged,
                                            pose_from_axes, rotation_matrix)
 from face_detection.core.head_pose_estimator import TurnedFaces, load_head_pose_estimator
 from face_detection.core.whenet_head_pose import WhenetHeadPose, whenet_crop
+from recorded_inputs import recorded_inputs
 
 
 def _turn(axis, degrees):
@@ -80,9 +81,8 @@ def test_mirroring_negates_yaw_and_roll_exactly():
     flip = np.diag([-1.0, 1.0, 1.0])          # left-right in the image
     mirrored_axes = flip @ axes_from_pose(pose) @ flip
     again = pose_from_axes(mirrored_axes)
-    expected = mirrored(pose)
-    assert (again.yaw, again.pitch, again.roll) == pytest.approx(
-        (expected.yaw, expected.pitch, expected.roll))
+    # what mirror_averaged relies on: yaw and roll change sign, pitch stays
+    assert (again.yaw, again.pitch, again.roll) == pytest.approx((-50.0, 12.0, 25.0))
 
 
 def test_the_mirror_average_takes_yaw_round_the_circle():
@@ -177,21 +177,10 @@ def test_the_mirror_pass_reads_a_mirror_image_as_the_mirrored_pose(centerface, b
 
 def test_the_mirror_pass_is_one_inference_call_of_every_crop_and_its_mirror(centerface, backends):
     estimator = backends['whenet']
-    calls = []
-    session = estimator.session
-
-    class Recording:
-        def run(self, names, feeds):
-            calls.append(feeds['crops'])
-            return session.run(names, feeds)
-
     image = media.zidane()
     faces = centerface.detect(image)
-    estimator.session = Recording()
-    try:
+    with recorded_inputs(estimator) as calls:
         estimator.estimate(image, faces)
-    finally:
-        estimator.session = session
     [batch] = calls
     assert len(batch) == 2 * len(faces)
     np.testing.assert_array_equal(batch[len(faces):], batch[:len(faces), :, ::-1])
@@ -281,21 +270,11 @@ def test_a_turned_face_is_read_by_the_second_model_every_other_frame(centerface,
     default = TurnedFaces(backends['face_mesh'], backends['whenet'], 20.0, turned_every=2)
     image = media.cameraman()
     faces = centerface.detect(image)
-    session, calls = backends['whenet'].session, []
-
-    class Counting:
-        def run(self, names, feeds):
-            calls.append(len(feeds['crops']))
-            return session.run(names, feeds)
-
-    backends['whenet'].session = Counting()
-    try:
+    with recorded_inputs(backends['whenet']) as calls:
         poses = [default.estimate(image, faces)[0] for _ in range(4)]
         # the face moved away: its box no longer overlaps, so it is read at once
         moved = FaceBoxes(faces.xyxy + np.float32([200, 0, 200, 0]), faces.confidence)
         default.estimate(np.roll(image, 200, axis=1), moved)
-    finally:
-        backends['whenet'].session = session
     assert len(calls) == 3                    # frames 1 and 3, then the moved face
     assert poses[1] == poses[0] and poses[3] == poses[2]
     assert poses[0].yaw < -40
@@ -309,18 +288,12 @@ def test_the_mirror_pass_from_a_yaw_reads_only_the_faces_turned_that_far_again(c
     every = load_head_pose_estimator(media.WHENET, mirror_from_yaw_deg=0.0)
     image = media.zidane()
     faces = centerface.detect(image)
-    session, batches = from_45.session, []
-
-    class Recording:
-        def run(self, names, feeds):
-            batches.append(len(feeds['crops']))
-            return session.run(names, feeds)
-
-    from_45.session = Recording()
-    poses = from_45.estimate(image, faces)
+    with recorded_inputs(from_45) as batches:
+        poses = from_45.estimate(image, faces)
     alone, both_ways = plain.estimate(image, faces), every.estimate(image, faces)
     turned = [abs(pose.yaw) >= 45.0 for pose in alone]
-    assert batches == [len(faces), sum(turned)] and 0 < sum(turned) < len(faces)
+    assert [len(batch) for batch in batches] == [len(faces), sum(turned)]
+    assert 0 < sum(turned) < len(faces)
     for pose, single, averaged, far in zip(poses, alone, both_ways, turned):
         expected = averaged if far else single
         assert (pose.yaw, pose.pitch, pose.roll) == pytest.approx(

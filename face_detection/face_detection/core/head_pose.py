@@ -68,12 +68,6 @@ def geodesic_error_deg(estimate: HeadPose, truth: HeadPose) -> float:
     return math.degrees(math.acos(float(np.clip((np.trace(relative) - 1) / 2, -1.0, 1.0))))
 
 
-def mirrored(pose: HeadPose) -> HeadPose:
-    """The pose of the face's mirror image (left and right swapped): yaw and roll change
-    sign, pitch stays (exact in this convention)."""
-    return HeadPose(-pose.yaw, pose.pitch, -pose.roll)
-
-
 def mirror_averaged(direct: np.ndarray, of_mirror: np.ndarray) -> List[HeadPose]:
     """Test-time mirroring: the poses read on the crops ([N, 3] yaw, pitch, roll) averaged
     with the mirrored poses read on their mirror images; yaw by its circular mean, as a
