@@ -20,7 +20,6 @@ the named and the plain requests, speech_dev WER, and the Whisper call's p50 tim
 import argparse
 import json
 import os
-import re
 import statistics
 import time
 
@@ -28,7 +27,7 @@ import numpy as np
 from scipy.signal import resample_poly
 
 from dec_bags import audio_scene
-from dec_bags.word_error_rate import word_error_rate
+from dec_bags.word_error_rate import word_error_rate, words
 from speech_event.core.beamformer import ArrayBeamformer, ArrayRecorder
 from speech_event.core.segment_transcriber import Context, WhisperTranscriber
 from speech_event.core.silero_vad import SAMPLE_RATE
@@ -49,10 +48,6 @@ PERSON_REQUESTS = ('please call {}', 'my name is {}', 'is {} here today',
 PLACE_REQUESTS = ('what is the weather in {}', 'i flew in from {} this morning',
                   'how far is {} from here')
 ROOM_REQUESTS = ('take me to the {}', 'where is the {}')
-
-
-def words(text: str):
-    return re.findall(r"[a-z']+", text.lower())
 
 
 def requests():
@@ -113,12 +108,13 @@ def measure(whisper, heard_requests, with_context: bool, per_draw: int) -> dict:
     plain = [(r, h) for r, h in zip(heard_requests, hypotheses) if not r[1]]
     said = sum(len(r[1]) for r, _ in named)
     caught = sum(written(entry, h) for r, h in named for entry in r[1])
-    inserted = [h for r, h in zip(heard_requests, hypotheses)
-                if any(written(entry, h) and not written(entry, r[0]) for entry in VOCABULARY)]
+    wrong = [(r, h) for r, h in zip(heard_requests, hypotheses)
+             if any(written(entry, h) and not written(entry, r[0]) for entry in VOCABULARY)]
+    inserted = [h for _, h in wrong]
     return {
         'names_heard': f'{caught}/{said}', 'names_heard_share': round(caught / said, 3),
-        'false_insertions': f'{sum(1 for r, h in plain if h in inserted)}/{len(plain)}',
-        'requests_with_a_wrong_name': len(inserted),
+        'false_insertions': f'{sum(1 for r, _ in wrong if not r[1])}/{len(plain)}',
+        'requests_with_a_wrong_name': len(wrong),
         'wer_named': round(word_error_rate([r[0] for r, _ in named], [h for _, h in named]), 3),
         'wer_plain': round(word_error_rate([r[0] for r, _ in plain], [h for _, h in plain]), 3),
         'whisper_p50_s': round(statistics.median(times), 3),
