@@ -31,7 +31,8 @@ from face_detection import topics
 from face_detection.core import face_debug_view
 from face_detection.core.face_detector import load_face_detector
 from face_detection.core.face_pipeline import Face, FacePipeline
-from face_detection.core.head_pose_estimator import TurnedFaces, load_head_pose_estimator
+from face_detection.core.head_pose_estimator import (TurnedFaces, configured_head_pose,
+                                                    load_head_pose_estimator)
 from face_detection.core.model_files import how_to_get
 from face_detection.core.person_tracks import PersonBoxes, PersonTracks
 from face_detection.face_detection_parameters import PARAMETERS
@@ -111,16 +112,9 @@ class FaceDetectionNode(ManagedNode):
             f'{person_topics.DATA if self._persons else "not used"}')
 
     def _head_pose_estimator(self, on_device):
-        """headPoseModel, and turnedHeadPoseModel after it where one is named."""
-        mirror = self.config.headPoseMirrorYaw if self.config.headPoseMirrorPass else None
-
-        def load(path):
-            return load_head_pose_estimator(path, *on_device, mirror_from_yaw_deg=mirror)
-        first = self._load_model('headPoseModel', load)
-        if self.config.turnedHeadPoseModel in ('', self.config.headPoseModel):
-            return first
-        return TurnedFaces(first, self._load_model('turnedHeadPoseModel', load),
-                           self.config.turnedHeadPoseYaw)
+        return configured_head_pose(self.config, lambda parameter, mirror: self._load_model(
+            parameter, lambda path: load_head_pose_estimator(path, *on_device,
+                                                             mirror_from_yaw_deg=mirror)))
 
     def _load_model(self, parameter: str, load):
         name = getattr(self.config, parameter)

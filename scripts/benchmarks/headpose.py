@@ -21,6 +21,7 @@ Prints one JSON line.
 
 import json
 import math
+from types import SimpleNamespace
 
 import cv2
 import numpy as np
@@ -29,7 +30,7 @@ from dec_bags.headpose_dev import DATA, labelled_faces, nearest_face
 from dec_bags.workspace import WORKSPACE
 from face_detection.core.face_detector import load_face_detector
 from face_detection.core.head_pose import geodesic_error_deg, is_mutual_gaze
-from face_detection.core.head_pose_estimator import TurnedFaces, load_head_pose_estimator
+from face_detection.core.head_pose_estimator import configured_head_pose, load_head_pose_estimator
 from face_detection.face_detection_parameters import PARAMETERS
 
 MODELS = WORKSPACE / 'face_detection' / 'models'
@@ -67,15 +68,13 @@ def main(argv=None):
     gaze_deg = DEFAULTS['sixdrepnetHeadposeAngle']
     detector = load_face_detector(MODELS / DEFAULTS['faceDetectorModel'],
                                   DEFAULTS['sixdrepnetConfidence'])
-    backends = {name: load_head_pose_estimator(MODELS / file, mirror_from_yaw_deg=mirror)
-                for name, (file, mirror) in BACKENDS.items()}
-    mirror = DEFAULTS['headPoseMirrorYaw'] if DEFAULTS['headPoseMirrorPass'] else None
-    backends = {DEFAULT: TurnedFaces(
-        load_head_pose_estimator(MODELS / DEFAULTS['headPoseModel'],
-                                 mirror_from_yaw_deg=mirror),
-        load_head_pose_estimator(MODELS / DEFAULTS['turnedHeadPoseModel'],
-                                 mirror_from_yaw_deg=mirror),
-        DEFAULTS['turnedHeadPoseYaw'], turned_every=1), **backends}   # photos, not frames
+    # the node's composition from its defaults; on photos, not frames, so nothing is reused
+    default = configured_head_pose(
+        SimpleNamespace(**DEFAULTS), lambda parameter, mirror: load_head_pose_estimator(
+            MODELS / DEFAULTS[parameter], mirror_from_yaw_deg=mirror), turned_every=1)
+    backends = {DEFAULT: default, **{
+        name: load_head_pose_estimator(MODELS / file, mirror_from_yaw_deg=mirror)
+        for name, (file, mirror) in BACKENDS.items()}}
     readings = {name: [] for name in backends}
     for file, label, centre, ill in labelled_faces():
         bgr = cv2.imread(str(DATA / file))

@@ -13,7 +13,7 @@ WHENet on turned faces, where the mesh is trained on too few (README, "Numbers n
 
 from pathlib import Path
 import math
-from typing import List, Optional, Protocol, Tuple, Union
+from typing import Callable, List, Optional, Protocol, Tuple, Union
 
 import numpy as np
 import onnxruntime
@@ -47,9 +47,10 @@ class TurnedFaces:
     costs several times the first (WHENet 25 ms a crop against the mesh's 9 here)."""
 
     REUSE_IOU = 0.5
+    TURNED_EVERY = 3
 
     def __init__(self, first: HeadPoseEstimator, turned: HeadPoseEstimator,
-                 turned_yaw_deg: float, turned_every: int = 3):
+                 turned_yaw_deg: float, turned_every: int = TURNED_EVERY):
         self.first = first
         self.turned = turned
         self.turned_yaw_deg = turned_yaw_deg
@@ -97,6 +98,20 @@ class TurnedFaces:
             fresh_enough = self._last[best][2] + 1 < self.turned_every
             reuse.append(best if row[best] >= self.REUSE_IOU and fresh_enough else None)
         return reuse
+
+
+def configured_head_pose(config, load: Callable[[str, Optional[float]], HeadPoseEstimator],
+                         turned_every: int = TurnedFaces.TURNED_EVERY) -> HeadPoseEstimator:
+    """The node's head-pose estimator from its parameters (`config`: headPoseModel,
+    turnedHeadPoseModel, turnedHeadPoseYaw, headPoseMirrorPass, headPoseMirrorYaw), so that the
+    node and the benchmarks compose the same thing; `load(parameter, mirror_from_yaw_deg)`
+    opens the model that parameter names."""
+    mirror = config.headPoseMirrorYaw if config.headPoseMirrorPass else None
+    first = load('headPoseModel', mirror)
+    if config.turnedHeadPoseModel in ('', config.headPoseModel):
+        return first
+    return TurnedFaces(first, load('turnedHeadPoseModel', mirror), config.turnedHeadPoseYaw,
+                       turned_every)
 
 
 def load_head_pose_estimator(path: Union[str, Path], threads: int = 1, device: str = 'cpu',

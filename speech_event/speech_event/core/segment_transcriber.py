@@ -93,7 +93,6 @@ class WhisperTranscriber:
                 if supported == ['en'] else
                 f"'{language}' is not a Whisper language code (e.g. 'en', 'fr', 'sw', 'rw')")
         self.language = language
-        self.hotwords = hotwords.strip() or None
         self._window_frames = min(MAX_FRAMES, round(window_s * FRAMES_PER_S))
         self._tokenizer = Tokenizer(self._model.hf_tokenizer, self._model.model.is_multilingual,
                                     task='transcribe', language=language)
@@ -102,7 +101,7 @@ class WhisperTranscriber:
         # hotwords are, but with a forced prefix too (faster-whisper drops them there, so an
         # utterance transcribed with context lost them)
         self.max_hotword_tokens = self._model.max_length // 2 - 1
-        tokens = self._tokenizer.encode(' ' + self.hotwords) if self.hotwords else []
+        tokens = self._tokenizer.encode(' ' + hotwords.strip()) if hotwords.strip() else []
         self.hotword_overflow = max(len(tokens) - self.max_hotword_tokens, 0)
         self._hotword_tokens = tokens[:self.max_hotword_tokens]
 
