@@ -226,6 +226,8 @@ def _previous_order(pose: HeadPose) -> HeadPose:
     return pose_from_axes(axes)
 
 
+@pytest.mark.skipif(not (headpose_dev.DATA / 'poses.csv').is_file(),
+                    reason=f'the labelled faces are not at {headpose_dev.DATA}')
 def test_whenet_on_real_labelled_faces_is_in_the_documented_convention(centerface, backends):
     """The faces of ../shared/data/headpose_dev beyond 60 deg of yaw (AFLW2000-3D labels,
     6DRepNet's convention; scripts/bench headpose measures every band): WHENet's angles read
