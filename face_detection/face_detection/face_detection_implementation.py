@@ -76,8 +76,8 @@ class FaceDetectionNode(ManagedNode):
         self._latencies = deque(maxlen=300)   # receipt -> publish, seconds
         self.counts = {'published': 0, 'faces': 0, 'frames_without_persons': 0,
                        'frames_searched_in_regions': 0, 'bad_person_messages': 0}
-        self.diagnostics.hardware_id = ', '.join(
-            model.model_path.name for model in (detector, *pose_models)) + f' on {provider}'
+        model_names = [model.model_path.name for model in (detector, *pose_models)]
+        self.diagnostics.hardware_id = f"{', '.join(model_names)} on {provider}"
         # kept over deactivations: a reactivated node does not wait out the start-up grace
         self._persons = PersonTracks(
             self.config.objectDetectionTimeout,
@@ -86,8 +86,7 @@ class FaceDetectionNode(ManagedNode):
             else None
         self._persons_missing = False
         self._camera = camera_topics(self.config.camera, self.config.useCompressed)
-        self._summary = (f'{detector.model_path.name} + {head_pose.model_path.name} on '
-                         f'{provider}')
+        self._summary = f"{' + '.join(model_names)} on {provider}"
         self.get_logger().info(f'configured: {self._summary}')
 
     def activate(self) -> None:

@@ -1,7 +1,8 @@
 """What the deployment vocabulary (`hotwords`, `vocabulary_file`) does for the names a robot
 in African contexts must hear: 43 people's names, cities and the robot's rooms from several
 countries, each in a request, spoken by two espeak-ng voices (one per noise draw), in Pepper's
-fan noise at 10 dB SNR, heard as speech_recognition hears them (the array steered at each
+fan noise at 10 dB SNR (the fan as per-microphone copies, and as one source inside the head,
+audio_scene.FAN_MODELS), heard as speech_recognition hears them (the array steered at each
 request by the node's beamformer, MVDR against the 0.4 s of noise before it, from its true
 start - 0.4 s to its end + 0.1 s); and 12 requests without any vocabulary word, for false
 insertions. Each way through the node's Whisper call: without the vocabulary, with it, and
@@ -10,7 +11,7 @@ utterance within context_window_s of the one before). The real speech of
 ../shared/data/speech_dev (its clips, clean) without and with the vocabulary shows whether
 anything else got worse.
 
-    scripts/bench hotwords [--seeds 2]
+    scripts/bench hotwords [--seeds 2] [--fan-models copies in_head]
 
 Prints one JSON line per way: names heard (a vocabulary entry said and written, its words in
 order), false insertions (a vocabulary entry written in a request that holds none), WER of
@@ -63,7 +64,7 @@ def requests():
     return named + [(text, []) for text in audio_scene.ASR_SENTENCES]
 
 
-def heard(texts, seed: int):
+def heard(texts, seed: int, fan_model: str):
     """The requests as the node's beamformer gives them, one noise draw and voice each."""
     utterances, onset = [], 1.0
     for k, text in enumerate(texts):
@@ -71,8 +72,8 @@ def heard(texts, seed: int):
         utterances.append(audio_scene.Utterance(text, onset, (0.0, 30.0, -30.0)[k % 3],
                                                 voice=voice))
         onset += len(audio_scene.speak(text, voice)) / audio_scene.FS + 2.0
-    audio, truth = audio_scene.synthesize(audio_scene.AudioScenario(round(onset, 1),
-                                                                    utterances), seed)
+    audio, truth = audio_scene.synthesize(
+        audio_scene.AudioScenario(round(onset, 1), utterances, fan_model=fan_model), seed)
     pcm = (np.clip(np.rint(audio * 32767.0), -32768, 32767) / 32768.0).astype(np.float32)
     recorder = ArrayRecorder(len(pcm), audio_scene.FS, SAMPLE_RATE, truth['duration_s'] + 1)
     for start in range(0, pcm.shape[1], audio_scene.CHUNK_SAMPLES):
@@ -126,22 +127,29 @@ def measure(whisper, heard_requests, with_context: bool, per_draw: int) -> dict:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--seeds', type=int, default=2, help='noise draws (and voices)')
+    parser.add_argument('--fan-models', nargs='+', default=['copies', 'in_head'],
+                        choices=audio_scene.FAN_MODELS)
     args = parser.parse_args()
     texts = requests()
-    heard_requests = [(text, said, audio) for seed in range(args.seeds)
-                      for (text, said), audio in zip(texts, heard([t for t, _ in texts], seed))]
     vocabulary = ', '.join(VOCABULARY)
     clips = speech_dev_clips()
-    report = {'benchmark': 'hotwords', 'requests': len(heard_requests),
+    report = {'benchmark': 'hotwords', 'requests': len(texts) * args.seeds,
               'vocabulary_entries': len(VOCABULARY), 'voices': VOICES, 'seeds': args.seeds,
               'kernel': os.environ.get('CT2_FORCE_CPU_ISA', 'default')}
-    for label, hotwords, with_context in (('without', '', False), ('with', vocabulary, False),
-                                          ('with_context', vocabulary, True)):
-        whisper = WhisperTranscriber(str(MODEL), 'cpu', 'int8', 'en', True, hotwords=hotwords)
-        report[label] = measure(whisper, heard_requests, with_context, len(texts))
+    ways = (('without', '', False), ('with', vocabulary, False),
+            ('with_context', vocabulary, True))
+    whispers = {label: WhisperTranscriber(str(MODEL), 'cpu', 'int8', 'en', True,
+                                          hotwords=hotwords) for label, hotwords, _ in ways}
+    for label, _, with_context in ways:
         if not with_context:
-            report[label]['speech_dev_wer'] = round(word_error_rate(
-                [text for text, _ in clips], [whisper(audio) for _, audio in clips]), 3)
+            report[f'speech_dev_wer_{label}'] = round(word_error_rate(
+                [text for text, _ in clips], [whispers[label](audio) for _, audio in clips]), 3)
+    for fan_model in args.fan_models:
+        heard_requests = [
+            (text, said, audio) for seed in range(args.seeds)
+            for (text, said), audio in zip(texts, heard([t for t, _ in texts], seed, fan_model))]
+        report[fan_model] = {label: measure(whispers[label], heard_requests, with_context,
+                                            len(texts)) for label, _, with_context in ways}
     print(json.dumps(report))
 
 
