@@ -11,6 +11,7 @@ from rosbags.highlevel import AnyReader
 
 from dec_bags.typestore import typestore
 from dec_common.core.stamps import stamp_ns
+from dec_common.core.tracked_objects import tracked_objects
 from face_detection import topics as face_topics
 from person_detection import topics as person_topics
 from speech_event import topics as speech_topics
@@ -53,6 +54,13 @@ def _boxes(msg, labels, **extra) -> List[Box]:
                                                         msg.height, msg.positions))]
 
 
+def _tracked_boxes(msg) -> List[Box]:
+    """Every tracked object of a PersonDetection message (whatever its class)."""
+    tracks = tracked_objects(msg, classes=None)
+    return [Box(label, *map(float, box), tuple(map(float, position)))
+            for label, box, position in zip(tracks.ids, tracks.xyxy, tracks.positions)]
+
+
 def read_outputs(bag: Path) -> RunOutputs:
     run = RunOutputs({}, {}, [], [], [], {})
     confidences: Dict[int, float] = {}
@@ -65,7 +73,7 @@ def read_outputs(bag: Path) -> RunOutputs:
                 continue
             msg = reader.deserialize(raw, connection.msgtype)
             if topic == person_topics.DATA:
-                run.persons[stamp_ns(msg.header.stamp)] = _boxes(msg, msg.person_label_id)
+                run.persons[stamp_ns(msg.header.stamp)] = _tracked_boxes(msg)
                 run.frame_log.append((log_ns, stamp_ns(msg.header.stamp)))
             elif topic == face_topics.DATA:
                 run.faces[stamp_ns(msg.header.stamp)] = _boxes(

@@ -4,6 +4,7 @@ which truth segment an utterance is, and which actor a person track is."""
 from typing import Sequence
 
 from dec_common.core.stamps import stamp_ns
+from dec_common.core.tracked_objects import tracked_objects
 
 
 def seconds(stamp, truth: dict) -> float:
@@ -27,8 +28,8 @@ def actor_of_track(label: str, person_messages: Sequence, truth: dict) -> str:
     """The actor standing where track `label` is: whose box centre column is nearest the
     track's mean box centre over the PersonDetection messages that have it (the actors stand
     still); a ValueError when none has."""
-    columns = [m.centroids[list(m.person_label_id).index(label)].x
-               for m in person_messages if label in m.person_label_id]
+    tracks = [tracked_objects(m) for m in person_messages]
+    columns = [t.centres[t.ids.index(label), 0] for t in tracks if label in t.ids]
     if not columns:
         raise ValueError(f'track {label} is in no person message')
     column = sum(columns) / len(columns)

@@ -12,7 +12,6 @@ from collections import deque
 from pathlib import Path
 from typing import Sequence
 
-import numpy as np
 from geometry_msgs.msg import Point
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from sensor_msgs.msg import Image
@@ -22,6 +21,7 @@ from dec_common.core import image_codec
 from dec_common.core.models import resolve_model
 from dec_common.core.onnx_sessions import DeviceError, ModelLoadError, used_providers
 from dec_common.core.stamps import stamp_ns
+from dec_common.core.tracked_objects import tracked_objects
 from dec_common.core.startup_error import StartupError
 from dec_common.detections_qos import DETECTIONS_QOS
 from dec_common.diagnostics import ERROR, OK, WARN, percentiles
@@ -199,16 +199,8 @@ class FaceDetectionNode(ManagedNode):
 
 def person_boxes(msg: PersonDetection) -> PersonBoxes:
     """The `person` class tracks of a message as boxes; ValueError when its arrays disagree."""
-    lengths = {len(msg.person_label_id), len(msg.class_names), len(msg.centroids),
-               len(msg.width), len(msg.height)}
-    if len(lengths) != 1:
-        raise ValueError(f'arrays of different lengths {sorted(lengths)}')
-    people = [index for index, name in enumerate(msg.class_names) if name == 'person']
-    centres = np.array([(msg.centroids[i].x, msg.centroids[i].y) for i in people],
-                       np.float64).reshape(-1, 2)
-    sizes = np.array([(msg.width[i], msg.height[i]) for i in people], np.float64).reshape(-1, 2)
-    return PersonBoxes(stamp_ns(msg.header.stamp), tuple(msg.person_label_id[i] for i in people),
-                       np.hstack([centres - sizes / 2, centres + sizes / 2]))
+    people = tracked_objects(msg)
+    return PersonBoxes(people.stamp_ns, people.ids, people.xyxy)
 
 
 def _point(xyz) -> Point:

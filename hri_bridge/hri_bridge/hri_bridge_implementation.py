@@ -12,7 +12,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from sensor_msgs.msg import CameraInfo
 from std_msgs.msg import Bool, String
 
-from dec_common.camera_input import camera_topics
+from dec_common.camera_input import WARNING_PERIOD_S, camera_topics
 from dec_common.detections_qos import DETECTIONS_QOS
 from dec_common.managed_node import ManagedNode
 from dec_interfaces.msg import FaceDetection, PersonDetection, SpeakerUtterance
@@ -93,7 +93,12 @@ class HriBridgeNode(ManagedNode):
             self._image_size = (msg.width, msg.height)
 
     def _on_persons(self, msg: PersonDetection) -> None:
-        self._bodies = bodies_from(msg, self._image_size)
+        try:
+            self._bodies = bodies_from(msg, self._image_size)
+        except ValueError as error:
+            self.get_logger().warning(f'{person_topics.DATA}: {error}; message skipped',
+                                      throttle_duration_sec=WARNING_PERIOD_S)
+            return
         self._publish_kind('body', msg.header, {b.id: b.roi for b in self._bodies})
         self._publish_persons(msg.header)
 

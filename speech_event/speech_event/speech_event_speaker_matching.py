@@ -8,11 +8,10 @@ into head-frame azimuths as they come), and answers every /speech_event/utteranc
 
 import math
 
-import numpy as np
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo
 
-from dec_common.camera_input import camera_topics
+from dec_common.camera_input import WARNING_PERIOD_S, camera_topics
 from dec_common.core.depth_sampling import Intrinsics
 from dec_common.core.stamps import stamp_ns
 from dec_common.core.startup_error import StartupError
@@ -22,7 +21,7 @@ from dec_interfaces.msg import PersonDetection, SoundDirection, SpeakerUtterance
 from person_detection import topics as person_topics
 from speech_event import topics
 from speech_event.core.speaker_matching import (CameraMount, MatchSettings, SoundEstimate,
-                                                SpeakerMatcher, person_sightings)
+                                                SpeakerMatcher, tracked_people)
 from speech_event.speech_event_parameters import SPEAKER_MATCHING_PARAMETERS
 
 # speech_recognition and speech_localization publish reliable, keep last 10; a deeper queue
@@ -79,12 +78,13 @@ class SpeakerMatchingNode(ManagedNode):
                                                  msg.confidence))
 
     def _on_persons(self, msg: PersonDetection) -> None:
-        stamp = stamp_ns(msg.header.stamp)
-        positions = np.array([(p.x, p.y, p.z) for p in msg.positions], float)
-        centroids = np.array([(c.x, c.y) for c in msg.centroids], float)
-        self._matcher.add_sightings(stamp, person_sightings(
-            list(msg.person_label_id), positions, centroids, stamp, self._mount,
-            self._intrinsics))
+        try:
+            stamp, sightings = tracked_people(msg, self._mount, self._intrinsics)
+        except ValueError as error:
+            self.get_logger().warning(f'{person_topics.DATA}: {error}; message skipped',
+                                      throttle_duration_sec=WARNING_PERIOD_S)
+            return
+        self._matcher.add_sightings(stamp, sightings)
 
     def _on_utterance(self, msg: Utterance) -> None:
         match = self._matcher.match(stamp_ns(msg.start), stamp_ns(msg.end))

@@ -173,6 +173,9 @@ def person_message(ids, classes, centres, sizes):
     msg.centroids = [Point(x=float(x), y=float(y), z=2.0) for x, y in centres]
     msg.width = [float(w) for w, _ in sizes]
     msg.height = [float(h) for _, h in sizes]
+    msg.class_ids = [0] * len(classes)
+    msg.confidences = [0.8] * len(classes)
+    msg.positions = [Point(x=0.0, y=0.0, z=2.0) for _ in classes]
     return msg
 
 

@@ -80,9 +80,11 @@ def _faces_message(*faces):
 def _persons_message(*tracks):
     """tracks: (track id, class name, centre, size)."""
     return SimpleNamespace(
+        header=SimpleNamespace(stamp=SimpleNamespace(sec=1, nanosec=0), frame_id='camera'),
         person_label_id=[t[0] for t in tracks], class_names=[t[1] for t in tracks],
-        centroids=[_point(*t[2]) for t in tracks], width=[t[3][0] for t in tracks],
-        height=[t[3][1] for t in tracks], confidences=[0.7 for _ in tracks])
+        class_ids=[0 for _ in tracks], centroids=[_point(*t[2]) for t in tracks],
+        width=[t[3][0] for t in tracks], height=[t[3][1] for t in tracks],
+        confidences=[0.7 for _ in tracks], positions=[_point(NAN, NAN, NAN) for _ in tracks])
 
 
 def test_faces_bodies_and_persons_from_the_stack_messages():

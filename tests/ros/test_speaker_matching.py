@@ -136,3 +136,54 @@ def test_the_stamped_estimates_are_the_localization_outputs_with_their_confidenc
         [c.data for c in recorded[speech_topics.CONFIDENCE]]
     assert [e.header for e in estimates] == \
         [d.header for d in recorded[speech_topics.DIRECTION]]
+
+
+# --- the person message as speaker_matching reads it (no nodes: the function its callback
+# calls, on real PersonDetection messages) -------------------------------------------------
+
+def _tracks_message(*tracks):
+    """tracks: (id, class name, optical-frame position); one frame at 2 s."""
+    from builtin_interfaces.msg import Time
+    from dec_interfaces.msg import PersonDetection
+    from geometry_msgs.msg import Point
+    message = PersonDetection()
+    message.header.stamp = Time(sec=2)
+    message.person_label_id = [t[0] for t in tracks]
+    message.class_names = [t[1] for t in tracks]
+    message.class_ids = [0 if t[1] == 'person' else 56 for t in tracks]
+    message.confidences = [0.9 for _ in tracks]
+    message.centroids = [Point(x=320.0, y=240.0, z=t[2][2]) for t in tracks]
+    message.width = [80.0 for _ in tracks]
+    message.height = [200.0 for _ in tracks]
+    message.positions = [Point(x=t[2][0], y=t[2][1], z=t[2][2]) for t in tracks]
+    return message
+
+
+def test_a_chair_where_the_voice_comes_from_never_gets_the_voice():
+    """person_detection with targetClasses wider than person (a chair, COCO 56) sends the
+    chair's track in the same message: the speaker is the person, or nobody, never the
+    chair."""
+    from speech_event.core.speaker_matching import (CameraMount, MatchSettings,
+                                                    SoundEstimate, SpeakerMatcher,
+                                                    tracked_people)
+    mount = CameraMount((0.0868, 0.0, 0.0631))
+    settings = MatchSettings(tolerance_deg=15.0, localization_margin_s=0.25,
+                             person_margin_s=1.0)
+    # the chair straight ahead, where the sound is; the person 1.5 m to the right at 2 m
+    scene = _tracks_message(('3', 'chair', (0.0, 0.3, 2.0)), ('7', 'person', (1.5, 0.0, 2.0)))
+    for sound_deg, speaker in ((0.0, ''), (-36.0, '7')):
+        matcher = SpeakerMatcher(settings, history_s=30.0)
+        matcher.add_sightings(*tracked_people(scene, mount, None))
+        for k in range(3):
+            matcher.add_estimate(SoundEstimate(round((1.5 + 0.5 * k) * 1e9), sound_deg, 1.0))
+        match = matcher.match(round(1.5e9), round(2.5e9))
+        assert match.person_label_id == speaker, (sound_deg, match)
+        assert match.candidates == 1
+
+
+def test_a_person_message_whose_arrays_disagree_is_refused_naming_them():
+    from speech_event.core.speaker_matching import CameraMount, tracked_people
+    scene = _tracks_message(('7', 'person', (1.5, 0.0, 2.0)))
+    scene.positions = []
+    with pytest.raises(ValueError, match='positions 0'):
+        tracked_people(scene, CameraMount((0.0, 0.0, 0.0)), None)

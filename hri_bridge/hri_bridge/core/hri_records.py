@@ -8,12 +8,13 @@ needs no ROS import.
 from dataclasses import dataclass
 from typing import Optional, Sequence, Tuple
 
+from dec_common.core.tracked_objects import PERSON_CLASS, tracked_objects
 from hri_bridge.core import rep155_ids
 from hri_bridge.core.face_frames import Frame, face_and_gaze_frames
 from hri_bridge.core.normalized_roi import NormalizedRoi, normalized_roi
 
 # person_detection may track other COCO classes; only people have REP-155 bodies
-BODY_CLASS = 'person'
+BODY_CLASS = PERSON_CLASS
 
 
 @dataclass(frozen=True)
@@ -62,16 +63,17 @@ def faces_from(message, image_size: Tuple[int, int]) -> Tuple[FaceRecord, ...]:
 
 
 def bodies_from(message, image_size: Tuple[int, int]) -> Tuple[BodyRecord, ...]:
-    """The people among the tracks of one PersonDetection message."""
+    """The people among the tracks of one PersonDetection message; ValueError when its
+    arrays disagree."""
     width, height = image_size
+    people = tracked_objects(message, (BODY_CLASS,))
     return tuple(
         BodyRecord(id=rep155_ids.body_id(track_id),
-                   roi=normalized_roi(message.centroids[i].x, message.centroids[i].y,
-                                      message.width[i], message.height[i],
-                                      message.confidences[i], width, height),
+                   roi=normalized_roi(centre[0], centre[1], size[0], size[1], confidence,
+                                      width, height),
                    track_id=track_id)
-        for i, track_id in enumerate(message.person_label_id)
-        if message.class_names[i] == BODY_CLASS)
+        for track_id, centre, size, confidence in zip(people.ids, people.centres,
+                                                      people.sizes, people.confidences))
 
 
 def persons_from(bodies: Sequence[BodyRecord],

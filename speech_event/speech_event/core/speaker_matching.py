@@ -30,6 +30,7 @@ from typing import Deque, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from dec_common.core.depth_sampling import Intrinsics
+from dec_common.core.tracked_objects import tracked_objects
 
 NS_PER_S = 1_000_000_000
 # the optical frame's axes (x right, y down, z forward) in the camera body's REP-103 axes
@@ -140,6 +141,16 @@ def person_sightings(labels: Sequence[str], positions: np.ndarray, centroids: np
             continue
         sightings.append(PersonSighting(label, stamp_ns, math.degrees(math.atan2(y, x))))
     return sightings
+
+
+def tracked_people(message, mount: CameraMount,
+                   intrinsics: Optional[Intrinsics]) -> Tuple[int, List[PersonSighting]]:
+    """The stamp and the people of a PersonDetection message as sightings: the `person`
+    class only (with person_detection's targetClasses wider, a chair must not get a voice);
+    ValueError when its arrays disagree."""
+    tracks = tracked_objects(message)
+    return tracks.stamp_ns, person_sightings(tracks.ids, tracks.positions, tracks.centres,
+                                             tracks.stamp_ns, mount, intrinsics)
 
 
 def match_speaker(start_ns: int, end_ns: int, estimates: Sequence[SoundEstimate],
