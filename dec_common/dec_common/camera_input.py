@@ -174,9 +174,11 @@ class RgbdInput:
         if self._depth_watch.absent(
                 now, lambda: self._node.count_publishers(self.topics.depth)):
             self.counts['color_only'] += 1
+            silent_s = self._depth_watch.silent_for(now)
+            # at start-up a topic nobody publishes is known at once, before a second passes
+            since = f'for {silent_s:.0f} s' if silent_s >= 1.0 else '(no publisher)'
             self._problems.warn(
-                f'no depth image on {self.topics.depth} for '
-                f'{self._depth_watch.silent_for(now):.0f} s: colour frames are processed '
+                f'no depth image on {self.topics.depth} {since}: colour frames are processed '
                 'without depth (depth 0, positions NaN)')
             self._worker.submit(((msg, now), None))
             return

@@ -61,6 +61,24 @@ def test_aligned_depth_elsewhere_is_named_rather_than_alignment():
                                                                                graph)
 
 
+def test_compressed_input_beside_a_raw_only_driver_names_the_plugins_or_raw_input():
+    """useCompressed with a RealSense whose image_transport plugins are missing: the raw
+    topics are there (aligned depth too), their compressed twins are not."""
+    compressed = 'sensor_msgs/msg/CompressedImage'
+    graph = [('/camera/color/image_raw', [IMAGE_TYPE]),
+             ('/camera/aligned_depth_to_color/image_raw', [IMAGE_TYPE])]
+    for watched in (WatchedInput('colour image', '/camera/color/image_raw/compressed',
+                                 compressed),
+                    WatchedInput('depth image',
+                                 '/camera/aligned_depth_to_color/image_raw/compressedDepth',
+                                 compressed)):
+        raw = watched.topic.rsplit('/', 1)[0]
+        assert silence_warning(watched, 5.0, graph, (watched.topic,)) == (
+            f'no {watched.what} on {watched.topic} for 5 s; {raw} is published raw, not '
+            "compressed: install the driver's image_transport plugins "
+            '(image_transport_plugins) or set useCompressed: false')
+
+
 def test_the_nodes_other_inputs_are_never_offered():
     """A lock-step replay pausing the colour (its depth just sent) must not suggest the
     depth topic for colour."""

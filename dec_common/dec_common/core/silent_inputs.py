@@ -20,6 +20,9 @@ Graph = Sequence[Tuple[str, Sequence[str]]]      # (topic, [type names]), as rcl
 # the RealSense's own depth (unaligned): present with align_depth.enable false
 REALSENSE_DEPTH_SUFFIX = '/depth/image_rect_raw'
 ALIGNED_DEPTH_MARK = 'aligned_depth_to_color'
+# image_transport's compressed topics beside a raw one
+COMPRESSED_SUFFIXES = ('/compressed', '/compressedDepth')
+RAW_IMAGE_TYPE = 'sensor_msgs/msg/Image'
 # where a driver started as its own README says publishes each topic the nodes read
 README_TOPIC = {topic: readme for topics in README_TOPICS.values()
                 for topic, readme in topics.items()}
@@ -41,6 +44,12 @@ def silence_warning(watched: WatchedInput, silent_s: float, graph: Graph,
     message = f'no {watched.what} on {watched.topic} for {silent_s:.0f} s'
     candidates = sorted(topic for topic, types in graph if watched.type_name in types
                         and topic != watched.topic and topic not in other_inputs)
+    raw = watched.topic.rsplit('/', 1)[0]
+    if watched.topic.endswith(COMPRESSED_SUFFIXES) and \
+            any(topic == raw and RAW_IMAGE_TYPE in types for topic, types in graph):
+        return (f'{message}; {raw} is published raw, not compressed: install the driver\'s '
+                f'image_transport plugins (image_transport_plugins) or set useCompressed: '
+                f'false')
     if ALIGNED_DEPTH_MARK in watched.topic and ALIGNED_DEPTH_MARK not in ' '.join(candidates):
         unaligned = [topic for topic, _ in graph if topic.endswith(REALSENSE_DEPTH_SUFFIX)]
         if unaligned:
