@@ -17,6 +17,7 @@ discovering since the nodes started.
 import shutil
 from typing import List
 
+from ament_index_python.packages import PackageNotFoundError, get_package_prefix
 from launch.actions import (DeclareLaunchArgument, ExecuteProcess, LogInfo,
                             RegisterEventHandler, TimerAction)
 from launch.event_handlers import OnProcessExit
@@ -59,6 +60,13 @@ def driver_layout(context) -> str:
 
 
 def node_action(launch: NodeLaunch, *overrides: dict) -> Node:
+    """A Node action; a driver whose package is not installed fails the launch saying what
+    to install or which argument does without it."""
+    if launch.package in drivers.DRIVER_PACKAGES:
+        try:
+            get_package_prefix(launch.package)
+        except PackageNotFoundError:
+            raise RuntimeError(drivers.missing_driver(launch.package)) from None
     return Node(package=launch.package, executable=launch.executable, name=launch.name,
                 namespace=launch.namespace, parameters=[*launch.parameters, *overrides],
                 remappings=list(launch.remappings), output='screen')

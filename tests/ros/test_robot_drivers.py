@@ -21,7 +21,7 @@ from face_detection import topics as face_topics
 from launch_all.core.nodes import DEFAULT_NODES, NODES
 from person_detection import topics as person_topics
 from ros2_cli import (Ros2, assert_clean_stop, continuous_speech_params, needs_ros2_tools,
-                      wait_until)
+                      ros2_output, wait_until)
 from speech_event import topics as speech_topics
 
 pytestmark = needs_ros2_tools
@@ -201,3 +201,19 @@ def test_unaligned_realsense_is_named_and_colour_is_processed_alone(graph, tmp_p
         outputs.wait_all(process, 'colour frames without depth',
                          STARTUP_TIMEOUT_S + ANSWER_TIMEOUT_S)
         assert_clean_stop(process, timeout=60)
+
+
+@pytest.mark.parametrize('arguments, package', [
+    (['camera:=pepper', 'robot_ip:=127.0.0.1', 'nodes:=person_detection'], 'naoqi_driver'),
+    (['camera:=realsense', 'nodes:=speech_localization', 'robot_ip:=127.0.0.1'],
+     'naoqi_driver'),
+    (['camera:=realsense', 'nodes:=person_detection'], 'realsense2_camera')])
+def test_a_driver_the_launch_would_start_but_is_not_installed_is_named_with_the_way_out(
+        arguments, package):
+    """Neither driver is installed here: the launch fails before starting anything, naming
+    the package to install and the arguments that do without it."""
+    result = ros2_output(['launch', 'launch_all', 'launch_all.launch.py', *arguments],
+                         timeout=60)
+    assert result.returncode != 0
+    assert f'the launch starts {package}, which is not installed' in result.stdout + \
+        result.stderr, result.stdout[-2000:] + result.stderr[-2000:]

@@ -95,6 +95,21 @@ def naoqi_driver(robot: RobotConnection) -> NodeLaunch:
                       },))
 
 
+# what to install for each driver the launch starts, and how to do without
+DRIVER_PACKAGES = {
+    'realsense2_camera': ('ros-humble-realsense2-camera', 'launch_camera:=false'),
+    'naoqi_driver': ('ros-humble-naoqi-driver', 'launch_camera:=false, and no robot_ip'),
+}
+
+
+def missing_driver(package: str) -> str:
+    """The start-up error for a driver package that is not installed."""
+    install, without = DRIVER_PACKAGES[package]
+    return (f'the launch starts {package}, which is not installed (sudo apt install '
+            f'{install}); or start the driver yourself and launch with {without} '
+            f'(driver_layout:=readme when started as its README says)')
+
+
 def driver_plan(camera: Optional[str], launch_camera: bool, audio: bool,
                 robot: RobotConnection = RobotConnection(),
                 layout: str = 'stack') -> DriverPlan:
