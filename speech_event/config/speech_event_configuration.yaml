@@ -40,9 +40,10 @@ speech_recognition:
     # installed models/ folder) or a Hugging Face model id, e.g. the robot's
     # deepdml/faster-whisper-large-v3-turbo-ct2 (with device: cuda, compute_type: float16).
     whisper_model_id: faster-whisper-tiny.en
-    # Words and phrases the deployment expects (the robot's name, places, commands), e.g.
-    # 'Pepper, Kigali, follow me': given to Whisper as hotwords, a hint in its prompt, also for
-    # an utterance transcribed with context; empty: none.
+    # Words and phrases the deployment expects (the robot's name, places, commands),
+    # comma-separated, e.g. 'Pepper, Kigali, follow me': given to Whisper as the previous text
+    # of its prompt, each entry a sentence, also for an utterance transcribed with context (a
+    # transcript that copies them is decoded again without); empty: none.
     hotwords: ""
     # A text file of more such names and phrases, one per line (# starts a comment), joined to
     # hotwords at configure; empty: none. Together they must fit half of Whisper's prompt (223

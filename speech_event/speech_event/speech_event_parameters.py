@@ -63,9 +63,10 @@ SPEECH_RECOGNITION_PARAMETERS = (
                   "the robot's deepdml/faster-whisper-large-v3-turbo-ct2."),
     ParameterSpec('hotwords', '',
                   "Words and phrases the deployment expects (the robot's name, places, "
-                  "commands), e.g. 'Pepper, Kigali, follow me': given to Whisper as hotwords, "
-                  'a hint in its prompt, also for an utterance transcribed with context; '
-                  'empty: none.'),
+                  "commands), comma-separated, e.g. 'Pepper, Kigali, follow me': given to "
+                  "Whisper as the previous text of its prompt, each entry a sentence, also for "
+                  'an utterance transcribed with context (a transcript that copies them is '
+                  'decoded again without); empty: none.'),
     ParameterSpec('vocabulary_file', '',
                   'A text file of more such names and phrases, one per line (# starts a '
                   'comment), joined to hotwords at configure; empty: none. Together they must '

@@ -236,13 +236,13 @@ def test_whisper_keeps_only_the_words_after_the_context():
     assert word_error_rate([second], [whisper(speech[1], context)]) <= 0.25
 
 
-def test_hotwords_are_in_the_prompt_with_context_and_without():
+def test_the_vocabulary_is_in_the_prompt_with_context_and_without():
     """faster-whisper's own hotwords are dropped where a prefix is forced (the context), so
-    the node gives them as the prompt's previous text: the same prompt without a prefix as
-    faster-whisper's, and the hotwords kept with one."""
-    hotwords = 'Pepper, Amina, Kigali'
+    the node gives the vocabulary as the prompt's previous text: the same prompt without a
+    prefix as faster-whisper's with those hotwords, and the text kept with one."""
+    hotwords = 'Pepper. Amina. Kigali.'
     whisper = WhisperTranscriber(str(WHISPER_TINY), 'cpu', 'int8', 'en', local_files_only=True,
-                                 hotwords=hotwords)
+                                 prompt_text=hotwords)
     tokenizer, model = whisper._tokenizer, whisper._model
     hotword_tokens = tokenizer.encode(' ' + hotwords)
     assert whisper.prompt() == model.get_prompt(tokenizer, [], without_timestamps=True,
@@ -253,6 +253,8 @@ def test_hotwords_are_in_the_prompt_with_context_and_without():
         tokenizer.encode(' Where is the library?')
     plain = WhisperTranscriber(str(WHISPER_TINY), 'cpu', 'int8', 'en', local_files_only=True)
     assert tokenizer.sot_prev not in plain.prompt(prefix='Where is the library?')
+    assert whisper.prompt(prefix='Where is the library?', with_text=False) == \
+        plain.prompt(prefix='Where is the library?')
 
 
 def test_the_text_after_the_context_starts_at_its_first_word():

@@ -19,13 +19,14 @@ import threading
 import time
 from concurrent.futures import Future, ThreadPoolExecutor, wait
 from dataclasses import dataclass
-from typing import Callable, List, Optional, Tuple
+from typing import Callable, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from speech_event.core.silero_vad import SAMPLE_RATE
 from speech_event.core.speech_segmenter import Segment, SegmentEnded, SpeechPaused, SpeechResumed
 from speech_event.core.srp_phat import wrap_degrees
+from speech_event.core.vocabulary import copied
 
 
 # Whisper hears at most 30 s at once; the context is left out where both would not fit.
@@ -79,7 +80,11 @@ class WhisperTranscriber:
     no-speech rule), but gives the encoder a window of `window_s` (30: Whisper's own)."""
 
     def __init__(self, model: str, device: str, compute_type: str, language: str,
-                 local_files_only: bool, hotwords: str = '', window_s: float = 20.0):
+                 local_files_only: bool, prompt_text: str = '',
+                 vocabulary: Sequence[str] = (), window_s: float = 20.0):
+        """`prompt_text`: the previous text of Whisper's prompt (the vocabulary's hint, as
+        `vocabulary.prompt_text` writes it); `vocabulary`: its entries, for telling a
+        transcript that copies the prompt (decoded again without it); empty: neither."""
         from faster_whisper import WhisperModel   # heavy import, only where it is used
         from faster_whisper.tokenizer import Tokenizer
         from faster_whisper.transcribe import get_suppressed_tokens
@@ -97,13 +102,16 @@ class WhisperTranscriber:
         self._tokenizer = Tokenizer(self._model.hf_tokenizer, self._model.model.is_multilingual,
                                     task='transcribe', language=language)
         self._suppressed = get_suppressed_tokens(self._tokenizer, [-1])
-        # the hotwords as the previous text of Whisper's prompt, as faster-whisper's own
-        # hotwords are, but with a forced prefix too (faster-whisper drops them there, so an
-        # utterance transcribed with context lost them)
-        self.max_hotword_tokens = self._model.max_length // 2 - 1
-        tokens = self._tokenizer.encode(' ' + hotwords.strip()) if hotwords.strip() else []
-        self.hotword_overflow = max(len(tokens) - self.max_hotword_tokens, 0)
-        self._hotword_tokens = tokens[:self.max_hotword_tokens]
+        # the previous text of the prompt, as faster-whisper gives its hotwords, but with a
+        # forced prefix too (faster-whisper drops them there, so an utterance transcribed
+        # with context lost them)
+        self.max_prompt_tokens = self._model.max_length // 2 - 1
+        tokens = self._tokenizer.encode(' ' + prompt_text.strip()) if prompt_text.strip() \
+            else []
+        self.prompt_overflow = max(len(tokens) - self.max_prompt_tokens, 0)
+        self._prompt_tokens = tokens[:self.max_prompt_tokens]
+        self._vocabulary = tuple(vocabulary)
+        self.copies_decoded_again = 0
 
     def __call__(self, audio: np.ndarray, context: Optional[Context] = None) -> str:
         prefix = None
@@ -119,7 +127,13 @@ class WhisperTranscriber:
         encoded = self._model.model.encode(
             ctranslate2.StorageView.from_array(np.ascontiguousarray(features[None], np.float32)),
             to_cpu=False)
-        prompt = self.prompt(prefix)
+        text = self._decode(encoded, self.prompt(prefix), prefix)
+        if self._vocabulary and copied(text, self._vocabulary):
+            self.copies_decoded_again += 1
+            text = self._decode(encoded, self.prompt(prefix, with_text=False), prefix)
+        return text
+
+    def _decode(self, encoded, prompt: List[int], prefix: Optional[str]) -> str:
         # beam search only, never the fallback to sampling: the same audio, the same text
         result = self._model.model.generate(
             encoded, [prompt], beam_size=5, patience=1, length_penalty=1,
@@ -134,10 +148,11 @@ class WhisperTranscriber:
         text = self._tokenizer.decode(tokens).strip()
         return _after_prefix(text, prefix) if prefix else text
 
-    def prompt(self, prefix: Optional[str] = None) -> List[int]:
-        """Whisper's prompt tokens: the hotwords (as previous text), the start of the
-        transcript, and the forced prefix where one is given."""
-        return self._model.get_prompt(self._tokenizer, self._hotword_tokens,
+    def prompt(self, prefix: Optional[str] = None, with_text: bool = True) -> List[int]:
+        """Whisper's prompt tokens: the previous text (unless `with_text` is false), the
+        start of the transcript, and the forced prefix where one is given."""
+        return self._model.get_prompt(self._tokenizer,
+                                      self._prompt_tokens if with_text else [],
                                       without_timestamps=True, prefix=prefix)
 
     def warm_up(self) -> None:

@@ -18,7 +18,7 @@ from speech_event.core.segment_transcriber import UnsupportedLanguage, WhisperTr
 from speech_event.core.silero_vad import SAMPLE_RATE, SileroVad
 from speech_event.core.speech_event_denoiser import SpeechDenoiser
 from speech_event.core.speech_segmenter import SegmenterConfig
-from speech_event.core.vocabulary import VocabularyError, deployment_vocabulary
+from speech_event.core.vocabulary import VocabularyError, deployment_vocabulary, prompt_text
 
 PACKAGE = 'speech_event'
 VAD_MODEL = 'silero_vad_v6.onnx'
@@ -115,7 +115,8 @@ def load_whisper(config) -> WhisperTranscriber:
         whisper = WhisperTranscriber(name if is_hub_id else str(path), config.device,
                                      config.compute_type, config.language,
                                      local_files_only=offline or not is_hub_id,
-                                     hotwords=vocabulary, window_s=config.whisper_window_s)
+                                     prompt_text=prompt_text(vocabulary), vocabulary=vocabulary,
+                                     window_s=config.whisper_window_s)
     except UnsupportedLanguage as error:
         raise StartupError(f"parameter 'language' = {config.language!r}: {error}") from None
     except Exception as error:  # noqa: BLE001 - CTranslate2 and the hub raise many kinds
@@ -128,11 +129,11 @@ def load_whisper(config) -> WhisperTranscriber:
         raise StartupError(f"parameters 'whisper_model_id', 'device', 'compute_type': "
                            f'faster-whisper cannot load {path} as '
                            f'{config.device}/{config.compute_type}: {error}') from None
-    if whisper.hotword_overflow:
+    if whisper.prompt_overflow:
         raise StartupError(
             f"parameters 'hotwords', 'vocabulary_file': the vocabulary is "
-            f'{whisper.hotword_overflow} tokens longer than the half of Whisper\'s prompt it '
-            f'may take ({whisper.max_hotword_tokens} tokens); leave out the names least needed')
+            f'{whisper.prompt_overflow} tokens longer than the half of Whisper\'s prompt it '
+            f'may take ({whisper.max_prompt_tokens} tokens); leave out the names least needed')
     return whisper
 
 
