@@ -122,8 +122,10 @@ class SpeechRecognitionNode(ManagedNode):
                                                context_window_s=config.context_window_s,
                                                context_max_turn_deg=config.context_max_turn_deg)
         self.release_on_cleanup(self._transcriber.shutdown)
-        for model_holder in ('_transcriber', '_front_end', '_denoiser', '_beamformer'):
-            self.release_on_cleanup(delattr, self, model_holder)   # the models freed
+        # the models and the audio history (the recorder holds about 42 s of the array)
+        for holder in ('_transcriber', '_front_end', '_denoiser', '_beamformer', '_recorder',
+                       '_noise_learner'):
+            self.release_on_cleanup(delattr, self, holder)
         # driver stamps are arrival times: gaps are judged by sample counts (stream_clock)
         self._stream_clock = StreamClock(config.input_sample_rate)
         self._timeline = StreamTimeline(
