@@ -13,33 +13,33 @@ face_detection:
     # Seconds without images after which a warning is logged (never a shutdown). Range 0.1 to
     # 3600.0.
     imageTimeout: 5.0
-    # Minimum face detector confidence (0-1) for a face to be kept. Range 0.0 to 1.0.
-    # Can be set at run time.
+    # Minimum face detector confidence (0-1) for a face to be kept. Range 0.0 to 1.0. Can be
+    # set at run time.
     sixdrepnetConfidence: 0.5
-    # Largest |yaw|, |pitch| and |roll| in degrees for a face to count as mutual gaze. Range 0.0
-    # to 90.0. Can be set at run time.
+    # Largest |yaw|, |pitch| and |roll| in degrees for a face to count as mutual gaze. Range
+    # 0.0 to 90.0. Can be set at run time.
     sixdrepnetHeadposeAngle: 10.0
-    # Associate faces with the person tracks on /personDetection/data; when false the node gives
-    # faces ids of its own.
+    # Associate faces with the person tracks on /personDetection/data; when false the node
+    # gives faces ids of its own.
     requirePersonDetection: true
     # Seconds after which person detections are stale and no longer used; also the longest a
-    # frame waits for the person answer of its own stamp. Range 0.0 to 3600.0.
-    # Can be set at run time.
+    # frame waits for the person answer of its own stamp. Range 0.0 to 3600.0. Can be set at
+    # run time.
     objectDetectionTimeout: 1.0
     # Where the face detector looks: persons reads only the top of each person box of the
-    # frame's /personDetection/data answer and around the faces of the frame before (a
-    # fraction of the cost; a face whose person is not detected is not found), and the whole
-    # frame when the frame has no person answer; frame reads the whole frame always. persons
-    # needs requirePersonDetection. One of: persons, frame. Can be set at run time.
+    # frame's /personDetection/data answer and around the faces of the frame before (a fraction
+    # of the cost; a face whose person is not detected is not found), and the whole frame when
+    # the frame has no person answer; frame reads the whole frame always. persons needs
+    # requirePersonDetection. One of: persons, frame. Can be set at run time.
     faceSearchArea: persons
     # Face detector: a file name in the package models/ folder or an absolute path.
     # face_detection_centerface.onnx (provisioned default) or the deliverable
     # face_detection_goldYOLO.onnx; the file's layout picks the code.
     faceDetectorModel: face_detection_centerface.onnx
-    # Head-pose model for every face: a file name in the package models/ folder or an
-    # absolute path. face_detection_face_mesh.onnx (provisioned default),
-    # face_detection_whenet.onnx (provisioned) or the deliverable
-    # face_detection_sixdrepnet360.onnx; the file's layout picks the code.
+    # Head-pose model for every face: a file name in the package models/ folder or an absolute
+    # path. face_detection_face_mesh.onnx (provisioned default), face_detection_whenet.onnx
+    # (provisioned) or the deliverable face_detection_sixdrepnet360.onnx; the file's layout
+    # picks the code.
     headPoseModel: face_detection_face_mesh.onnx
     # Head-pose model that reads again the faces headPoseModel reads turned by
     # turnedHeadPoseYaw or more, or cannot read (WHENet, the provisioned default, covers the

@@ -3,10 +3,11 @@
 ros4hri_bridge:
   ros__parameters:
     # Camera source: realsense or pepper subscribe to that camera's topics; any other value
-    # reads the RealSense topic names from a replayed bag. Here: which colour CameraInfo is read.
+    # reads the RealSense topic names from a replayed bag.
     camera: realsense
     # Colour image width in pixels, used to normalise the regions of interest until the
-    # camera's colour CameraInfo has been received (it then takes precedence). Range 1 to 10000.
+    # camera's colour CameraInfo has been received (it then takes precedence). Range 1 to
+    # 10000.
     imageWidth: 640
     # Colour image height in pixels, as imageWidth. Range 1 to 10000.
     imageHeight: 480

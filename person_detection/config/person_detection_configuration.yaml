@@ -20,8 +20,8 @@ person_detection:
     # COCO class names to detect and track, e.g. [person]; [all] for all 80. Can be set at run
     # time.
     targetClasses: [person]
-    # BYTETrack activation threshold: minimum confidence for a detection to start a track or
-    # to update one in the first association; weaker detections (from confidenceThreshold) only
+    # BYTETrack activation threshold: minimum confidence for a detection to start a track or to
+    # update one in the first association; weaker detections (from confidenceThreshold) only
     # keep a track in view. Range 0.0 to 1.0.
     trackThreshold: 0.3
     # Consecutive frames in which a new track must be matched (by detections from
@@ -44,10 +44,10 @@ person_detection:
     # person_detection_yolov11m.onnx (Ultralytics YOLO layout).
     modelFile: person_detection_nanodet_m_384x512.onnx
     # Run the detector on one camera frame in N. On the frames between, the tracks move on
-    # their predicted course (the tracker's Kalman filter) and are published at their
-    # predicted boxes with their last confidence; a new person gets an id up to N - 1 frames
-    # later. 2 halves the detector's cost, so that both vision nodes keep up with 15 fps on 2
-    # cores; 1: every frame (a GPU, or cores to spare). Range 1 to 10. Can be set at run time.
+    # their predicted course (the tracker's Kalman filter) and are published at their predicted
+    # boxes with their last confidence; a new person gets an id up to N - 1 frames later. 2
+    # halves the detector's cost, so that both vision nodes keep up with 15 fps on 2 cores; 1:
+    # every frame (a GPU, or cores to spare). Range 1 to 10. Can be set at run time.
     detectionInterval: 2
     # IoU above which non-maximum suppression merges two boxes of one class. Range 0.05 to 1.0.
     # Can be set at run time.

@@ -9,20 +9,20 @@ speech_recognition:
     # front-right, 3 rear-left, 5 rear-right on Pepper. Range 0 to 9.
     channel: 0
     # What Whisper hears: mvdr steers the four microphones at the speaker against the noise
-    # learned between utterances (until a second of it is heard, the utterance's own
-    # lead-in), so the robot's fan is neither steered at nor passed; delay_and_sum steers at
-    # the utterance's loudest direction and averages; channel: the microphone 'channel'
-    # alone. The VAD always listens to 'channel'; an utterance for which some microphone was
-    # missing, or (mvdr) with neither learned noise nor 32 ms of lead-in, is heard on that
-    # one, with a warning. One of mvdr, delay_and_sum, channel.
+    # learned between utterances (until a second of it is heard, the utterance's own lead-in),
+    # so the robot's fan is neither steered at nor passed; delay_and_sum steers at the
+    # utterance's loudest direction and averages; channel: the microphone 'channel' alone. The
+    # VAD always listens to 'channel'; an utterance for which some microphone was missing, or
+    # (mvdr) with neither learned noise nor 32 ms of lead-in, is heard on that one, with a
+    # warning. One of: mvdr, delay_and_sum, channel.
     beamformer: "mvdr"
-    # A WAV of the robot with nobody speaking (30 s of its fans), one channel per microphone
-    # in the geometry file's order, as audio_recorder writes it; relative to the package share
+    # A WAV of the robot with nobody speaking (30 s of its fans), one channel per microphone in
+    # the geometry file's order, as audio_recorder writes it; relative to the package share
     # directory, or absolute. Seeds the noise learned between utterances, so that the first
     # utterance is already heard against it; empty: learned from the audio alone.
     array_noise_recording: ""
-    # Seconds of non-speech audio over which the learned noise forgets: the robot's fans
-    # change slowly. Range 1.0 to 3600.0.
+    # Seconds of non-speech audio over which the learned noise forgets: the robot's fans change
+    # slowly. Range 1.0 to 3600.0.
     array_noise_time_constant_s: 30.0
     # Sample rate (Hz) of the incoming audio; buffers at another rate are skipped with a
     # warning. Range 8000 to 192000.
@@ -49,13 +49,12 @@ speech_recognition:
     # hotwords at configure; empty: none. Together they must fit half of Whisper's prompt (223
     # tokens, about 100 names).
     vocabulary_file: ""
-    # Seconds of audio Whisper's encoder is given: the utterance and silence after it (a
-    # longer utterance, all of it); 30.0 is Whisper's own window, 20.0 costs a third as much
-    # with the same text (tiny.en), below about 10 the decoder repeats itself. Range 10.0 to
-    # 30.0.
+    # Seconds of audio Whisper's encoder is given: the utterance and silence after it (a longer
+    # utterance, all of it); 30.0 is Whisper's own window, 20.0 costs a third as much with the
+    # same text (tiny.en), below about 10 the decoder repeats itself. Range 10.0 to 30.0.
     whisper_window_s: 20.0
-    # VAD probability at or above which speech onset is declared. Range 0.0 to 1.0.
-    # Can be set at run time.
+    # VAD probability at or above which speech onset is declared. Range 0.0 to 1.0. Can be set
+    # at run time.
     speech_threshold: 0.7
     # VAD probability below which silence starts; at most speech_threshold. Range 0.0 to 1.0.
     # Can be set at run time.
@@ -67,10 +66,10 @@ speech_recognition:
     # last reaches this; at most min_silence_duration_ms, every segment is an utterance. Range
     # 32 to 10000.
     utterance_pause_ms: 800
-    # An utterance whose transcript so far ends a sentence (Whisper writes . ? or !) ends
-    # once min_silence_duration_ms of silence is heard, without waiting out
-    # utterance_pause_ms; speech resuming within the pause is then the next utterance.
-    # false: every utterance waits utterance_pause_ms.
+    # An utterance whose transcript so far ends a sentence (Whisper writes . ? or !) ends once
+    # min_silence_duration_ms of silence is heard, without waiting out utterance_pause_ms;
+    # speech resuming within the pause is then the next utterance. false: every utterance waits
+    # utterance_pause_ms.
     end_turn_on_sentence: true
     # Shortest speech segment (s) kept; shorter ones are discarded. Range 0.0 to 60.0.
     min_speech_duration: 0.3
@@ -82,8 +81,8 @@ speech_recognition:
     # whose probability reached neg_threshold (a turn's first, soft words, which Silero scores
     # between the thresholds in steady fan noise); 0: before the onset chunk. Range 0 to 5000.
     onset_lookback_ms: 1500
-    # RMS gate (full scale 1.0): quieter chunks skip the VAD. Range 0.0 to 1.0.
-    # Can be set at run time.
+    # RMS gate (full scale 1.0): quieter chunks skip the VAD. Range 0.0 to 1.0. Can be set at
+    # run time.
     intensity_threshold: 0.001
     # true: serve /speech_recognition_action; false: publish every transcription on
     # /speech_event/text.
@@ -98,14 +97,14 @@ speech_recognition:
     # Weight (0-1) of the rolling noise estimate against the static profile. Range 0.0 to 1.0.
     noise_alpha: 0.5
     # An utterance beginning at most this many seconds after the previous one ended is
-    # transcribed with it as context (its text forced as the prefix), when it comes from
-    # about the same direction (context_max_turn_deg): fewer errors on one voice, about 0.1 s
-    # more per utterance with tiny.en; 0 disables. Range 0.0 to 60.0.
+    # transcribed with it as context (its text forced as the prefix), when it comes from about
+    # the same direction (context_max_turn_deg): fewer errors on one voice, about 0.1 s more
+    # per utterance with tiny.en; 0 disables. Range 0.0 to 60.0.
     context_window_s: 10.0
-    # The previous utterance is context only if its talker was at most this many degrees
-    # from this one (the beamformer's directions; with beamformer channel, direction is
-    # unknown and not checked): another talker's voice and words mislead Whisper. 180.0: any
-    # direction. Range 0.0 to 180.0.
+    # The previous utterance is context only if its talker was at most this many degrees from
+    # this one (the beamformer's directions; with beamformer channel, direction is unknown and
+    # not checked): another talker's voice and words mislead Whisper. 180.0: any direction.
+    # Range 0.0 to 180.0.
     context_max_turn_deg: 60.0
     # Configure and activate the node at start-up, as a plain node starts. false: it waits
     # unconfigured for a lifecycle manager or `ros2 lifecycle set <node> configure`, then
@@ -136,33 +135,33 @@ speech_localization:
     # Estimates whose confidence (peak - mean) / mean is lower are discarded. Range 0.0 to
     # 100.0. Can be set at run time.
     confidence_threshold: 0.15
-    # RMS gate (full scale 1.0): quieter audio is not localised. Range 0.0 to 1.0.
-    # Can be set at run time.
+    # RMS gate (full scale 1.0): quieter audio is not localised. Range 0.0 to 1.0. Can be set
+    # at run time.
     intensity_threshold: 0.001
     # Smooth the azimuth with a circular mean over recent estimates.
     enable_smoothing: true
     # Number of estimates in the circular mean. Range 1 to 100.
     smoothing_window: 5
-    # Microphone the speech gate's VAD listens to, as an AudioBuffer channel id of the
-    # array: 0 front-left, 2 front-right, 3 rear-left, 5 rear-right. Range 0 to 9.
+    # Microphone the speech gate's VAD listens to, as an AudioBuffer channel id of the array: 0
+    # front-left, 2 front-right, 3 rear-left, 5 rear-right. Range 0 to 9.
     channel: 0
-    # A window is localised only if Silero VAD scores four 32 ms chunks of it at least this,
-    # so the robot's fan alone gives no estimate; the other windows are the noise learned for
-    # noise_whitening. 0.0: no gate, every window loud enough is localised (the spec's
-    # node). Range 0.0 to 1.0.
+    # A window is localised only if Silero VAD scores four 32 ms chunks of it at least this, so
+    # the robot's fan alone gives no estimate; the other windows are the noise learned for
+    # noise_whitening. 0.0: no gate, every window loud enough is localised (the spec's node).
+    # Range 0.0 to 1.0.
     speech_gate_threshold: 0.5
-    # Locate against the robot's noise learned from the windows without speech
-    # (noise-whitened SRP-PHAT), so the fan inside the head is not steered at; plain SRP-PHAT
-    # until half a second of it is learned (it is learned through the speech gate: with
+    # Locate against the robot's noise learned from the windows without speech (noise-whitened
+    # SRP-PHAT), so the fan inside the head is not steered at; plain SRP-PHAT until half a
+    # second of it is learned (it is learned through the speech gate: with
     # speech_gate_threshold 0.0 only array_noise_recording gives it). false: plain SRP-PHAT.
     noise_whitening: true
-    # A WAV of the robot with nobody speaking (30 s of its fans), one channel per microphone
-    # in the geometry file's order, as audio_recorder writes it; relative to the package share
+    # A WAV of the robot with nobody speaking (30 s of its fans), one channel per microphone in
+    # the geometry file's order, as audio_recorder writes it; relative to the package share
     # directory, or absolute. Seeds the noise learned between utterances, so that the first
     # utterance is already heard against it; empty: learned from the audio alone.
     array_noise_recording: ""
-    # Seconds of non-speech audio over which the learned noise forgets: the robot's fans
-    # change slowly. Range 1.0 to 3600.0.
+    # Seconds of non-speech audio over which the learned noise forgets: the robot's fans change
+    # slowly. Range 1.0 to 3600.0.
     array_noise_time_constant_s: 30.0
     # Configure and activate the node at start-up, as a plain node starts. false: it waits
     # unconfigured for a lifecycle manager or `ros2 lifecycle set <node> configure`, then
@@ -175,15 +174,15 @@ speaker_matching:
     # Camera source: realsense or pepper subscribe to that camera's topics; any other value
     # reads the RealSense topic names from a replayed bag.
     camera: realsense
-    # [x, y, z] (m) of the colour camera's optical origin in Pepper's Head frame (x forward,
-    # y left, z up); the default is the pose of Pepper's forehead camera: measure the
-    # RealSense mount on the robot and set it here. Range -1.0 to 1.0.
+    # [x, y, z] (m) of the colour camera's optical origin in Pepper's Head frame (x forward, y
+    # left, z up); the default is the pose of Pepper's forehead camera: measure the RealSense
+    # mount on the robot and set it here. Range -1.0 to 1.0.
     camera_translation: [0.0868, 0.0, 0.0631]
     # [roll, pitch, yaw] (degrees) of the camera's body axes (x forward, y left, z up) in the
     # Head frame; pitch > 0 tilts it down. Range -180.0 to 180.0.
     camera_rpy_deg: [0.0, 0.0, 0.0]
-    # Largest difference in azimuth (degrees) between the sound and a person for the person
-    # to be the speaker; nobody matches beyond it. Range 0.0 to 180.0.
+    # Largest difference in azimuth (degrees) between the sound and a person for the person to
+    # be the speaker; nobody matches beyond it. Range 0.0 to 180.0.
     tolerance_deg: 15.0
     # Localization estimates stamped up to this long (s) before the utterance starts or after
     # it ends count towards its direction (half an estimate window: a window centred outside

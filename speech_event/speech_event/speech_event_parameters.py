@@ -60,7 +60,8 @@ SPEECH_RECOGNITION_PARAMETERS = (
     ParameterSpec('whisper_model_id', 'faster-whisper-tiny.en',
                   'faster-whisper model: a CTranslate2 directory (absolute, or a name in the '
                   "package's installed models/ folder) or a Hugging Face model id, e.g. "
-                  "the robot's deepdml/faster-whisper-large-v3-turbo-ct2."),
+                  "the robot's deepdml/faster-whisper-large-v3-turbo-ct2 (with device: cuda, "
+                  'compute_type: float16).'),
     ParameterSpec('hotwords', '',
                   "Words and phrases the deployment expects (the robot's name, places, "
                   "commands), comma-separated, e.g. 'Pepper, Kigali, follow me': given to "
