@@ -234,9 +234,11 @@ def assert_clean_stops(processes: Dict[str, Ros2], timeout: float = 60.0) -> Dic
 
 
 def assert_clean_stop(process: Ros2, timeout: float = 30.0) -> str:
-    """Ctrl-C: exit code 0 and no traceback in its log; the log."""
+    """Ctrl-C: exit code 0 and neither a traceback nor an exception rclpy left unretrieved
+    (a callback failing during the shutdown) in its log; the log."""
     code = process.interrupt(timeout)
     log = process.log()
     assert code == 0, f'ros2 {" ".join(process.args)} exited with {code}; log:\n{log[-3000:]}'
     assert 'Traceback' not in log, log[-3000:]
+    assert 'exception was never retrieved' not in log, log[-3000:]
     return log

@@ -30,3 +30,12 @@ class SingleThreadedSpinner(_RebuildsWaitSet, SingleThreadedExecutor):
 
 class MultiThreadedSpinner(_RebuildsWaitSet, MultiThreadedExecutor):
     """MultiThreadedExecutor, surviving entities destroyed by its own callbacks or others."""
+
+    def finish_callbacks(self) -> None:
+        """Run the callbacks still queued in the threads to their end; call it once nothing
+        spins the executor any more, before `shutdown`. rclpy (Humble to Kilted) destroys the
+        guard condition before it waits for its threads, and a callback task still queued
+        then fails on the guard's first trigger, its exception printed at exit ("The
+        following exception was never retrieved: cannot use Destroyable because destruction
+        was requested", seen at Ctrl-C of speech_recognition)."""
+        self._executor.shutdown(wait=True)

@@ -121,6 +121,8 @@ def run_nodes(node_factories: Dict[str, Callable[[], Node]],
         for spinner in spinners:
             spinner.join()
         for executor in executors:
+            if isinstance(executor, MultiThreadedSpinner):
+                executor.finish_callbacks()
             executor.shutdown()
         _destroy_and_shut_down(nodes)   # each shut down from its state (finalized), destroyed
     if failures:
