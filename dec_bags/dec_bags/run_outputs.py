@@ -2,7 +2,6 @@
 scoring (compare), rendering (the main job's video) and summaries."""
 
 import bisect
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Dict, List, Optional, Tuple
@@ -63,8 +62,6 @@ def _tracked_boxes(msg) -> List[Box]:
 
 def read_outputs(bag: Path) -> RunOutputs:
     run = RunOutputs({}, {}, [], [], [], {})
-    confidences: Dict[int, float] = {}
-    stamped_azimuths: Dict[int, float] = {}
     with AnyReader([Path(bag)], default_typestore=typestore()) as reader:
         for connection, log_ns, raw in reader.messages():
             topic = connection.topic
@@ -81,21 +78,18 @@ def read_outputs(bag: Path) -> RunOutputs:
                     gaze=[bool(g) for g in msg.mutual_gaze])
             elif topic == speech_topics.TEXT:
                 run.transcripts.append((log_ns, msg.data))
-            elif topic == speech_topics.DIRECTION:
-                # the stamped twin of /speech_localization/azimuth
-                stamped_azimuths[stamp_ns(msg.header.stamp)] = math.degrees(
-                    math.atan2(msg.vector.y, msg.vector.x))
-            elif topic == speech_topics.CONFIDENCE:
-                confidences[len(confidences)] = msg.data
+            elif topic == speech_topics.ESTIMATE:
+                # each accepted estimate with its confidence, stamped (the unstamped
+                # azimuth and confidence topics carry the same pairs)
+                run.azimuths.append((stamp_ns(msg.header.stamp), float(msg.azimuth),
+                                     float(msg.confidence)))
             elif topic == '/diagnostics':
                 for status in msg.status:
                     run.diagnostics.append((log_ns, status.name,
                                             {kv.key: kv.value for kv in status.values}))
-    run.azimuths = [(stamp, azimuth, confidences.get(i, float('nan')))
-                    for i, (stamp, azimuth) in enumerate(sorted(stamped_azimuths.items()))]
+    run.azimuths.sort()
     return run
 
 
 READ_TOPICS = (person_topics.DATA, face_topics.DATA, speech_topics.TEXT,
-               speech_topics.DIRECTION, speech_topics.CONFIDENCE,
-               '/diagnostics')
+               speech_topics.ESTIMATE, '/diagnostics')
