@@ -157,7 +157,7 @@ def answers_parameter_requests(node, name: str, timeout: float = 5.0) -> bool:
 
 
 # what each node logs as the last step of its start-up
-_READY_LINE = r'\[{name}\]: (ready: |{name} listening on |{name} recording )'
+_READY_LINE = r'\[{name}\]: ready: '
 
 
 def wait_ready(node, names: Iterable[str], timeout: float, process: Ros2) -> None:

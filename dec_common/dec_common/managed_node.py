@@ -62,13 +62,19 @@ class ManagedNode(LifecycleNode):
         """Read the parameters, load the models; StartupError names what is wrong."""
 
     def activate(self) -> None:
-        """Create the publishers and subscriptions (the subscriptions last), start the work."""
+        """Create the publishers and subscriptions (the subscriptions last), start the work;
+        then `log_ready`."""
 
     def health(self) -> Report:
         """/diagnostics while active: (level, message, values)."""
         return OK, 'ok', {}
 
     # --- what a node uses ------------------------------------------------------------------
+
+    def log_ready(self, what: str) -> None:
+        """The one line that says the node is active and what it reads and writes
+        (`ready: ...`), written once its subscriptions exist; tools and tests wait for it."""
+        self.get_logger().info(f'ready: {what}')
 
     def read_parameters(self, specs: Iterable[ParameterSpec],
                         apply: Optional[LiveApply] = None) -> SimpleNamespace:

@@ -104,8 +104,8 @@ class FaceDetectionNode(ManagedNode):
         self._input = RgbdInput(self, self._camera, self._process, self.config.imageTimeout,
                                 WAITING_FRAMES_WITH_PERSONS if self._persons else 1)
         self.release_on_deactivate(self._input.close)
-        self.get_logger().info(
-            f'ready: {self._summary}, colour {self._input.topics.color}, '
+        self.log_ready(
+            f'{self._summary}, colour {self._input.topics.color}, '
             f'depth {self._input.topics.depth}, '
             'persons '
             f'{person_topics.DATA if self._persons else "not used"}')

@@ -80,7 +80,7 @@ class HriBridgeNode(ManagedNode):
                 (FaceDetection, face_topics.DATA, self._on_faces, DETECTIONS_QOS),
                 (SpeakerUtterance, speech_topics.SPEAKER, self._on_speech, 10)):
             self.create_active_subscription(message_type, topic, callback, qos)
-        self.get_logger().info(f'ready: image size from {info_topic}, REP-155 under /humans')
+        self.log_ready(f'image size from {info_topic}, REP-155 under /humans')
 
     def _destroy_per_id_publishers(self) -> None:
         for publishers in self._per_id.values():

@@ -92,8 +92,8 @@ class PersonDetectionNode(ManagedNode):
         # the camera last: a subscribed node is a ready node
         self._input = RgbdInput(self, self._camera, self._process, self.config.imageTimeout)
         self.release_on_deactivate(self._input.close)
-        self.get_logger().info(
-            f'ready: {self._summary}, colour {self._input.topics.color}, '
+        self.log_ready(
+            f'{self._summary}, colour {self._input.topics.color}, '
             f'depth {self._input.topics.depth}')
 
     def _apply_parameters(self, config, changes) -> None:

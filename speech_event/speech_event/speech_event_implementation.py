@@ -185,7 +185,7 @@ class SpeechRecognitionNode(ManagedNode):
         self.create_watched_subscription(AudioBuffer, config.microphone_topic, self._on_audio,
                                          AUDIO_QOS, 'audio', 'microphone_topic',
                                          callback_group=MutuallyExclusiveCallbackGroup())
-        self.get_logger().info(f'ready: {self._summary}')
+        self.log_ready(self._summary)
 
     def _stop_serving(self) -> None:
         """Deactivate: the utterance in progress is dropped, a goal aborted, nothing more

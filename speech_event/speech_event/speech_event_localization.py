@@ -123,8 +123,8 @@ class SpeechLocalizationNode(ManagedNode):
             AudioBuffer, config.microphone_topic, self._on_audio,
             audio_subscription_qos(AUDIO_QUEUE_WINDOWS * config.num_chunks_for_localization),
             'audio', 'microphone_topic')
-        self.get_logger().info(
-            f'speech_localization listening on '
+        self.log_ready(
+            f'listening on '
             f'{self.resolve_topic_name(config.microphone_topic)}: microphones '
             f'{", ".join(self._array.names)} in frame {self._array.frame_id}; SRP-PHAT over '
             f'{config.angular_resolution} azimuths, {config.freq_range_min}-'

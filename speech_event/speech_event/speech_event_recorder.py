@@ -56,8 +56,8 @@ class AudioRecorderNode(ManagedNode):
                                          self._on_audio, audio_subscription_qos(AUDIO_QUEUE_DEPTH),
                                          'audio', 'microphone_topic')
         self.release_on_deactivate(self.get_logger().info, 'recording paused (inactive)')
-        self.get_logger().info(
-            f'audio_recorder recording {self.resolve_topic_name(self.config.microphone_topic)} to '
+        self.log_ready(
+            f'recording {self.resolve_topic_name(self.config.microphone_topic)} to '
             f'{", ".join(map(str, self._paths))} (microphones {", ".join(self._array.names)}),'
             f' at most {self.config.max_duration_s:g} s')
 

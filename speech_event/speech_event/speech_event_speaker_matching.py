@@ -62,8 +62,8 @@ class SpeakerMatchingNode(ManagedNode):
                                         DETECTIONS_QOS)
         self.create_active_subscription(Utterance, topics.UTTERANCE, self._on_utterance,
                                         INPUT_QOS)
-        self.get_logger().info(
-            f'ready: {topics.UTTERANCE} tied to {person_topics.DATA} by '
+        self.log_ready(
+            f'{topics.UTTERANCE} tied to {person_topics.DATA} by '
             f'{topics.ESTIMATE} within {config.tolerance_deg:g} deg, on {topics.SPEAKER}; '
             f'camera at {config.camera_translation} m, rpy {config.camera_rpy_deg} deg in '
             f'{HEAD_FRAME}')

@@ -255,7 +255,7 @@ def test_each_node_is_configured_activated_deactivated_and_activated_again(
     finally:
         if process.running():
             process.kill()
-    assert log.count('ready: ') + log.count('listening on ') + log.count('recording ') >= 2, log
+    assert log.count('ready: ') >= 2, log
 
 
 STATES = {'unconfigured': ((), 'unconfigured'),

@@ -129,7 +129,7 @@ def test_a_killed_node_is_restarted(stack, graph):
     (_, killed), (label, restarted) = stack.processes('speech_localization')
     assert restarted != killed
     # ready: its own start-up message, a live parameter service, its inputs in the graph
-    wait_until(lambda: re.search(rf'\[{label}\] \[INFO\] [^\n]* listening on', stack.log()),
+    wait_until(lambda: re.search(rf'\[{label}\] \[INFO\] [^\n]* ready: ', stack.log()),
                STARTUP_TIMEOUT_S, 'the restarted speech_localization ready',
                while_running=stack)
     # a request sent before the new server has matched this client is lost: ask again
