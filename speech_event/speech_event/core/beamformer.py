@@ -23,6 +23,8 @@ from typing import Optional
 import numpy as np
 from scipy.fft import irfft, rfft, rfftfreq
 
+from speech_event.core.array_spectra import (far_field_leads, hann, peak_confidence,
+                                            spatial_covariance, steering_vectors, stft)
 from speech_event.core.noise_covariance import (NoiseCovariance, regularised_inverse,
                                                 whitened_response)
 from speech_event.core.srp_phat import SrpPhat, SrpPhatSettings
@@ -109,9 +111,7 @@ class DelayAndSum:
     def steer(self, signals: np.ndarray, azimuth_deg: float) -> np.ndarray:
         """The microphones aligned on a far source at `azimuth_deg` and averaged (each is
         delayed by how much earlier it hears that direction, in the frequency domain)."""
-        azimuth = np.radians(azimuth_deg)
-        direction = np.array([np.cos(azimuth), np.sin(azimuth), 0.0])
-        lead_s = self._positions @ direction / self._speed
+        lead_s = far_field_leads(self._positions, [azimuth_deg], self._speed)[0]
         n = signals.shape[1]
         omega = 2 * np.pi * rfftfreq(n, 1.0 / self._rate)
         aligned = rfft(signals, axis=1) * np.exp(-1j * omega[None, :] * lead_s[:, None])
@@ -133,16 +133,11 @@ class Mvdr:
     at nor passed, as HARK's GEVD-MUSIC whitens by the robot's own noise."""
 
     def __init__(self, positions: np.ndarray, sample_rate: int, speed_of_sound: float = 343.0):
-        positions = np.asarray(positions, dtype=float)
-        self._window = np.hanning(MVDR_NFFT + 1)[:-1].astype(np.float32)
+        self._window = hann(MVDR_NFFT, np.float32)
         frequencies = rfftfreq(MVDR_NFFT, 1.0 / sample_rate)
         self.azimuths_deg = np.arange(DIRECTION_GRID) * (360.0 / DIRECTION_GRID)
-        azimuths = np.radians(self.azimuths_deg)
-        directions = np.column_stack([np.cos(azimuths), np.sin(azimuths),
-                                      np.zeros_like(azimuths)])
-        lead_s = directions @ positions.T / speed_of_sound              # [azimuths, mics]
-        # a far source's phase at each microphone, [azimuths, frequencies, mics]
-        self._steering = np.exp(2j * np.pi * frequencies[None, :, None] * lead_s[:, None, :])
+        self._steering = steering_vectors(          # [azimuths, frequencies, mics]
+            frequencies, far_field_leads(positions, self.azimuths_deg, speed_of_sound))
         low, high = DIRECTION_BAND_HZ
         self._band = (frequencies >= low) & (frequencies < high)
 
@@ -159,9 +154,9 @@ class Mvdr:
         spectra = self._stft(signals)                                  # [mics, frames, bins]
         if noise is None:
             noise_frames = max(1, (noise_samples - MVDR_NFFT) // (MVDR_NFFT // 2) + 1)
-            noise = _covariance(spectra[:, :noise_frames])
+            noise = spatial_covariance(spectra[:, :noise_frames])
         inverse = regularised_inverse(noise, MVDR_LOADING)
-        azimuth, confidence = self._direction(inverse, _covariance(spectra))
+        azimuth, confidence = self._direction(inverse, spatial_covariance(spectra))
         steering = self._steering[azimuth]                             # [bins, mics]
         numerator = np.einsum('fij,fj->fi', inverse, steering)
         weights = numerator / np.einsum('fi,fi->f', steering.conj(), numerator)[:, None]
@@ -175,18 +170,13 @@ class Mvdr:
     def _direction(self, inverse: np.ndarray, everything: np.ndarray):
         """The azimuth where the noise-whitened response is strongest over the band, and its
         (peak - mean) / mean."""
-        response = whitened_response(self._steering[:, self._band], inverse[self._band],
-                                     everything[self._band])
-        peak = int(np.argmax(response))
-        mean = float(response.mean())
-        return peak, (float(response[peak]) - mean) / mean
+        return peak_confidence(whitened_response(
+            self._steering[:, self._band], inverse[self._band], everything[self._band]))
 
     def _stft(self, signals: np.ndarray) -> np.ndarray:
+        # padded by a hop before and a frame after, so that the overlap-add covers it all
         hop = MVDR_NFFT // 2
-        padded = np.pad(signals, ((0, 0), (hop, MVDR_NFFT)))
-        starts = range(0, padded.shape[1] - MVDR_NFFT + 1, hop)
-        frames = np.stack([padded[:, k:k + MVDR_NFFT] for k in starts], axis=1)
-        return rfft(frames * self._window, axis=-1)
+        return stft(np.pad(signals, ((0, 0), (hop, MVDR_NFFT))), self._window)
 
     def _istft(self, spectra: np.ndarray, n: int) -> np.ndarray:
         """Overlap-add of the frames (the Hann windows at half overlap sum to one)."""
@@ -196,11 +186,6 @@ class Mvdr:
         for k, frame in enumerate(frames):
             output[k * hop:k * hop + MVDR_NFFT] += frame
         return output[hop:hop + n].astype(np.float32)
-
-
-def _covariance(spectra: np.ndarray) -> np.ndarray:
-    """Per-frequency spatial covariance of [mics, frames, bins]: [bins, mics, mics]."""
-    return np.einsum('itf,jtf->fij', spectra, spectra.conj()) / spectra.shape[1]
 
 
 # Noise learned between utterances is used once it holds this much (about 60 frames).

@@ -21,8 +21,9 @@ from pathlib import Path
 from typing import Callable, Optional
 
 import numpy as np
-from scipy.fft import rfft
 from scipy.signal import resample_poly
+
+from speech_event.core.array_spectra import hann, stft
 
 
 class NoiseRecordingError(ValueError):
@@ -41,7 +42,7 @@ class NoiseCovariance:
         self.n_microphones = n_microphones
         self.nfft = nfft
         self.sample_rate = sample_rate
-        self._window = np.hanning(nfft + 1)[:-1]
+        self._window = hann(nfft, np.float64)
         self._decay = float(np.exp(-(nfft // 2) / (time_constant_s * sample_rate)))
         # (sum, weight), replaced whole: read from another thread than the one observing
         self._state = (np.zeros((nfft // 2 + 1, n_microphones, n_microphones), complex), 0.0)
@@ -49,13 +50,11 @@ class NoiseCovariance:
 
     def observe(self, signals: np.ndarray) -> None:
         """Noise-only audio [microphones, n] (n of at least nfft samples, else ignored)."""
-        hop = self.nfft // 2
-        n_frames = (signals.shape[1] - self.nfft) // hop + 1
+        spectra = stft(signals, self._window)                         # [mics, frames, bins]
+        n_frames = spectra.shape[1]
         if n_frames < 1:
             return
-        frames = np.stack([signals[:, k * hop:k * hop + self.nfft] for k in range(n_frames)],
-                          axis=1)
-        spectra = rfft(frames * self._window, axis=-1)               # [mics, frames, bins]
+        hop = self.nfft // 2
         # the newest frame weighs 1, the one before decay, ...
         weights = self._decay ** np.arange(n_frames - 1, -1, -1)
         batch = np.einsum('t,itf,jtf->fij', weights, spectra, spectra.conj())

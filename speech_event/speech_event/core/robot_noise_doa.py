@@ -19,6 +19,8 @@ from typing import Optional
 
 import numpy as np
 
+from speech_event.core.array_spectra import (far_field_leads, peak_confidence,
+                                            spatial_covariance, steering_vectors)
 from speech_event.core.noise_covariance import (NoiseCovariance, regularised_inverse,
                                                 whitened_response)
 from speech_event.core.silero_vad import CHUNK_SAMPLES, SAMPLE_RATE, SileroVad
@@ -80,11 +82,8 @@ class WhitenedSrp:
         self.noise = noise
         self._bins = settings.frequency_bins()
         frequencies = self._bins * settings.sample_rate / settings.nfft
-        azimuths = np.radians(srp.azimuths_deg)
-        directions = np.column_stack([np.cos(azimuths), np.sin(azimuths),
-                                      np.zeros_like(azimuths)])
-        lead_s = directions @ np.asarray(positions, float).T / settings.speed_of_sound
-        self._steering = np.exp(2j * np.pi * frequencies[None, :, None] * lead_s[:, None, :])
+        self._steering = steering_vectors(frequencies, far_field_leads(
+            positions, srp.azimuths_deg, settings.speed_of_sound))
 
     @property
     def ready(self) -> bool:
@@ -96,10 +95,8 @@ class WhitenedSrp:
         if not self.ready:
             return None
         spectra = self._srp.stft(signals)[..., self._bins]          # [mics, frames, bins]
-        covariance = np.einsum('itf,jtf->fij', spectra, spectra.conj()) / spectra.shape[1]
         inverse = regularised_inverse(self.noise.matrix()[self._bins], LOADING)
-        response = whitened_response(self._steering, inverse, covariance)
-        peak = int(np.argmax(response))
-        mean = float(response.mean())
+        response = whitened_response(self._steering, inverse, spatial_covariance(spectra))
+        peak, confidence = peak_confidence(response)
         return AzimuthEstimate(refined_azimuth(self._srp.azimuths_deg, response, peak),
-                               (float(response[peak]) - mean) / mean)
+                               confidence)

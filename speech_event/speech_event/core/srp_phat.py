@@ -14,10 +14,8 @@ from itertools import combinations
 from typing import Optional
 
 import numpy as np
-from numpy.lib.stride_tricks import sliding_window_view
-from scipy.fft import rfft
-from scipy.signal import get_window
 
+from speech_event.core.array_spectra import far_field_leads, hann, peak_confidence, stft
 from speech_event.core.audio_input import rms
 
 # pyroomacoustics' floor on spectral magnitudes before the phase transform
@@ -84,20 +82,16 @@ class SrpPhat:
         self.azimuths_deg = np.arange(settings.angular_resolution) * (
             360.0 / settings.angular_resolution)
         self._bins = settings.frequency_bins()
-        # Periodic Hann, as for an STFT; float32 like the audio, because scipy's
-        # single-precision FFT costs a quarter of numpy's double-precision one here.
-        self._window = get_window('hann', settings.nfft).astype(np.float32)
+        # float32 like the audio, because scipy's single-precision FFT costs a quarter of
+        # numpy's double-precision one here
+        self._window = hann(settings.nfft, np.float32)
         first, second = (np.array(index) for index in
                          zip(*combinations(range(len(mic_positions)), 2)))
         self._pairs = (first, second)
-        azimuths = np.radians(self.azimuths_deg)
-        directions = np.column_stack([np.cos(azimuths), np.sin(azimuths),
-                                      np.zeros_like(azimuths)])
-        # How much earlier each microphone hears a far source in each direction (s).
-        lead = directions @ np.asarray(mic_positions, dtype=float).T / settings.speed_of_sound
+        lead = far_field_leads(mic_positions, self.azimuths_deg, settings.speed_of_sound)
         omega = 2 * np.pi * self._bins * settings.sample_rate / settings.nfft
         delay = lead[:, second] - lead[:, first]                       # [azimuths, pairs]
-        self._steering = np.exp(1j * delay[:, :, None] * omega).reshape(len(azimuths), -1)
+        self._steering = np.exp(1j * delay[:, :, None] * omega).reshape(len(lead), -1)
 
     def stft(self, signals: np.ndarray) -> np.ndarray:
         """Hann-windowed STFT of `signals` [microphones, samples], half-overlapping frames
@@ -106,8 +100,7 @@ class SrpPhat:
         if signals.shape[1] < nfft:
             raise ValueError(f'{signals.shape[1]} samples per microphone, fewer than nfft '
                              f'{nfft}')
-        frames = sliding_window_view(signals, nfft, axis=1)[:, ::nfft // 2]
-        return rfft(frames * self._window, axis=-1)
+        return stft(signals, self._window)
 
     def steered_response(self, spectra: np.ndarray) -> np.ndarray:
         """Steered response per azimuth of an STFT [microphones, frames, frequencies]."""
@@ -124,10 +117,8 @@ class SrpPhat:
 
     def locate(self, signals: np.ndarray) -> AzimuthEstimate:
         spectrum = self.steered_response(self.stft(signals))
-        peak = int(np.argmax(spectrum))
-        mean = float(spectrum.mean())
-        return AzimuthEstimate(refined_azimuth(self.azimuths_deg, spectrum, peak),
-                               (float(spectrum[peak]) - mean) / mean)
+        peak, confidence = peak_confidence(spectrum)
+        return AzimuthEstimate(refined_azimuth(self.azimuths_deg, spectrum, peak), confidence)
 
 
 def refined_azimuth(azimuths_deg: np.ndarray, spectrum: np.ndarray, peak: int) -> float:
