@@ -23,9 +23,9 @@ from speech_event.core.array_spectra import (far_field_leads, peak_confidence,
                                             spatial_covariance, steering_vectors)
 from speech_event.core.noise_covariance import (NoiseCovariance, regularised_inverse,
                                                 whitened_response)
-from speech_event.core.silero_vad import CHUNK_SAMPLES, SAMPLE_RATE, SileroVad
+from speech_event.core.silero_vad import SileroVad
 from speech_event.core.srp_phat import AzimuthEstimate, SrpPhat, refined_azimuth
-from speech_event.core.streaming_resampler import StreamingResampler
+from speech_event.core.vad_chunks import VadChunks
 
 # Half a second of noise (about 45 frames of 1024 at 48 kHz, one window) before the whitened
 # response is used: enough for a 4 x 4 matrix with the loading.
@@ -50,25 +50,19 @@ class SpeechGate:
     def __init__(self, vad: SileroVad, input_rate: int, threshold: float):
         self._vad = vad
         self.threshold = threshold
-        self._resampler = StreamingResampler(input_rate, SAMPLE_RATE)
+        self._chunks = VadChunks(input_rate)
         self.reset()
 
     def reset(self) -> None:
         """A new stream (after a gap)."""
         self._vad.reset()
-        self._resampler.reset()
-        self._pending = np.zeros(0, np.float32)
+        self._chunks.reset()
 
     def push(self, samples: np.ndarray) -> int:
         """The next block of the microphone at the input rate; how many of the chunks it
         completed sound like speech."""
-        self._pending = np.concatenate([self._pending, self._resampler.process(samples)])
-        n_chunks = len(self._pending) // CHUNK_SAMPLES
-        speech = sum(self._vad.probability(self._pending[k * CHUNK_SAMPLES:
-                                                         (k + 1) * CHUNK_SAMPLES])
-                     >= self.threshold for k in range(n_chunks))
-        self._pending = self._pending[n_chunks * CHUNK_SAMPLES:]
-        return int(speech)
+        return sum(self._vad.probability(chunk) >= self.threshold
+                   for chunk in self._chunks.push(samples))
 
 
 class WhitenedSrp:

@@ -17,8 +17,8 @@ import numpy as np
 from speech_event.core.audio_input import rms
 from speech_event.core.silero_vad import CHUNK_SAMPLES, SAMPLE_RATE, SileroVad
 from speech_event.core.speech_segmenter import Segment, SegmenterConfig, SpeechSegmenter
-from speech_event.core.streaming_resampler import StreamingResampler
 from speech_event.core.utterance_joiner import UtteranceJoiner
+from speech_event.core.vad_chunks import VadChunks
 
 
 @dataclass
@@ -44,7 +44,7 @@ class SpeechFrontEnd:
         if segmenter_config.sample_rate != SAMPLE_RATE:
             raise ValueError(f'the VAD runs at {SAMPLE_RATE} Hz, not '
                              f'{segmenter_config.sample_rate} Hz')
-        self._resampler = StreamingResampler(input_rate, SAMPLE_RATE)
+        self._chunks = VadChunks(input_rate)
         self._vad = vad
         vad.reset()
         self.segmenter = SpeechSegmenter(segmenter_config)
@@ -55,24 +55,19 @@ class SpeechFrontEnd:
         self._on_chunk = on_chunk
         self._position = 0            # stream position of the next chunk
         self.cost = VadCost()
-        self._pending = np.zeros(0, np.float32)
 
     def reset(self) -> None:
         """A new stream: after a gap in the audio, or when processing resumes."""
-        self._resampler.reset()
+        self._chunks.reset()
         self._vad.reset()
         self.segmenter.reset()
         self.joiner.reset()
-        self._pending = np.zeros(0, np.float32)
         self._position = 0
 
     def push(self, samples: np.ndarray) -> FrontEndOutput:
         """Take the next mono block at the input rate (float, full scale 1.0)."""
-        self._pending = np.concatenate([self._pending, self._resampler.process(samples)])
         output = FrontEndOutput()
-        n_chunks = len(self._pending) // CHUNK_SAMPLES
-        for k in range(n_chunks):
-            chunk = self._pending[k * CHUNK_SAMPLES:(k + 1) * CHUNK_SAMPLES]
+        for chunk in self._chunks.push(samples):
             probability = self._score(chunk)
             output.probabilities.append(probability)
             output.events += self.joiner.push(chunk, self.segmenter.push(chunk, probability))
@@ -83,7 +78,6 @@ class SpeechFrontEnd:
             if self._on_chunk is not None:
                 self._on_chunk(self._position, self._position + CHUNK_SAMPLES, is_noise)
             self._position += CHUNK_SAMPLES
-        self._pending = self._pending[n_chunks * CHUNK_SAMPLES:]
         return output
 
     def finish(self) -> list:
