@@ -110,9 +110,8 @@ class SpeechRecognitionNode(ManagedNode):
         self._front_end = SpeechFrontEnd(
             config.input_sample_rate, vad, setup.segmenter_config(config),
             config.intensity_threshold, config.utterance_pause_ms,
-            on_noise=denoiser.observe_noise if denoiser else None,
             is_complete=self._reads_complete if config.end_turn_on_sentence else None,
-            on_chunk=self._noise_learner.chunk if self._noise_learner else None)
+            on_chunk=self._on_chunk if denoiser or self._noise_learner else None)
         # keys of announced utterances whose early transcript ended a sentence, from the
         # transcriber's thread to the audio thread, which alone drives the front end
         self._sentences_ended = deque()
@@ -222,6 +221,14 @@ class SpeechRecognitionNode(ManagedNode):
         self._stop_requested.set()
 
     # --- audio ---------------------------------------------------------------------------
+
+    def _on_chunk(self, start: int, end: int, chunk, is_noise: bool) -> None:
+        """Each VAD chunk of the front end: the noise to the denoiser's estimate, every
+        chunk's verdict to the array's noise learner (which takes the array's audio)."""
+        if is_noise and self._denoiser is not None:
+            self._denoiser.observe_noise(chunk)
+        if self._noise_learner is not None:
+            self._noise_learner.chunk(start, end, is_noise)
 
     def _on_audio(self, msg: AudioBuffer) -> None:
         arrival_stamp_ns = stamp_ns(msg.header.stamp)

@@ -3,9 +3,9 @@
 The stream is resampled to 16 kHz, cut into the VAD's 512-sample chunks, and each chunk is
 either let by the RMS gate (too quiet to be speech: probability 0, the model is not run)
 or scored by Silero VAD; the segmenter turns the probabilities into segments, and the
-utterance joiner joins segments separated by short pauses. Chunks that are clearly not
-speech are handed to `on_noise` (the denoiser's rolling noise estimate), and every chunk's
-stream position and verdict to `on_chunk` (the array's noise learner).
+utterance joiner joins segments separated by short pauses. Every chunk goes to `on_chunk`
+with its stream position and whether it is clearly not speech (the noise the denoiser and
+the array's noise learner learn from).
 """
 
 import time
@@ -38,9 +38,8 @@ class SpeechFrontEnd:
 
     def __init__(self, input_rate: int, vad: SileroVad, segmenter_config: SegmenterConfig,
                  intensity_threshold: float, utterance_pause_ms: int,
-                 on_noise: Optional[Callable[[np.ndarray], None]] = None,
                  is_complete: Optional[Callable[[Segment], bool]] = None,
-                 on_chunk: Optional[Callable[[int, int, bool], None]] = None):
+                 on_chunk: Optional[Callable[[int, int, np.ndarray, bool], None]] = None):
         if segmenter_config.sample_rate != SAMPLE_RATE:
             raise ValueError(f'the VAD runs at {SAMPLE_RATE} Hz, not '
                              f'{segmenter_config.sample_rate} Hz')
@@ -51,7 +50,6 @@ class SpeechFrontEnd:
         self.joiner = UtteranceJoiner(SAMPLE_RATE, utterance_pause_ms,
                                       segmenter_config.max_speech_s, is_complete)
         self.intensity_threshold = intensity_threshold
-        self._on_noise = on_noise
         self._on_chunk = on_chunk
         self._position = 0            # stream position of the next chunk
         self.cost = VadCost()
@@ -73,10 +71,8 @@ class SpeechFrontEnd:
             output.events += self.joiner.push(chunk, self.segmenter.push(chunk, probability))
             is_noise = self.segmenter.open_segment is None and \
                 probability < self.segmenter.config.neg_threshold
-            if is_noise and self._on_noise is not None:
-                self._on_noise(chunk)
             if self._on_chunk is not None:
-                self._on_chunk(self._position, self._position + CHUNK_SAMPLES, is_noise)
+                self._on_chunk(self._position, self._position + CHUNK_SAMPLES, chunk, is_noise)
             self._position += CHUNK_SAMPLES
         return output
 
