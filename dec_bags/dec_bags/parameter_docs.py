@@ -91,9 +91,10 @@ def range_text(spec: ParameterSpec) -> str:
 
 
 def table(specs: Sequence[ParameterSpec]) -> str:
+    # a '|' in a description ("|yaw|") would end its cell
     rows = [f'| `{spec.name}` | {type_name(spec)} | `{value_text(spec.default)}` | '
             f'{range_text(spec)} | {"live" if spec.live else "read-only"} | '
-            f'{spec.description} |' for spec in specs]
+            f'{spec.description.replace("|", chr(92) + "|")} |' for spec in specs]
     return '\n'.join([HEADER, *rows])
 
 

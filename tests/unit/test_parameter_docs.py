@@ -25,6 +25,8 @@ def test_a_row_says_type_default_range_and_whether_it_is_live():
         '    # What Whisper hears. One of: mvdr, channel.']
     assert parameter_docs.type_name(ParameterSpec('targetClasses', ['person'], '')) == \
         'string[]'
+    angle = ParameterSpec('turnedHeadPoseYaw', 20.0, '|yaw| from which.')
+    assert parameter_docs.table([angle]).endswith('| read-only | \\|yaw\\| from which. |')
 
 
 def test_a_yaml_key_without_a_parameter_and_a_readme_without_markers_are_named():
