@@ -145,17 +145,18 @@ def with_comments(config: str, specs: Dict[str, Sequence[ParameterSpec]], where:
     return '\n'.join(out) + '\n'
 
 
-def written() -> Dict[Path, str]:
-    """Every README and YAML file as it should read."""
-    texts: Dict[Path, str] = {}
+def written() -> Dict[Path, Tuple[str, str]]:
+    """Every README and YAML file: (as it reads, as it should read)."""
+    texts: Dict[Path, Tuple[str, str]] = {}
     for kind in ('readme', 'config'):
         paths = dict.fromkeys(getattr(entry, kind) for entry in NODES)
         for relative in paths:
             path = WORKSPACE / relative
             entries = [entry for entry in NODES if getattr(entry, kind) == relative]
             current = path.read_text(encoding='utf-8')
-            texts[path] = with_tables(current, {e.node: table(e.specs) for e in entries},
-                                      relative) if kind == 'readme' else \
+            texts[path] = current, with_tables(
+                current, {e.node: table(e.specs) for e in entries}, relative) \
+                if kind == 'readme' else \
                 with_comments(current, {e.node: e.specs for e in entries}, relative)
     return texts
 
@@ -165,14 +166,14 @@ def main(argv=None) -> int:
     parser.add_argument('--check', action='store_true',
                         help='change nothing; exit 1 naming the files that differ')
     args = parser.parse_args(argv)
-    drifted = [path for path, text in written().items()
-               if path.read_text(encoding='utf-8') != text]
+    drifted = {path: wanted for path, (current, wanted) in written().items()
+               if current != wanted}
     if args.check:
         for path in drifted:
             print(f'{path.relative_to(WORKSPACE)}: differs from the parameter tables; run '
                   'scripts/parameter_docs', file=sys.stderr)
         return 1 if drifted else 0
-    for path, text in written().items():
+    for path, text in drifted.items():
         path.write_text(text, encoding='utf-8')
     print(f'{len(drifted)} file(s) rewritten')
     return 0

@@ -5,12 +5,11 @@ Words are compared after normalisation (lower case, punctuation dropped, hyphens
 cares about, and exact-string tests of ASR are brittle.
 """
 
-import re
-from typing import Iterable, List, Sequence
+from typing import Iterable, Sequence
 
-
-def words(text: str) -> List[str]:
-    return re.sub(r"[^a-z0-9' ]+", ' ', text.lower().replace('-', ' ')).split()
+# the node's own normalisation (it tells a vocabulary entry in a transcript), so that the
+# benchmarks count words as the node does
+from speech_event.core.vocabulary import words  # noqa: F401 (re-exported)
 
 
 def word_errors(reference: Sequence[str], hypothesis: Sequence[str]) -> int:

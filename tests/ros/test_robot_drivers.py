@@ -212,6 +212,12 @@ def test_a_driver_the_launch_would_start_but_is_not_installed_is_named_with_the_
         arguments, package):
     """Neither driver is installed here: the launch fails before starting anything, naming
     the package to install and the arguments that do without it."""
+    from ament_index_python.packages import PackageNotFoundError, get_package_prefix
+    try:
+        get_package_prefix(package)
+        pytest.skip(f'{package} is installed here: the launch would start the real driver')
+    except PackageNotFoundError:
+        pass
     result = ros2_output(['launch', 'launch_all', 'launch_all.launch.py', *arguments],
                          timeout=60)
     assert result.returncode != 0
