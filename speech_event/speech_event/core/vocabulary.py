@@ -51,17 +51,22 @@ def words(text: str) -> List[str]:
 
 def times_written(entry: str, text: str) -> int:
     """How often `entry`'s words stand in `text` side by side, in order."""
-    entry_words, text_words = words(entry), words(text)
-    size = len(entry_words)
-    return sum(text_words[k:k + size] == entry_words
-               for k in range(len(text_words) - size + 1)) if size else 0
+    return _occurrences(words(entry), words(text))
 
 
 def copied(text: str, entries: Sequence[str]) -> bool:
     """Whether a transcript reads as the prompt written back rather than as speech: an entry
     written twice, or two of its sentences each nothing but an entry."""
-    if any(times_written(entry, text) > 1 for entry in entries):
+    text_words = words(text)
+    entry_words = [words(entry) for entry in entries]
+    if any(_occurrences(entry, text_words) > 1 for entry in entry_words):
         return True
-    bare = {tuple(words(entry)) for entry in entries}
+    bare = {tuple(entry) for entry in entry_words}
     sentences = (tuple(words(sentence)) for sentence in re.split(r'[.?!]', text))
     return sum(sentence in bare for sentence in sentences) >= 2
+
+
+def _occurrences(entry_words: List[str], text_words: List[str]) -> int:
+    size = len(entry_words)
+    return sum(text_words[k:k + size] == entry_words
+               for k in range(len(text_words) - size + 1)) if size else 0
